@@ -1,0 +1,37 @@
+#pragma once
+// One exception type for every user-facing failure. The message is a single line that names the
+// problem and where it is ("bunny.obj: face 12: degenerate (zero-area) face"), so the command-line
+// program can print what() and exit non-zero.
+#include <stdexcept>
+#include <string>
+
+namespace gim {
+
+enum class ErrorKind {
+  Io,            // unreadable, truncated or unwritable file
+  Parse,         // malformed file contents
+  Format,        // damaged or foreign geometry-image file
+  EmptyMesh,
+  IndexOutOfRange,
+  NonFinite,     // NaN or Inf coordinate
+  DegenerateFace,
+  NonManifoldEdge,
+  NonManifoldVertex,
+  InconsistentOrientation,
+  Topology,      // wrong topology for the requested stage (not a disk, several components, ...)
+  InvalidArgument,
+  Solver,        // a numerical solver failed
+  Resource,      // a request too large for memory
+  Vulkan,
+};
+
+class Error : public std::runtime_error {
+public:
+  Error(ErrorKind kind, const std::string& message) : std::runtime_error(message), kind_(kind) {}
+  ErrorKind kind() const { return kind_; }
+
+private:
+  ErrorKind kind_;
+};
+
+}  // namespace gim

@@ -1,0 +1,53 @@
+#pragma once
+// Mesh files. Readers: OBJ, OFF, PLY (ASCII and binary), glTF 2.0 (.gltf/.glb). Polygons are
+// fan-triangulated; vertices are welded by exact position (glTF and STL-like data split vertices
+// at normal and uv seams). Writers: OBJ and binary glTF (.glb) with normals. Every failure is a
+// gim::Error whose message starts with the file name. Writers are atomic (temporary file, then
+// rename): a failed write leaves no partial file.
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "mesh/mesh.h"
+
+namespace gim {
+
+struct ReadOptions {
+  bool weld = true;  // merge vertices with bit-identical positions
+};
+
+// What a reader found besides the mesh.
+struct ReadInfo {
+  size_t rawVertices = 0;   // vertices in the file (before welding)
+  size_t rawFaces = 0;      // polygons in the file (before triangulation)
+  // Welded vertex pairs (indices into the returned mesh) where the input split its normals:
+  // the smoothing-group sharp edges for --sharp-from-normals. Only filled for glTF and OBJ
+  // with vn; each pair is an edge of the mesh, sorted, unique.
+  std::vector<std::pair<uint32_t, uint32_t>> normalSeamEdges;
+};
+
+// Reads by extension (.obj .off .ply .gltf .glb, case-insensitive).
+SurfaceMesh readMesh(const std::string& path, const ReadOptions& options = {}, ReadInfo* info = nullptr);
+
+// A mesh with one normal per triangle corner, for writers (a normal per corner lets a sharp
+// reconstruction keep its creases).
+struct RenderMesh {
+  std::vector<glm::vec3> positions;
+  std::vector<glm::vec3> normals;       // same size as positions
+  std::vector<uint32_t> indices;        // triangles, counter-clockwise
+};
+
+// Reads any supported file as a plain triangle soup without welding or validation (for
+// evaluating reconstructions, which may legitimately contain degenerate triangles). Normals are
+// taken from the file where it has them per corner (OBJ vn, glTF NORMAL), else face normals.
+RenderMesh readTriangleSoup(const std::string& path);
+
+// Writes by extension (.obj or .glb). Throws gim::Error.
+void writeMesh(const std::string& path, const RenderMesh& mesh);
+// Convenience: a SurfaceMesh with angle-weighted vertex normals.
+RenderMesh toRenderMesh(const SurfaceMesh& mesh);
+
+// Writes `bytes` to `path` atomically (path.tmp-XXXX in the same folder, then rename).
+void writeFileAtomic(const std::string& path, const std::string& bytes);
+
+}  // namespace gim

@@ -1,0 +1,71 @@
+#pragma once
+// Parameterization of a topological disk into the unit square (paper §3, §4).
+// Boundary: mapped to the square's perimeter by arc length, the four square corners on the four
+// boundary vertices with the sharpest turning angle. Interior: Floater mean-value coordinates
+// (a convex-combination map, never flips), then stretch minimization that keeps every triangle
+// positively oriented. The result is a uv per vertex in [0,1]^2, counter-clockwise triangles
+// have positive signed area.
+#include <optional>
+#include <vector>
+
+#include "mesh/mesh.h"
+
+namespace gim {
+
+struct ParamOptions {
+  int stretchIterations = 10;  // 0 = Floater only
+};
+
+struct Parameterization {
+  // The mesh the uv belong to: the input, except that interior edges whose two ends would land
+  // on the same side of the square (they would lie on the side, with zero-area triangles) are
+  // split at their midpoint first. Geometry is unchanged; vertex i < input.numVertices() is the
+  // input's vertex i. Every later stage works on this mesh.
+  SurfaceMesh mesh;
+  size_t splitEdges = 0;             // edges split for the above
+  std::vector<Vec2> uv;              // per vertex of `mesh`
+  std::array<Vertex, 4> squareCorners;  // mesh vertices at (0,0), (1,0), (1,1), (0,1)
+  double stretchFloater = 0;         // L2 stretch after the Floater map
+  double stretchFinal = 0;           // L2 stretch after minimization
+  int iterations = 0;                // stretch iterations actually run
+};
+
+// Throws gim::Error(Topology) unless the mesh is one connected disk (one boundary loop,
+// Euler characteristic 1), gim::Error(Solver) when a solve fails.
+Parameterization parameterizeDisk(const SurfaceMesh& mesh, const ParamOptions& options = {});
+
+// Interior only: boundary uv given (one entry per vertex; only boundary vertices are read, they
+// must be on the square's perimeter, counter-clockwise, with no interior edge having both ends on
+// one side). The entry point the cutting stage uses for seamless boundaries. result.mesh = mesh.
+Parameterization parameterizeWithBoundary(const SurfaceMesh& mesh, const std::vector<Vec2>& boundaryUv,
+                                          const ParamOptions& options = {});
+
+// Sander et al. 2001 L2 stretch, normalized so that 1 is an isometry up to global scale:
+// sqrt( sum_f A3(f) * L2(f)^2 / sum_f A3(f) ) * sqrt( sum A2 / sum A3 ).
+double l2Stretch(const SurfaceMesh& mesh, const std::vector<Vec2>& uv);
+
+// Number of triangles with non-positive signed area in uv.
+size_t countFlipped(const SurfaceMesh& mesh, const std::vector<Vec2>& uv);
+
+// Point location in the parameter domain: which triangle contains a uv point, with barycentric
+// coordinates. Uniform bucket grid over the triangles' uv bounding boxes.
+class UvLocator {
+public:
+  UvLocator(const SurfaceMesh& mesh, const std::vector<Vec2>& uv);
+  struct Hit {
+    Face face;
+    Vec3 bary;  // weights of mesh.vertices(face)[0..2]
+  };
+  // The triangle containing p (ties broken deterministically: lowest face index); when p lies
+  // outside every triangle (round-off at the boundary), the nearest triangle with p clamped in.
+  Hit locate(Vec2 p) const;
+
+private:
+  const SurfaceMesh* mesh_;
+  const std::vector<Vec2>* uv_;
+  int cells_ = 1;
+  Vec2 lo_{0}, hi_{1};
+  std::vector<uint32_t> start_, items_;
+};
+
+}  // namespace gim

@@ -1,0 +1,36 @@
+# One doctest executable per module: tests/test_<module>.cpp links gim_<module> (and what it needs).
+add_library(gim_test_main STATIC test_main.cpp)
+target_link_libraries(gim_test_main PUBLIC doctest::doctest)
+target_include_directories(gim_test_main PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+
+function(gim_test name)
+  cmake_parse_arguments(T "" "" "DEPS" ${ARGN})
+  if(NOT EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_${name}.cpp)
+    return()
+  endif()
+  add_executable(test_${name} test_${name}.cpp)
+  target_link_libraries(test_${name} PRIVATE gim_test_main ${T_DEPS})
+  target_compile_definitions(test_${name} PRIVATE GIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                                  GIM_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  doctest_discover_tests(test_${name} TEST_PREFIX "${name}: ")
+endfunction()
+
+gim_test(mesh     DEPS gim_mesh)
+gim_test(io       DEPS gim_io)
+gim_test(features DEPS gim_features)
+gim_test(param    DEPS gim_param gim_scenes)
+gim_test(scenes   DEPS gim_scenes gim_features)
+gim_test(snap     DEPS gim_snap gim_scenes)
+gim_test(sample   DEPS gim_sample gim_remesh gim_scenes)
+gim_test(format   DEPS gim_format gim_scenes)
+gim_test(remesh   DEPS gim_remesh gim_eval gim_scenes)
+gim_test(eval     DEPS gim_eval gim_scenes gim_io)
+gim_test(pipeline DEPS gim_engine)
+if(TARGET gim_vk)
+  gim_test(vk DEPS gim_vk gim_engine)
+endif()
+
+# The command-line program: errors, exit codes, no partial output.
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh)
+  add_test(NAME "cli: end to end" COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:gim> ${PROJECT_SOURCE_DIR})
+endif()
