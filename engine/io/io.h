@@ -2,8 +2,10 @@
 // Mesh files. Readers: OBJ, OFF, PLY (ASCII and binary), glTF 2.0 (.gltf/.glb). Polygons are
 // fan-triangulated; vertices are welded by exact position (glTF and STL-like data split vertices
 // at normal and uv seams). Writers: OBJ and binary glTF (.glb) with normals. Every failure is a
-// gim::Error whose message starts with the file name. Writers are atomic (temporary file, then
-// rename): a failed write leaves no partial file.
+// gim::Error whose message starts with the path as given and names the place in the file's own
+// numbering: "line N" for OBJ, polygon "face N" (0-based) for OFF/PLY, "mesh M primitive P
+// (node N) triangle T" for glTF; vertex numbers are the file's (1-based in OBJ). Writers are
+// atomic (temporary file, then rename): a failed write leaves no partial file.
 #include <string>
 #include <utility>
 #include <vector>
@@ -40,6 +42,10 @@ struct RenderMesh {
 // Reads any supported file as a plain triangle soup without welding or validation (for
 // evaluating reconstructions, which may legitimately contain degenerate triangles). Normals are
 // taken from the file where it has them per corner (OBJ vn, glTF NORMAL), else face normals.
+// Vertex layout: where every corner's normal is the normal of its own file vertex (glTF; OBJ with
+// "f i//i"), the file's vertices are kept one to one, so writeMesh -> readTriangleSoup is exact;
+// otherwise there is one vertex per distinct (position, normal) pair in order of first use, and
+// one per corner where the file gives no normal.
 RenderMesh readTriangleSoup(const std::string& path);
 
 // Writes by extension (.obj or .glb). Throws gim::Error.

@@ -1,0 +1,141 @@
+#pragma once
+// Internal to the io module: what every parser produces, before welding and validation, and
+// the small text/number helpers the text parsers share.
+#include <charconv>
+#include <cmath>
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "core/error.h"
+#include "io/io.h"
+
+namespace gim::io {
+
+// A named range of triangles (glTF: one primitive of one mesh of one node).
+struct TriangleGroup {
+  uint32_t firstTriangle = 0;
+  std::string label;
+};
+
+// A triangle soup in the file's own vertex numbering, with enough bookkeeping to say where in
+// the file a triangle or a vertex came from.
+struct Soup {
+  std::string source;  // the path as given; every message starts with it
+  std::vector<Vec3> points;
+  std::vector<Triangle> triangles;
+  size_t rawFaces = 0;
+
+  // Where each triangle came from: a 1-based line (OBJ), else a 0-based polygon number, else a
+  // group (glTF). Polygons split into fans share their line / polygon number.
+  std::vector<uint32_t> triangleLine;
+  std::vector<uint32_t> trianglePolygon;
+  std::vector<TriangleGroup> groups;
+  bool oneBasedVertices = false;  // OBJ numbers its vertices from 1
+
+  // Corner normals: index into `normals` per triangle corner (3 per triangle), kInvalid where the
+  // file gives none. Empty when the file has no normals at all.
+  std::vector<glm::vec3> normals;
+  std::vector<uint32_t> cornerNormals;
+
+  std::string triangleLabel(uint32_t t) const;
+  std::string vertexLabel(uint32_t v) const;
+};
+
+// Whole-file read; throws Error(Io) naming the path.
+std::string readFileBytes(const std::string& path);
+
+Soup parseObj(const std::string& source, std::string_view text);
+Soup parseOff(const std::string& source, std::string_view text);
+Soup parsePly(const std::string& source, std::string_view bytes);
+// `binary`: .glb container; `baseDir` resolves external buffers.
+Soup parseGltf(const std::string& source, const std::string& bytes, bool binary, const std::string& baseDir);
+
+// Encoders for the writers; `mesh` has been checked (sizes, index range, finite values).
+std::string encodeObj(const RenderMesh& mesh);
+std::string encodeGlb(const RenderMesh& mesh);
+
+[[noreturn]] inline void fail(ErrorKind kind, const std::string& source, const std::string& what) {
+  throw Error(kind, source + ": " + what);
+}
+
+inline bool isFinite(const Vec3& p) { return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z); }
+
+// A cursor over text that knows its line number. Numbers are parsed with std::from_chars and
+// must end at white space, end of line, end of text or one of `stops`.
+struct TextCursor {
+  const char* p;
+  const char* end;
+  uint32_t line = 1;
+
+  TextCursor(std::string_view text) : p(text.data()), end(text.data() + text.size()) {}
+
+  bool atEnd() const { return p >= end; }
+  static bool blank(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f'; }
+  // Skips blanks on the current line.
+  void skipBlanks() {
+    while (p < end && blank(*p)) ++p;
+  }
+  bool atLineEnd() {
+    skipBlanks();
+    return p >= end || *p == '\n' || *p == '#';
+  }
+  // Moves past the next newline.
+  void nextLine() {
+    while (p < end && *p != '\n') ++p;
+    if (p < end) {
+      ++p;
+      ++line;
+    }
+  }
+  // Skips blanks, newlines and '#' comments; false at end of text.
+  bool skipToToken() {
+    for (;;) {
+      skipBlanks();
+      if (p >= end) return false;
+      if (*p == '\n') {
+        ++p;
+        ++line;
+      } else if (*p == '#') {
+        nextLine();
+      } else {
+        return true;
+      }
+    }
+  }
+  std::string_view word() {
+    skipBlanks();
+    const char* b = p;
+    while (p < end && !blank(*p) && *p != '\n') ++p;
+    return {b, size_t(p - b)};
+  }
+  bool endsToken(const char* q, std::string_view stops) const {
+    return q >= end || blank(*q) || *q == '\n' || *q == '#' || stops.find(*q) != std::string_view::npos;
+  }
+  template <class T>
+  bool number(T& out, std::string_view stops = {}) {
+    skipBlanks();
+    const char* b = p;
+    if (b < end && *b == '+') ++b;
+    const auto [q, ec] = std::from_chars(b, end, out);
+    if (ec != std::errc() || !endsToken(q, stops)) return false;
+    p = q;
+    return true;
+  }
+  // The offending token, for messages.
+  std::string here() {
+    skipBlanks();
+    const char* q = p;
+    while (q < end && !blank(*q) && *q != '\n' && q - p < 32) ++q;
+    if (q == p) return "end of line";
+    std::string token(1, '\'');
+    token.append(p, q);
+    token += '\'';
+    return token;
+  }
+};
+
+}  // namespace gim::io

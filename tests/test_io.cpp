@@ -1,0 +1,561 @@
+#include <doctest/doctest.h>
+
+#include <bit>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <set>
+#include <sstream>
+
+#include <unistd.h>
+
+#include "core/error.h"
+#include "io/io.h"
+
+using namespace gim;
+namespace fs = std::filesystem;
+
+namespace {
+
+// A fresh folder per test case, removed afterwards.
+struct TempDir {
+  fs::path dir;
+  TempDir() {
+    static int counter = 0;
+    dir = fs::temp_directory_path() / ("gim_test_io_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+  }
+  ~TempDir() {
+    std::error_code ec;
+    fs::remove_all(dir, ec);
+  }
+  std::string write(const std::string& name, const std::string& bytes) const {
+    const std::string path = (dir / name).string();
+    std::ofstream(path, std::ios::binary) << bytes;
+    return path;
+  }
+  std::string path(const std::string& name) const { return (dir / name).string(); }
+};
+
+std::string fileBytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// Asserts that `f` throws gim::Error of `kind` whose one-line message starts with `path` and
+// contains every one of `parts`.
+void expectError(const std::function<void()>& f, ErrorKind kind, const std::string& path,
+                 std::initializer_list<std::string> parts) {
+  try {
+    f();
+  } catch (const Error& e) {
+    const std::string m = e.what();
+    CHECK_MESSAGE(e.kind() == kind, m);
+    CHECK_MESSAGE(m.rfind(path + ": ", 0) == 0, m);
+    CHECK_MESSAGE(m.find('\n') == std::string::npos, m);
+    for (const std::string& p : parts) CHECK_MESSAGE(m.find(p) != std::string::npos, "missing '" << p << "' in: " << m);
+    return;
+  }
+  FAIL("expected gim::Error for " << path);
+}
+
+void expectReadError(const std::string& path, ErrorKind kind, std::initializer_list<std::string> parts) {
+  expectError([&] { readMesh(path); }, kind, path, parts);
+}
+
+bool closed(const SurfaceMesh& m) { return m.boundaryLoops().empty(); }
+
+double signedVolume(const SurfaceMesh& m) {
+  double v = 0;
+  for (const Triangle& t : m.triangles())
+    v += glm::dot(m.positions()[t[0]], glm::cross(m.positions()[t[1]], m.positions()[t[2]])) / 6.0;
+  return v;
+}
+
+std::string base64(const std::string& bytes) {
+  static const char* abc = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  for (size_t i = 0; i < bytes.size(); i += 3) {
+    uint32_t v = uint32_t(uint8_t(bytes[i])) << 16;
+    if (i + 1 < bytes.size()) v |= uint32_t(uint8_t(bytes[i + 1])) << 8;
+    if (i + 2 < bytes.size()) v |= uint32_t(uint8_t(bytes[i + 2]));
+    out += abc[(v >> 18) & 63];
+    out += abc[(v >> 12) & 63];
+    out += i + 1 < bytes.size() ? abc[(v >> 6) & 63] : '=';
+    out += i + 2 < bytes.size() ? abc[v & 63] : '=';
+  }
+  return out;
+}
+
+// Little- or big-endian binary writer for PLY data.
+struct Bytes {
+  bool big = false;
+  std::string s;
+  template <class T>
+  void put(T v) {
+    char b[sizeof(T)];
+    std::memcpy(b, &v, sizeof(T));
+    if (big) std::reverse(b, b + sizeof(T));
+    s.append(b, sizeof(T));
+  }
+};
+
+// The unit cube's faces, counter-clockwise from outside, as 0-based corner lists.
+const int kCubeFaces[6][4] = {{0, 3, 2, 1}, {4, 5, 6, 7}, {0, 1, 5, 4}, {3, 7, 6, 2}, {0, 4, 7, 3}, {1, 2, 6, 5}};
+const Vec3 kCubeCorners[8] = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {0, 0, 1}, {1, 0, 1}, {1, 1, 1}, {0, 1, 1}};
+
+// The tetrahedron (0,0,0) (1,0,0) (0,1,0) (0,0,1), outward.
+const std::vector<Triangle> kTetFaces = {{0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 2, 3}};
+
+std::string plyTetrahedron(const char* format) {
+  // Properties the reader must skip sit between and after x, y, z; z is an int, y a double.
+  return std::string("ply\nformat ") + format +
+         " 1.0\ncomment hand-made\nelement vertex 4\nproperty float x\nproperty uchar red\nproperty double y\n"
+         "property int z\nproperty list uchar float uv\nelement edge 1\nproperty int vertex1\nproperty int vertex2\n"
+         "element face 4\nproperty uchar flags\nproperty list uchar uint vertex_indices\nproperty short tail\n"
+         "end_header\n";
+}
+
+std::string binaryPly(bool big) {
+  Bytes b{big, plyTetrahedron(big ? "binary_big_endian" : "binary_little_endian")};
+  const int xyz[4][3] = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+  for (const auto& p : xyz) {
+    b.put(float(p[0]));
+    b.put(uint8_t(200));
+    b.put(double(p[1]));
+    b.put(int32_t(p[2]));
+    b.put(uint8_t(2));
+    b.put(0.25f);
+    b.put(0.75f);
+  }
+  b.put(int32_t(0));
+  b.put(int32_t(1));
+  for (const Triangle& t : kTetFaces) {
+    b.put(uint8_t(7));
+    b.put(uint8_t(3));
+    for (uint32_t i : t) b.put(uint32_t(i));
+    b.put(int16_t(-1));
+  }
+  return b.s;
+}
+
+}  // namespace
+
+TEST_CASE("obj: quads, every index style and negative indices give the exact cube") {
+  TempDir tmp;
+  // Index styles i, i/t, i//n, i/t/n and relative indices; lines that must be ignored (mtllib,
+  // o, g, usemtl, s, vt, l, p), a trailing comment and a CRLF line.
+  const std::string path = tmp.write("cube.obj",
+                                     "# cube\nmtllib cube.mtl\no cube\n"
+                                     "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0 0 1\nv 1 0 1\nv 1 1 1\nv 0 1 1\r\n"
+                                     "vt 0 0\nvn 0 0 1\ng sides\nusemtl red\ns off\nl 1 2\np 3\n"
+                                     "f 1 4 3 2 # bottom\n"
+                                     "f 5/1 6/1 7/1 8/1\n"
+                                     "f 1//1 2//1 6//1 5//1\n"
+                                     "f -5 -1 -2 -6\n"
+                                     "f -8 -4 -1 -5\n"
+                                     "f 2/1/1 3/1/1 7/1/1 6/1/1\n");
+  ReadInfo info;
+  const SurfaceMesh m = readMesh(path, {}, &info);
+  CHECK(m.numVertices() == 8);
+  CHECK(m.numFaces() == 12);
+  CHECK(info.rawVertices == 8);
+  CHECK(info.rawFaces == 6);
+  CHECK(closed(m));
+  CHECK(m.eulerCharacteristic() == 2);
+  for (uint32_t v = 0; v < 8; ++v) CHECK(m.position(Vertex(v)) == kCubeCorners[v]);
+  // Fan triangulation (0, k, k+1) of each quad, in file order.
+  const std::vector<Triangle> expected = {{0, 3, 2}, {0, 2, 1}, {4, 5, 6}, {4, 6, 7}, {0, 1, 5}, {0, 5, 4},
+                                          {3, 7, 6}, {3, 6, 2}, {0, 4, 7}, {0, 7, 3}, {1, 2, 6}, {1, 6, 5}};
+  CHECK(m.triangles() == expected);
+  CHECK(signedVolume(m) == doctest::Approx(1.0));
+  // The only normal, vn 1, is shared by every corner that has one: no seams.
+  CHECK(info.normalSeamEdges.empty());
+}
+
+TEST_CASE("obj: a cube split per face welds to 8 vertices; its normal seams are the 12 cube edges") {
+  TempDir tmp;
+  // 24 vertices (4 per face) with one normal per face, like an exported flat-shaded cube. One
+  // copy of the origin is written as "0 -0 -0": -0 must weld with +0.
+  const char* normals[6] = {"0 0 -1", "0 0 1", "0 -1 0", "0 1 0", "-1 0 0", "1 0 0"};
+  std::string obj;
+  for (int f = 0; f < 6; ++f) {
+    obj += std::string("vn ") + normals[f] + "\n";
+    for (int k = 0; k < 4; ++k) {
+      const Vec3 p = kCubeCorners[kCubeFaces[f][k]];
+      obj += (f == 2 && k == 0) ? std::string("v 0 -0 -0\n")
+                                : "v " + std::to_string(int(p.x)) + " " + std::to_string(int(p.y)) + " " +
+                                      std::to_string(int(p.z)) + "\n";
+    }
+  }
+  for (int f = 0; f < 6; ++f) {
+    obj += "f";
+    for (int k = 0; k < 4; ++k) obj += " " + std::to_string(4 * f + k + 1) + "//" + std::to_string(f + 1);
+    obj += "\n";
+  }
+  const std::string path = tmp.write("split.obj", obj);
+  ReadInfo info;
+  const SurfaceMesh m = readMesh(path, {}, &info);
+  CHECK(m.numVertices() == 8);
+  CHECK(m.numFaces() == 12);
+  CHECK(info.rawVertices == 24);
+  CHECK(info.rawFaces == 6);
+  CHECK(closed(m));
+  // Welded vertices in order of first occurrence: the bottom face's corners 0 3 2 1, then the
+  // top face's 4 5 6 7.
+  const int order[8] = {0, 3, 2, 1, 4, 5, 6, 7};
+  for (uint32_t v = 0; v < 8; ++v) CHECK(m.position(Vertex(v)) == kCubeCorners[order[v]]);
+  // Every cube edge joins faces with different normals; the 6 quad diagonals join two triangles
+  // of one face and are not seams. A cube edge's endpoints differ in exactly one coordinate.
+  REQUIRE(info.normalSeamEdges.size() == 12);
+  for (auto [a, b] : info.normalSeamEdges) {
+    CHECK(a < b);
+    CHECK(m.findHalfedge(Vertex(a), Vertex(b)).valid());
+    const Vec3 d = glm::abs(m.position(Vertex(a)) - m.position(Vertex(b)));
+    CHECK(d.x + d.y + d.z == 1.0);
+  }
+  CHECK(std::is_sorted(info.normalSeamEdges.begin(), info.normalSeamEdges.end()));
+
+  // Without welding the 24 vertices stay apart: six separate two-triangle squares.
+  const SurfaceMesh raw = readMesh(path, ReadOptions{false});
+  CHECK(raw.numVertices() == 24);
+  CHECK(raw.numComponents() == 6);
+  CHECK(raw.boundaryLoops().size() == 6);
+}
+
+TEST_CASE("off: comments, colours and polygons of any size") {
+  TempDir tmp;
+  // A square pyramid: the base is one quad (fan-split), the colour values per vertex (4) and per
+  // face (3) follow the coordinates and indices and must be skipped.
+  const std::string path = tmp.write("pyramid.off",
+                                     "COFF\n# square pyramid\n\n5 5 8\n"
+                                     "0 0 0 255 0 0 255\n1 0 0 255 0 0 255\n1 1 0 0 255 0 255\n0 1 0 0 0 255 255\n"
+                                     "0.5 0.5 1 9 9 9 9\n"
+                                     "4 0 3 2 1 0.5 0.5 0.5\n3 0 1 4\n3 1 2 4   # comment\n3 2 3 4\n3 3 0 4\n");
+  ReadInfo info;
+  const SurfaceMesh m = readMesh(path, {}, &info);
+  CHECK(m.numVertices() == 5);
+  CHECK(m.numFaces() == 6);
+  CHECK(info.rawFaces == 5);
+  CHECK(closed(m));
+  const std::vector<Triangle> expected = {{0, 3, 2}, {0, 2, 1}, {0, 1, 4}, {1, 2, 4}, {2, 3, 4}, {3, 0, 4}};
+  CHECK(m.triangles() == expected);
+  CHECK(m.position(Vertex(4)) == Vec3(0.5, 0.5, 1));
+  CHECK(signedVolume(m) == doctest::Approx(1.0 / 3.0));
+
+  // Counts on the header line, plain OFF.
+  const std::string inline_ = tmp.write("inline.off", "OFF 4 4 6\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n");
+  CHECK(readMesh(inline_).numFaces() == 4);
+}
+
+TEST_CASE("ply: ascii and binary in both byte orders, mixed types, skipped properties and elements") {
+  TempDir tmp;
+  std::string ascii = plyTetrahedron("ascii");
+  ascii += "0 200 0 0 2 0.25 0.75\n1 200 0 0 2 0.25 0.75\n0 200 1 0 2 0.25 0.75\n0 200 0 1 2 0.25 0.75\n0 1\n";
+  for (const Triangle& t : kTetFaces)
+    ascii += "7 3 " + std::to_string(t[0]) + " " + std::to_string(t[1]) + " " + std::to_string(t[2]) + " -1\n";
+  const std::string paths[3] = {tmp.write("ascii.ply", ascii), tmp.write("le.ply", binaryPly(false)),
+                                tmp.write("be.ply", binaryPly(true))};
+  for (const std::string& path : paths) {
+    CAPTURE(path);
+    ReadInfo info;
+    const SurfaceMesh m = readMesh(path, {}, &info);
+    CHECK(m.numVertices() == 4);
+    CHECK(m.numFaces() == 4);
+    CHECK(info.rawFaces == 4);
+    CHECK(closed(m));
+    CHECK(m.triangles() == kTetFaces);
+    CHECK(m.position(Vertex(1)) == Vec3(1, 0, 0));
+    CHECK(m.position(Vertex(2)) == Vec3(0, 1, 0));
+    CHECK(m.position(Vertex(3)) == Vec3(0, 0, 1));
+  }
+}
+
+TEST_CASE("gltf: interleaved buffer, u16 indices, nested node transforms with a mirror") {
+  TempDir tmp;
+  // A tetrahedron with a vertex per face corner (12), position and normal interleaved with a
+  // 24-byte stride. The parent node mirrors x (negative determinant): without reversing the
+  // winding the mesh would come out inside-out.
+  const Vec3 p[4] = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+  const float s = float(1 / std::sqrt(3.0));
+  const glm::vec3 n[4] = {{0, 0, -1}, {0, -1, 0}, {-1, 0, 0}, {s, s, s}};
+  Bytes b;
+  for (int f = 0; f < 4; ++f)
+    for (uint32_t i : kTetFaces[size_t(f)]) {
+      for (int k = 0; k < 3; ++k) b.put(float(p[i][k]));
+      for (int k = 0; k < 3; ++k) b.put(n[f][k]);
+    }
+  for (uint16_t i = 0; i < 12; ++i) b.put(i);
+  REQUIRE(b.s.size() == 312);
+  const std::string gltf =
+      R"({"asset":{"version":"2.0"},"scene":0,"scenes":[{"nodes":[0]}],
+  "nodes":[{"matrix":[-1,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0,1],"children":[1]},{"translation":[1,2,3],"mesh":0}],
+  "meshes":[{"primitives":[{"attributes":{"POSITION":0,"NORMAL":1},"indices":2}]}],
+  "accessors":[{"bufferView":0,"byteOffset":0,"componentType":5126,"count":12,"type":"VEC3","min":[0,0,0],"max":[1,1,1]},
+               {"bufferView":0,"byteOffset":12,"componentType":5126,"count":12,"type":"VEC3"},
+               {"bufferView":1,"componentType":5123,"count":12,"type":"SCALAR"}],
+  "bufferViews":[{"buffer":0,"byteOffset":0,"byteLength":288,"byteStride":24,"target":34962},
+                 {"buffer":0,"byteOffset":288,"byteLength":24,"target":34963}],
+  "buffers":[{"byteLength":312,"uri":"data:application/octet-stream;base64,)" +
+      base64(b.s) + R"("}]})";
+  const std::string path = tmp.write("tet.gltf", gltf);
+  ReadInfo info;
+  const SurfaceMesh m = readMesh(path, {}, &info);
+  CHECK(m.numVertices() == 4);
+  CHECK(m.numFaces() == 4);
+  CHECK(info.rawVertices == 12);
+  CHECK(closed(m));
+  // World position = mirror(p + (1,2,3)); welded in first-occurrence order A C B D.
+  CHECK(m.position(Vertex(0)) == Vec3(-1, 2, 3));
+  CHECK(m.position(Vertex(1)) == Vec3(-1, 3, 3));
+  CHECK(m.position(Vertex(2)) == Vec3(-2, 2, 3));
+  CHECK(m.position(Vertex(3)) == Vec3(-1, 2, 4));
+  const std::vector<Triangle> flipped = {{0, 2, 1}, {0, 3, 2}, {0, 1, 3}, {2, 3, 1}};
+  CHECK(m.triangles() == flipped);
+  CHECK(signedVolume(m) == doctest::Approx(1.0 / 6.0));
+  CHECK(info.normalSeamEdges.size() == 6);  // every edge of a flat-shaded tetrahedron
+
+  // As a soup: the file's 12 vertices, normals mirrored by the inverse transpose.
+  const RenderMesh soup = readTriangleSoup(path);
+  REQUIRE(soup.positions.size() == 12);
+  CHECK(soup.indices == std::vector<uint32_t>{0, 2, 1, 3, 5, 4, 6, 8, 7, 9, 11, 10});
+  CHECK(soup.normals[0] == glm::vec3(0, 0, -1));
+  CHECK(soup.normals[3] == glm::vec3(0, -1, 0));
+  CHECK(soup.normals[6] == glm::vec3(1, 0, 0));
+  CHECK(soup.normals[9].x == doctest::Approx(-s));
+  CHECK(soup.normals[9].y == doctest::Approx(s));
+  CHECK(glm::length(soup.normals[9]) == doctest::Approx(1.0));
+}
+
+TEST_CASE("gltf: strips and fans without indices, root nodes when there is no scene") {
+  TempDir tmp;
+  // The unit square twice: as a strip (0 1 2 3, every other triangle reversed to keep the
+  // winding) and, one unit higher, as a fan (0 1 3 2 around corner 0).
+  Bytes b;
+  const float strip[4][3] = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {1, 1, 0}};
+  const float fan[4][3] = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}};
+  for (const auto& p : strip)
+    for (float x : p) b.put(x);
+  for (const auto& p : fan)
+    for (float x : p) b.put(x);
+  const std::string gltf =
+      R"({"asset":{"version":"2.0"},
+  "nodes":[{"mesh":0},{"mesh":1,"translation":[0,0,1]}],
+  "meshes":[{"primitives":[{"attributes":{"POSITION":0},"mode":5}]},{"primitives":[{"attributes":{"POSITION":1},"mode":6}]}],
+  "accessors":[{"bufferView":0,"componentType":5126,"count":4,"type":"VEC3","min":[0,0,0],"max":[1,1,0]},
+               {"bufferView":0,"byteOffset":48,"componentType":5126,"count":4,"type":"VEC3","min":[0,0,0],"max":[1,1,0]}],
+  "bufferViews":[{"buffer":0,"byteLength":96}],
+  "buffers":[{"byteLength":96,"uri":"data:application/octet-stream;base64,)" +
+      base64(b.s) + R"("}]})";
+  const std::string path = tmp.write("strips.gltf", gltf);
+  ReadInfo info;
+  const SurfaceMesh m = readMesh(path, {}, &info);
+  CHECK(m.numVertices() == 8);
+  CHECK(m.numComponents() == 2);
+  CHECK(info.rawFaces == 4);
+  CHECK(info.normalSeamEdges.empty());  // no NORMAL attribute
+  const std::vector<Triangle> expected = {{0, 1, 2}, {2, 1, 3}, {5, 6, 4}, {6, 7, 4}};
+  CHECK(m.triangles() == expected);
+  CHECK(m.position(Vertex(6)) == Vec3(1, 1, 1));
+  for (uint32_t f = 0; f < 4; ++f) CHECK(m.faceNormal(Face(f)) == Vec3(0, 0, 1));
+}
+
+TEST_CASE("writers: OBJ and GLB round trip exactly through readTriangleSoup and are deterministic") {
+  TempDir tmp;
+  // Floats that a fixed-precision writer would damage: 0.1, a denormal, a huge value, -0.
+  RenderMesh rm;
+  rm.positions = {{0.1f, -0.0f, 3.4e38f}, {1e-40f, 1.0f / 3.0f, -7.25f}, {123456.789f, 2e-8f, 1.0f}, {5, 6, 7}};
+  rm.normals = {{0, 0, 1}, {0.6f, 0.8f, 0}, {-1, 0, 0}, {1.0f / 3.0f, 2.0f / 3.0f, 2.0f / 3.0f}};
+  rm.indices = {0, 1, 2, 2, 1, 3};
+  for (const char* name : {"m.obj", "m.glb", "M.GLB"}) {
+    CAPTURE(name);
+    const std::string path = tmp.path(name);
+    writeMesh(path, rm);
+    const std::string first = fileBytes(path);
+    writeMesh(path, rm);
+    CHECK(fileBytes(path) == first);
+    const RenderMesh back = readTriangleSoup(path);
+    CHECK(back.positions == rm.positions);
+    CHECK(back.normals == rm.normals);
+    CHECK(back.indices == rm.indices);
+    CHECK(std::bit_cast<uint32_t>(back.positions[0].y) == std::bit_cast<uint32_t>(-0.0f));
+  }
+  // No temporary files are left behind.
+  size_t files = 0;
+  for (const auto& e : fs::directory_iterator(tmp.dir)) files += e.is_regular_file();
+  CHECK(files == 3);
+
+  // The GLB layout: 12-byte header, JSON chunk padded to 4, then the BIN chunk.
+  const std::string glb = fileBytes(tmp.path("m.glb"));
+  REQUIRE(glb.size() > 28);
+  CHECK(glb.compare(0, 4, "glTF") == 0);
+  uint32_t length, jsonLength;
+  std::memcpy(&length, glb.data() + 8, 4);
+  std::memcpy(&jsonLength, glb.data() + 12, 4);
+  CHECK(length == glb.size());
+  CHECK(jsonLength % 4 == 0);
+  CHECK(glb.compare(16, 4, "JSON") == 0);
+  CHECK(glb.find("\"generator\":\"gim\"") != std::string::npos);
+  CHECK(glb.compare(20 + jsonLength + 4, 4, std::string("BIN\0", 4)) == 0);
+}
+
+TEST_CASE("toRenderMesh and readMesh of a written GLB") {
+  TempDir tmp;
+  const std::vector<Vec3> p = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+  const SurfaceMesh tet = SurfaceMesh::build(p, kTetFaces, "tet");
+  const RenderMesh rm = toRenderMesh(tet);
+  CHECK(rm.positions.size() == 4);
+  CHECK(rm.indices == std::vector<uint32_t>{0, 2, 1, 0, 1, 3, 0, 3, 2, 1, 2, 3});
+  for (uint32_t v = 0; v < 4; ++v) CHECK(rm.normals[v] == glm::vec3(tet.vertexNormal(Vertex(v))));
+  // The corner at the origin sees three right angles: its normal is -(1,1,1)/sqrt(3).
+  CHECK(rm.normals[0].x == doctest::Approx(-1 / std::sqrt(3.0)));
+  const std::string path = tmp.path("tet.glb");
+  writeMesh(path, rm);
+  const SurfaceMesh back = readMesh(path);
+  CHECK(back.positions() == p);
+  CHECK(back.triangles() == kTetFaces);
+}
+
+TEST_CASE("readTriangleSoup keeps degenerate triangles and uses face normals where the file has none") {
+  TempDir tmp;
+  // Triangle 2 repeats a vertex: readMesh must reject it, the soup reader must not.
+  const std::string path = tmp.write("soup.off", "OFF\n4 2 0\n0 0 0\n1 0 0\n0 1 0\n2 0 0\n3 0 1 2\n3 0 1 3\n");
+  const RenderMesh soup = readTriangleSoup(path);
+  REQUIRE(soup.positions.size() == 6);  // one vertex per corner
+  CHECK(soup.indices == std::vector<uint32_t>{0, 1, 2, 3, 4, 5});
+  CHECK(soup.normals[0] == glm::vec3(0, 0, 1));
+  CHECK(soup.normals[5] == glm::vec3(0, 0, 0));
+  expectReadError(path, ErrorKind::DegenerateFace, {"face 1"});
+}
+
+TEST_CASE("bad input: every failure names the file and where") {
+  TempDir tmp;
+  const std::string tri = "v 0 0 0\nv 1 0 0\nv 0 1 0\n";
+  // Three faces on the edge 1-2.
+  expectReadError(tmp.write("nm_edge.obj", tri + "v 0 -1 0\nv 0 0 1\nf 1 2 3\nf 2 1 4\nf 1 2 5\n"), ErrorKind::NonManifoldEdge,
+                  {"line 8", "(1, 2)"});
+  // Bowtie: two triangles that touch only at file vertex 3.
+  expectReadError(tmp.write("bowtie.obj", "v 0 0 0\nv 1 0 0\nv 0.5 0.5 0\nv 1 1 0\nv 0 1 0\nf 1 2 3\nf 3 4 5\n"),
+                  ErrorKind::NonManifoldVertex, {"vertex 3"});
+  // The second face runs along 1 -> 2 in the same direction as the first.
+  expectReadError(tmp.write("orient.obj", tri + "v 1 1 1\nf 1 2 3\nf 1 2 4\n"), ErrorKind::InconsistentOrientation,
+                  {"line 6", "line 5"});
+  // Collinear corners; and two distinct file vertices that weld into one.
+  expectReadError(tmp.write("flat.obj", "v 0 0 0\nv 1 0 0\nv 2 0 0\nf 1 2 3\n"), ErrorKind::DegenerateFace, {"line 4"});
+  expectReadError(tmp.write("weld.obj", "v 0 0 0\nv 1 0 0\nv 0 0 0\nf 1 2 3\n"), ErrorKind::DegenerateFace,
+                  {"line 4", "vertex 1"});
+  expectReadError(tmp.write("nan.obj", "v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n"), ErrorKind::NonFinite, {"line 2"});
+  expectReadError(tmp.write("range.obj", tri + "f 1 2 9\n"), ErrorKind::IndexOutOfRange, {"line 4", "9"});
+  expectReadError(tmp.write("relative.obj", tri + "f -1 -2 -4\n"), ErrorKind::IndexOutOfRange, {"line 4", "-4"});
+  expectReadError(tmp.write("zero.obj", tri + "f 0 1 2\n"), ErrorKind::IndexOutOfRange, {"line 4"});
+  expectReadError(tmp.write("normal.obj", tri + "vn 0 0 1\nf 1//1 2//2 3//1\n"), ErrorKind::IndexOutOfRange,
+                  {"line 5", "normal"});
+  expectReadError(tmp.write("number.obj", "v 1.0 abc 2\n"), ErrorKind::Parse, {"line 1", "abc"});
+  expectReadError(tmp.write("number2.obj", tri + "f 1 2 3x\n"), ErrorKind::Parse, {"line 4"});
+  expectReadError(tmp.write("short.obj", tri + "f 1 2\n"), ErrorKind::Parse, {"line 4"});
+  expectReadError(tmp.write("empty.obj", ""), ErrorKind::EmptyMesh, {"empty"});
+  expectReadError(tmp.write("empty.off", ""), ErrorKind::EmptyMesh, {"empty"});
+  expectReadError(tmp.path("missing.obj"), ErrorKind::Io, {"cannot open"});
+  expectReadError(tmp.write("mesh.stl", "solid"), ErrorKind::InvalidArgument, {"'.stl'"});
+  expectReadError(tmp.path("noext"), ErrorKind::InvalidArgument, {"extension"});
+
+  // OFF: the polygon number survives fan splitting (face 1 is the third triangle).
+  expectReadError(tmp.write("poly.off", "OFF\n5 2 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n2 2 0\n4 0 1 2 3\n3 0 2 4\n"),
+                  ErrorKind::DegenerateFace, {"face 1"});
+  expectReadError(tmp.write("trunc.off", "OFF\n4 1 0\n0 0 0\n1 0 0\n"), ErrorKind::Io, {"truncated"});
+  expectReadError(tmp.write("range.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 3\n"), ErrorKind::IndexOutOfRange,
+                  {"face 0", "3"});
+  expectReadError(tmp.write("header.off", "4OFF\n"), ErrorKind::Parse, {"header"});
+
+  // PLY: binary data cut short, bad index, bad header.
+  const std::string le = binaryPly(false);
+  expectReadError(tmp.write("trunc.ply", le.substr(0, le.size() - 3)), ErrorKind::Io, {"truncated", "face"});
+  expectReadError(tmp.write("header_only.ply", plyTetrahedron("binary_big_endian")), ErrorKind::Io, {"truncated", "vertex"});
+  expectReadError(tmp.write("range.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+                                         "property float z\nelement face 1\nproperty list uchar int vertex_indices\n"
+                                         "end_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 5\n"),
+                  ErrorKind::IndexOutOfRange, {"face 0", "5"});
+  expectReadError(tmp.write("bad.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float128 x\nend_header\n"),
+                  ErrorKind::Parse, {"float128"});
+  expectReadError(tmp.write("notply.ply", "hello\n"), ErrorKind::Parse, {"ply"});
+
+  // GLB: cut short, and garbage.
+  RenderMesh rm;
+  rm.positions = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
+  rm.normals = {{0, 0, 1}, {0, 0, 1}, {0, 0, 1}};
+  rm.indices = {0, 1, 2};
+  writeMesh(tmp.path("good.glb"), rm);
+  const std::string glb = fileBytes(tmp.path("good.glb"));
+  expectReadError(tmp.write("trunc.glb", glb.substr(0, glb.size() - 8)), ErrorKind::Io, {"truncated"});
+  expectReadError(tmp.write("tiny.glb", glb.substr(0, 10)), ErrorKind::Parse, {"magic"});
+  expectReadError(tmp.write("garbage.glb", std::string(64, 'x')), ErrorKind::Parse, {"glTF"});
+  std::string badJson = glb;
+  badJson[20] = '#';  // the JSON chunk no longer parses
+  expectReadError(tmp.write("json.glb", badJson), ErrorKind::Parse, {});
+  expectReadError(tmp.write("bad.gltf", "{\"asset\":{\"version\":\"2.0\"},\"accessors\":[{\"bufferView\":0,\"componentType\":5126,"
+                                        "\"count\":1,\"type\":\"VEC3\",\"sparse\":{\"count\":1,\"indices\":{\"bufferView\":0,"
+                                        "\"componentType\":5125},\"values\":{\"bufferView\":0}}}],\"meshes\":[{\"primitives\":"
+                                        "[{\"attributes\":{\"POSITION\":0}}]}],\"nodes\":[{\"mesh\":0}],"
+                                        "\"bufferViews\":[{\"buffer\":0,\"byteLength\":12}],\"buffers\":[{\"byteLength\":12,"
+                                        "\"uri\":\"data:application/octet-stream;base64,AAAAAAAAAAAAAAAA\"}]}"),
+                  ErrorKind::Parse, {"sparse"});
+}
+
+TEST_CASE("writers: bad meshes and unwritable paths fail cleanly") {
+  TempDir tmp;
+  RenderMesh rm;
+  rm.positions = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
+  rm.normals = {{0, 0, 1}, {0, 0, 1}, {0, 0, 1}};
+  rm.indices = {0, 1, 3};
+  const std::string obj = tmp.path("bad.obj");
+  expectError([&] { writeMesh(obj, rm); }, ErrorKind::InvalidArgument, obj, {"index 3"});
+  rm.indices = {0, 1, 2};
+  const std::string stl = tmp.path("out.stl");
+  expectError([&] { writeMesh(stl, rm); }, ErrorKind::InvalidArgument, stl, {"'.stl'"});
+  const std::string nowhere = tmp.path("no/such/folder/out.obj");
+  expectError([&] { writeMesh(nowhere, rm); }, ErrorKind::Io, nowhere, {});
+  // A folder where the file should go: the rename fails and the temporary file is removed.
+  fs::create_directories(tmp.path("taken.obj/inner"));
+  const std::string taken = tmp.path("taken.obj");
+  expectError([&] { writeFileAtomic(taken, "x"); }, ErrorKind::Io, taken, {});
+  size_t entries = 0;
+  for (const auto& e : fs::directory_iterator(tmp.dir)) entries += e.path().filename().string().find(".tmp-") != std::string::npos;
+  CHECK(entries == 0);
+}
+
+TEST_CASE("shared data: glTF samples, fandisk, and a non-manifold STL conversion") {
+  const fs::path data = fs::path(GIM_SOURCE_DIR) / ".." / "shared" / "data";
+  if (!fs::exists(data)) {
+    MESSAGE("shared/data not found; skipped");
+    return;
+  }
+  for (const char* name : {"gltf/BoxTextured/BoxTextured.gltf", "gltf/BoxInterleaved/BoxInterleaved.glb"}) {
+    CAPTURE(name);
+    ReadInfo info;
+    const SurfaceMesh m = readMesh((data / name).string(), {}, &info);
+    CHECK(m.numVertices() == 8);
+    CHECK(m.numFaces() == 12);
+    CHECK(m.boundaryLoops().empty());
+    CHECK(info.rawVertices == 24);
+    CHECK(info.normalSeamEdges.size() == 12);
+  }
+  CHECK(readMesh((data / "gltf/Duck/Duck.glb").string()).numVertices() == 2108);
+  const SurfaceMesh fandisk = readMesh((data / "models/fandisk.off").string());
+  CHECK(fandisk.numVertices() == 6475);
+  CHECK(fandisk.numFaces() == 12946);
+  const std::string block = (data / "models/trimesh_angle_block.obj").string();
+  try {
+    readMesh(block);
+    FAIL("trimesh_angle_block.obj must be rejected");
+  } catch (const Error& e) {
+    const std::string m = e.what();
+    CHECK_MESSAGE((e.kind() == ErrorKind::NonManifoldEdge || e.kind() == ErrorKind::NonManifoldVertex), m);
+    CHECK_MESSAGE(m.rfind(block + ": ", 0) == 0, m);
+    CHECK_MESSAGE(m.find("non-manifold") != std::string::npos, m);
+  }
+}
