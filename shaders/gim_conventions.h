@@ -11,21 +11,23 @@
 // octant k here is the paper's n_{k+1}). Octant k is the sector from direction k to direction
 // k+1, counter-clockwise:
 //
-//            dir 3      dir 2      dir 1
-//           (-1,+1)    ( 0,+1)    (+1,+1)
-//                 \       |       /
-//                  \  o2  |  o1  /
-//                   \     |     /
-//                o3  \    |    /  o0
-//                     \   |   /
-//    dir 4 (-1, 0) ------ s ------ dir 0 (+1, 0)
-//                     /   |   \
-//                o4  /    |    \  o7
-//                   /     |     \
-//                  /  o5  |  o6  \
-//                 /       |       \
-//           (-1,-1)    ( 0,-1)    (+1,-1)
-//            dir 5      dir 6      dir 7
+/*
+ *            dir 3      dir 2      dir 1
+ *           (-1,+1)    ( 0,+1)    (+1,+1)
+ *                 \       |       /
+ *                  \  o2  |  o1  /
+ *                   \     |     /
+ *                o3  \    |    /  o0
+ *                     \   |   /
+ *    dir 4 (-1, 0) ------ s ------ dir 0 (+1, 0)
+ *                     /   |   \
+ *                o4  /    |    \  o7
+ *                   /     |     \
+ *                  /  o5  |  o6  \
+ *                 /       |       \
+ *           (-1,-1)    ( 0,-1)    (+1,-1)
+ *            dir 5      dir 6      dir 7
+ */
 //
 // Quad (x, y) is the cell with corners A = (x, y), B = (x+1, y), C = (x+1, y+1), D = (x, y+1),
 // corner index 0..3 in that order. Its diagonal bit (flags bit 0 of pixel (x, y); unused on
