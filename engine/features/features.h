@@ -14,7 +14,8 @@ struct FeatureOptions {
   // Extra sharp edges given as vertex index pairs (indices of the SurfaceMesh). A pair that is
   // not an edge of the mesh is an error (gim::Error naming the pair).
   std::vector<std::pair<uint32_t, uint32_t>> userEdges;
-  // Boundary edges are never sharp: the boundary is handled by the square's perimeter.
+  // Boundary edges are never sharp (a user pair on the boundary is ignored): the boundary is
+  // handled by the square's perimeter.
 };
 
 struct SharpSegment {
@@ -37,7 +38,12 @@ struct Features {
   bool onFeature(Vertex v) const { return sharpValence[v.idx] > 0; }
 };
 
-// Throws gim::Error on a userEdges pair that is not a mesh edge.
+// Segments are chains of sharp edges that stop at corners, at chain ends (sharp valence 1) and
+// at boundary vertices; chains with none of these are `closed` loops. Open chains are listed
+// first, from the lowest-index stopping vertex (its sharp edges by edge index), then loops from
+// their lowest edge, each starting along halfedge(e, 0).
+// Throws gim::Error on a userEdges pair that is not a mesh edge (InvalidArgument) or names a
+// vertex out of range (IndexOutOfRange), and on sharpAngleDeg outside [0, 180].
 Features detectFeatures(const SurfaceMesh& mesh, const FeatureOptions& options = {});
 
 // Reads a text file of vertex-index pairs ("a b" per line, '#' comments). Throws gim::Error with

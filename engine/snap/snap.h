@@ -1,16 +1,27 @@
 #pragma once
 // Grid alignment to sharp features (paper §3.1), exactly as the paper orders it:
-//  1. corners: each corner moves its closest sample onto itself; a sample closest to several
-//     corners takes the closest one; corner samples never move again;
+//  1. corners: each corner moves its closest sample (of the regular grid; Euclidean in uv, ties
+//     to the lowest sample index) onto itself; a sample closest to several corners takes the
+//     closest one (ties: lowest vertex index); corner samples never move again;
 //  2. edge pass 1: for every intersection of a sharp edge with a grid edge (grid edges as
-//     displaced by step 1), the closer of the grid edge's two end samples is the candidate; each
-//     sample keeps its closest intersection; then all candidates move at once and are marked;
-//  3. edge pass 2: the same, but where the closer end sample was marked (moved) in pass 1 the
-//     other end sample may take the intersection.
-// Samples on the square's boundary slide along their side only (an intersection off their side
-// is projected onto it along the side is not taken: only intersections on the side count); the
-// four image corners never move. Beyond the paper: a move that would make a grid quad fold
-// (non-positive area in the parameter domain, for either triangulation) is refused and counted.
+//     displaced by step 1), the closer of the grid edge's two end samples (ties: lower index) is
+//     the candidate; each sample keeps its closest intersection (ties: lowest mesh edge); then
+//     all candidates move at once, in sample index order, and are marked;
+//  3. edge pass 2: the same against the grid after pass 1, but where the closer end sample was
+//     marked in pass 1 (or is a corner sample) the other end sample may take the intersection.
+// Details the paper leaves open, decided here:
+//  - Intersections at a sharp edge's end that is a corner vertex are ignored (corners are step 1's
+//    business). Intersections within 1e-12 of an already snapped sample are captured: skipped.
+//  - A sharp edge collinear with a grid edge meets it at the two ends of their overlap.
+//  - The four image corners never move. Other samples on the square's border move along their
+//    side only: they take a corner or an intersection only if it lies on their side (within
+//    1e-12; it is then placed exactly on the side), else it is not theirs (a corner whose closest
+//    sample is an image corner or off-side is dropped). For a disk this is where a sharp segment
+//    reaches the border.
+//  - Beyond the paper: a move after which one of the sample's (up to 4) grid quads would not be
+//    strictly convex in uv (every corner cross product > 1e-14, so both triangulations keep
+//    positive area) is refused: the sample stays, unsnapped and unmarked, counted in refusedFold.
+// Cost: O(n^2 + sum over sharp edges of their uv length in grid cells, at least 1).
 #include <cstdint>
 #include <vector>
 
@@ -29,11 +40,12 @@ struct SnapOptions {
 
 struct SnapStats {
   size_t cornersSnapped = 0;
-  size_t cornersDropped = 0;     // corners that lost their sample to a closer corner
+  size_t cornersDropped = 0;     // corners that got no sample: lost it to a closer corner, or
+                                 // their closest sample is an image corner or off their side
   size_t edgePass1 = 0;
   size_t edgePass2 = 0;
   size_t refusedFold = 0;        // moves refused because a quad would fold
-  size_t intersections = 0;      // sharp-edge / grid-edge intersections found (pass 1)
+  size_t intersections = 0;      // (point, grid edge) intersections found by pass 1
 };
 
 struct SampleGrid {
@@ -51,8 +63,18 @@ struct SampleGrid {
 // The regular n x n grid (no snapping): the Gu et al. 2002 baseline.
 SampleGrid regularGrid(int n);
 
-// Deforms the regular grid. `uv` is the per-vertex parameterization in [0,1]^2.
+// Deforms the regular grid. `uv` is the per-vertex parameterization in [0,1]^2. Throws
+// gim::Error: n < 2 or pass2 without pass1 (InvalidArgument), n > 32768 (Resource), uv or
+// features not of this mesh (InvalidArgument), non-finite uv (NonFinite). Deterministic.
 SampleGrid alignGrid(const SurfaceMesh& mesh, const Features& features, const std::vector<Vec2>& uv,
                      int n, const SnapOptions& options = {});
+
+// Quality: the number of (sharp edge, grid edge) intersections farther than `tolerance` from both
+// of the grid edge's samples, i.e. sharp crossings the grid will sample incorrectly (0 is the
+// paper's ideal). A crossing at a sharp vertex counts once per sharp edge there; a sharp edge
+// lying along a grid edge is no crossing.
+size_t countUncapturedCrossings(const SurfaceMesh& mesh, const Features& features,
+                                const std::vector<Vec2>& uv, const SampleGrid& grid,
+                                double tolerance = 1e-9);
 
 }  // namespace gim

@@ -1,0 +1,151 @@
+#include "features/features.h"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <fstream>
+#include <numbers>
+#include <string>
+
+#include "core/error.h"
+
+namespace gim {
+namespace {
+
+// Outgoing sharp half-edges of v, ordered by edge index so that chains start deterministically.
+std::vector<Halfedge> sharpOutgoing(const SurfaceMesh& mesh, const Features& f, Vertex v) {
+  std::vector<Halfedge> out;
+  Halfedge start = mesh.halfedge(v);
+  if (!start.valid()) return out;
+  Halfedge h = start;
+  size_t guard = 0;
+  do {
+    if (f.isSharp(SurfaceMesh::edge(h))) out.push_back(h);
+    h = mesh.nextAroundVertex(h);
+  } while (h != start && ++guard <= mesh.numHalfedges());
+  std::sort(out.begin(), out.end(), [](Halfedge a, Halfedge b) { return a.idx < b.idx; });
+  return out;
+}
+
+// A chain passes through a vertex only when it is interior with exactly two sharp edges.
+bool passThrough(const SurfaceMesh& mesh, const Features& f, Vertex v) {
+  return f.sharpValence[v.idx] == 2 && !mesh.isBoundary(v);
+}
+
+// Follows sharp edges from h until a vertex where chains stop (or back to h for a loop).
+SharpSegment walk(const SurfaceMesh& mesh, Features& f, Halfedge h, int32_t id) {
+  SharpSegment seg;
+  Halfedge first = h;
+  while (true) {
+    seg.halfedges.push_back(h);
+    f.segmentOf[SurfaceMesh::edge(h).idx] = id;
+    Vertex w = mesh.toVertex(h);
+    if (!passThrough(mesh, f, w)) break;
+    Halfedge next;
+    for (Halfedge o : sharpOutgoing(mesh, f, w))
+      if (SurfaceMesh::edge(o) != SurfaceMesh::edge(h)) next = o;
+    if (next == first) {
+      seg.closed = true;
+      break;
+    }
+    if (!next.valid() || f.segmentOf[SurfaceMesh::edge(next).idx] >= 0) break;
+    h = next;
+  }
+  return seg;
+}
+
+}  // namespace
+
+Features detectFeatures(const SurfaceMesh& mesh, const FeatureOptions& options) {
+  if (!(options.sharpAngleDeg >= 0.0 && options.sharpAngleDeg <= 180.0))
+    throw Error(ErrorKind::InvalidArgument,
+                "sharp angle " + std::to_string(options.sharpAngleDeg) + " degrees is outside [0, 180]");
+  Features f;
+  const size_t ne = mesh.numEdges(), nv = mesh.numVertices();
+  f.sharp.assign(ne, 0);
+  f.segmentOf.assign(ne, -1);
+  f.isCorner.assign(nv, 0);
+  f.sharpValence.assign(nv, 0);
+
+  const double threshold = options.sharpAngleDeg * std::numbers::pi / 180.0;
+  for (uint32_t e = 0; e < ne; ++e)
+    if (!mesh.isBoundary(Edge(e)) && mesh.dihedralAngle(Edge(e)) > threshold) f.sharp[e] = 1;
+
+  for (size_t i = 0; i < options.userEdges.size(); ++i) {
+    auto [a, b] = options.userEdges[i];
+    std::string where = "user edge " + std::to_string(i + 1) + " (" + std::to_string(a) + " " + std::to_string(b) + ")";
+    if (a >= nv || b >= nv)
+      throw Error(ErrorKind::IndexOutOfRange, where + ": vertex index out of range (" + std::to_string(nv) + " vertices)");
+    Halfedge h = a == b ? Halfedge() : mesh.findHalfedge(Vertex(a), Vertex(b));
+    if (!h.valid()) throw Error(ErrorKind::InvalidArgument, where + ": not an edge of the mesh");
+    Edge e = SurfaceMesh::edge(h);
+    if (!mesh.isBoundary(e)) f.sharp[e.idx] = 1;
+  }
+
+  for (uint32_t e = 0; e < ne; ++e) {
+    if (!f.sharp[e]) continue;
+    ++f.numSharpEdges;
+    for (int i = 0; i < 2; ++i) {
+      uint8_t& val = f.sharpValence[mesh.toVertex(mesh.halfedge(Edge(e), i)).idx];
+      if (val < 255) ++val;
+    }
+  }
+  for (uint32_t v = 0; v < nv; ++v) {
+    if (f.sharpValence[v] > 2) {
+      f.isCorner[v] = 1;
+      f.corners.push_back(Vertex(v));
+    }
+  }
+
+  // Open chains start at the lowest-index stopping vertex; what is left are closed loops.
+  for (uint32_t v = 0; v < nv; ++v) {
+    if (f.sharpValence[v] == 0 || passThrough(mesh, f, Vertex(v))) continue;
+    for (Halfedge h : sharpOutgoing(mesh, f, Vertex(v))) {
+      if (f.segmentOf[SurfaceMesh::edge(h).idx] >= 0) continue;
+      f.segments.push_back(walk(mesh, f, h, int32_t(f.segments.size())));
+    }
+  }
+  for (uint32_t e = 0; e < ne; ++e) {
+    if (!f.sharp[e] || f.segmentOf[e] >= 0) continue;
+    f.segments.push_back(walk(mesh, f, mesh.halfedge(Edge(e), 0), int32_t(f.segments.size())));
+  }
+  return f;
+}
+
+std::vector<std::pair<uint32_t, uint32_t>> readEdgeList(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw Error(ErrorKind::Io, path + ": cannot open edge list");
+  std::vector<std::pair<uint32_t, uint32_t>> edges;
+  std::string line;
+  size_t lineNo = 0;
+  while (std::getline(in, line)) {
+    ++lineNo;
+    if (auto hash = line.find('#'); hash != std::string::npos) line.resize(hash);
+    const char* p = line.data();
+    const char* end = p + line.size();
+    auto skipSpace = [&] {
+      while (p < end && (*p == ' ' || *p == '\t' || *p == '\r')) ++p;
+    };
+    auto fail = [&](const std::string& what) {
+      return Error(ErrorKind::Parse, path + ": line " + std::to_string(lineNo) + ": " + what);
+    };
+    skipSpace();
+    if (p == end) continue;
+    uint32_t v[2];
+    for (int i = 0; i < 2; ++i) {
+      skipSpace();
+      auto [next, ec] = std::from_chars(p, end, v[i]);
+      if (ec == std::errc::result_out_of_range) throw fail("vertex index out of range");
+      if (ec != std::errc() || (next < end && *next != ' ' && *next != '\t' && *next != '\r'))
+        throw fail("expected two non-negative vertex indices");
+      p = next;
+    }
+    skipSpace();
+    if (p != end) throw fail("expected two vertex indices, found more");
+    edges.emplace_back(v[0], v[1]);
+  }
+  if (in.bad()) throw Error(ErrorKind::Io, path + ": read error");
+  return edges;
+}
+
+}  // namespace gim

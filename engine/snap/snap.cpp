@@ -1,0 +1,347 @@
+#include "snap/snap.h"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <tuple>
+
+#include "core/error.h"
+
+namespace gim {
+
+namespace {
+
+constexpr double kOnSide = 1e-12;    // a point this close to a side lies on it
+constexpr double kCaptured = 1e-12;  // an intersection this close to a snapped sample is captured
+constexpr double kConvex = 1e-14;    // smallest corner cross product of a valid quad
+constexpr double kParam = 1e-12;     // tolerance on segment parameters
+constexpr int kMaxN = 32768;
+
+double cross(Vec2 a, Vec2 b) { return a.x * b.y - a.y * b.x; }
+
+// Where sharp segment a-b meets grid segment s-t, as parameters along a-b (0 = a, 1 = b).
+// A crossing gives one parameter; a collinear overlap gives the overlap's two ends (one if it
+// is a single point) and sets `collinear`. Parameters within kParam of an end are snapped to it.
+int intersect(Vec2 a, Vec2 b, Vec2 s, Vec2 t, double out[2], bool& collinear) {
+  collinear = false;
+  Vec2 r = b - a, d = t - s, w = s - a;
+  double rr = glm::dot(r, r), dd = glm::dot(d, d);
+  if (!(rr > 0.0) || !(dd > 0.0)) return 0;
+  auto snapEnds = [](double x) { return x <= kParam ? 0.0 : x >= 1.0 - kParam ? 1.0 : x; };
+  double denom = cross(r, d);
+  if (std::abs(denom) > kParam * std::sqrt(rr * dd)) {
+    double tp = cross(w, d) / denom;  // along a-b
+    double sp = cross(w, r) / denom;  // along s-t
+    if (tp < -kParam || tp > 1.0 + kParam || sp < -kParam || sp > 1.0 + kParam) return 0;
+    out[0] = snapEnds(tp);
+    return 1;
+  }
+  if (std::abs(cross(w, r)) > kParam * std::sqrt(rr)) return 0;  // parallel, apart
+  collinear = true;
+  double t0 = glm::dot(w, r) / rr, t1 = glm::dot(t - a, r) / rr;
+  double lo = std::max(0.0, std::min(t0, t1)), hi = std::min(1.0, std::max(t0, t1));
+  if (lo > hi + kParam) return 0;
+  out[0] = snapEnds(lo);
+  if (hi - lo <= kParam) return 1;
+  out[1] = snapEnds(hi);
+  return 2;
+}
+
+// Largest displacement (per coordinate) of any sample from its regular position.
+double gridReach(const SampleGrid& g) {
+  double reach = 0.0;
+  for (int y = 0; y < g.n; ++y)
+    for (int x = 0; x < g.n; ++x) {
+      Vec2 d = glm::abs(g.uv[g.index(x, y)] - g.regular(x, y));
+      reach = std::max(reach, std::max(d.x, d.y));
+    }
+  return reach;
+}
+
+// Calls f(s, t) for every grid edge (s < t) that can meet the box [lo, hi] when no sample is
+// farther than `reach` from its regular position.
+template <class F>
+void gridEdgesNear(const SampleGrid& g, Vec2 lo, Vec2 hi, double reach, F&& f) {
+  const double m = g.n - 1;
+  auto first = [&](double c) { return int(std::clamp(std::floor((c - reach) * m) - 1.0, 0.0, m)); };
+  auto last = [&](double c) { return int(std::clamp(std::floor((c + reach) * m) + 1.0, 0.0, m)); };
+  const int x0 = first(lo.x), x1 = last(hi.x), y0 = first(lo.y), y1 = last(hi.y);
+  for (int y = y0; y <= y1; ++y)
+    for (int x = x0; x <= x1; ++x) {
+      if (x + 1 < g.n) f(g.index(x, y), g.index(x + 1, y));
+      if (y + 1 < g.n) f(g.index(x, y), g.index(x, y + 1));
+    }
+}
+
+// Calls f(params, count, collinear, s, t) with the intersections of segment a-b with every grid
+// edge s-t (see intersect()). The segment is cut into pieces about one cell long, each searching
+// the grid edges near its own box, so that a long diagonal costs its length, not its bounding
+// box; each intersection is reported by the one piece whose parameter range holds it.
+template <class F>
+void intersectGrid(const SampleGrid& g, Vec2 a, Vec2 b, double reach, F&& f) {
+  Vec2 cells = glm::abs(b - a) * double(g.n - 1);
+  const int pieces = int(std::clamp(std::ceil(std::max(cells.x, cells.y)), 1.0, double(4 * g.n)));
+  for (int i = 0; i < pieces; ++i) {
+    const double t0 = double(i) / pieces, t1 = double(i + 1) / pieces;
+    const bool lastPiece = i + 1 == pieces;
+    Vec2 p0 = a + (b - a) * t0, p1 = lastPiece ? b : a + (b - a) * t1;
+    gridEdgesNear(g, glm::min(p0, p1), glm::max(p0, p1), reach, [&](size_t s, size_t t) {
+      double params[2], mine[2];
+      bool collinear;
+      int k = intersect(a, b, g.uv[s], g.uv[t], params, collinear), count = 0;
+      for (int j = 0; j < k; ++j)
+        if (params[j] >= t0 && (params[j] < t1 || lastPiece)) mine[count++] = params[j];
+      if (count > 0) f(mine, count, collinear, s, t);
+    });
+  }
+}
+
+struct Hit {
+  Vec2 p;
+  uint32_t s, t;  // grid edge end samples, s < t
+  uint32_t edge;  // mesh edge
+};
+
+class Aligner {
+public:
+  Aligner(const SurfaceMesh& mesh, const Features& features, const std::vector<Vec2>& uv, SampleGrid& grid)
+      : mesh_(mesh), features_(features), uv_(uv), g_(grid), n_(grid.n), fixed_(size_t(n_) * size_t(n_), 0) {
+    for (uint32_t s : {index(0, 0), index(n_ - 1, 0), index(0, n_ - 1), index(n_ - 1, n_ - 1)}) fixed_[s] = 1;
+  }
+
+  void corners();
+  void edgePass(uint8_t pass);
+
+private:
+  uint32_t index(int x, int y) const { return uint32_t(g_.index(x, y)); }
+  int xOf(uint32_t s) const { return int(s % uint32_t(n_)); }
+  int yOf(uint32_t s) const { return int(s / uint32_t(n_)); }
+  bool isImageCorner(uint32_t s) const {
+    int x = xOf(s), y = yOf(s);
+    return (x == 0 || x == n_ - 1) && (y == 0 || y == n_ - 1);
+  }
+
+  // Whether sample s may be moved to p: not fixed, and a boundary sample only along its side.
+  bool canTake(uint32_t s, Vec2 p) const {
+    if (fixed_[s]) return false;
+    int x = xOf(s), y = yOf(s);
+    if (x == 0 && std::abs(p.x) >= kOnSide) return false;
+    if (x == n_ - 1 && std::abs(p.x - 1.0) >= kOnSide) return false;
+    if (y == 0 && std::abs(p.y) >= kOnSide) return false;
+    if (y == n_ - 1 && std::abs(p.y - 1.0) >= kOnSide) return false;
+    return true;
+  }
+  Vec2 ontoSide(uint32_t s, Vec2 p) const {
+    int x = xOf(s), y = yOf(s);
+    if (x == 0) p.x = 0.0;
+    if (x == n_ - 1) p.x = 1.0;
+    if (y == 0) p.y = 0.0;
+    if (y == n_ - 1) p.y = 1.0;
+    return p;
+  }
+
+  bool quadConvex(int x, int y) const {
+    if (x < 0 || y < 0 || x >= n_ - 1 || y >= n_ - 1) return true;
+    const Vec2 q[4] = {g_.uv[index(x, y)], g_.uv[index(x + 1, y)], g_.uv[index(x + 1, y + 1)], g_.uv[index(x, y + 1)]};
+    for (int i = 0; i < 4; ++i)
+      if (!(cross(q[(i + 1) % 4] - q[i], q[(i + 2) % 4] - q[(i + 1) % 4]) > kConvex)) return false;
+    return true;
+  }
+  // Moves s to p unless one of its (up to 4) quads would stop being strictly convex.
+  bool tryMove(uint32_t s, Vec2 p) {
+    Vec2 old = g_.uv[s];
+    g_.uv[s] = p;
+    int x = xOf(s), y = yOf(s);
+    if (quadConvex(x - 1, y - 1) && quadConvex(x, y - 1) && quadConvex(x - 1, y) && quadConvex(x, y)) return true;
+    g_.uv[s] = old;
+    ++g_.stats.refusedFold;
+    return false;
+  }
+
+  std::vector<Hit> intersections() const;
+
+  const SurfaceMesh& mesh_;
+  const Features& features_;
+  const std::vector<Vec2>& uv_;
+  SampleGrid& g_;
+  int n_;
+  std::vector<uint8_t> fixed_;  // image corners, corner samples, samples marked by an edge pass
+};
+
+void Aligner::corners() {
+  struct Claim {
+    double dist;
+    uint32_t vertex;
+  };
+  std::vector<std::pair<uint32_t, Claim>> claims;  // (sample, corner)
+  const double m = n_ - 1;
+  for (Vertex v : features_.corners) {
+    Vec2 q = uv_[v.idx];
+    // The closest regular sample: one of the four around q (ties: lowest sample index).
+    int x0 = int(std::clamp(std::floor(q.x * m), 0.0, m)), y0 = int(std::clamp(std::floor(q.y * m), 0.0, m));
+    uint32_t best = kInvalid;
+    double bestDist = 0.0;
+    for (int y = y0; y <= std::min(y0 + 1, n_ - 1); ++y) {
+      for (int x = x0; x <= std::min(x0 + 1, n_ - 1); ++x) {
+        double d = glm::distance(q, g_.regular(x, y));
+        uint32_t s = index(x, y);
+        if (best == kInvalid || d < bestDist || (d == bestDist && s < best)) best = s, bestDist = d;
+      }
+    }
+    if (isImageCorner(best) || !canTake(best, q)) {
+      ++g_.stats.cornersDropped;
+      continue;
+    }
+    claims.push_back({best, {bestDist, v.idx}});
+  }
+  std::sort(claims.begin(), claims.end(), [](const auto& a, const auto& b) {
+    if (a.first != b.first) return a.first < b.first;
+    if (a.second.dist != b.second.dist) return a.second.dist < b.second.dist;
+    return a.second.vertex < b.second.vertex;
+  });
+  for (size_t i = 0; i < claims.size(); ++i) {
+    if (i > 0 && claims[i].first == claims[i - 1].first) {
+      ++g_.stats.cornersDropped;
+      continue;
+    }
+    uint32_t s = claims[i].first, v = claims[i].second.vertex;
+    if (!tryMove(s, ontoSide(s, uv_[v]))) continue;
+    g_.kind[s] = SnapKind::Corner;
+    g_.feature[s] = v;
+    g_.pass[s] = 1;
+    fixed_[s] = 1;
+    ++g_.stats.cornersSnapped;
+  }
+}
+
+// Every (intersection point, grid edge) pair of a sharp edge with the current grid, except
+// points at a sharp edge's corner end.
+std::vector<Hit> Aligner::intersections() const {
+  const double reach = gridReach(g_);
+  std::vector<Hit> hits;
+  for (uint32_t e = 0; e < mesh_.numEdges(); ++e) {
+    if (!features_.sharp[e]) continue;
+    Halfedge h = mesh_.halfedge(Edge(e), 0);
+    Vertex va = mesh_.fromVertex(h), vb = mesh_.toVertex(h);
+    Vec2 a = uv_[va.idx], b = uv_[vb.idx];
+    intersectGrid(g_, a, b, reach, [&](const double* params, int k, bool, size_t s, size_t t) {
+      for (int i = 0; i < k; ++i) {
+        if ((params[i] == 0.0 && features_.isCorner[va.idx]) || (params[i] == 1.0 && features_.isCorner[vb.idx])) continue;
+        Vec2 p = params[i] == 0.0 ? a : params[i] == 1.0 ? b : a + (b - a) * params[i];
+        hits.push_back({p, uint32_t(s), uint32_t(t), e});
+      }
+    });
+  }
+  return hits;
+}
+
+void Aligner::edgePass(uint8_t pass) {
+  std::vector<Hit> hits = intersections();
+  if (pass == 2) g_.stats.intersections = hits.size();
+
+  struct Best {
+    double dist;
+    Vec2 p;
+    uint32_t edge;
+  };
+  std::vector<uint32_t> slot(size_t(n_) * size_t(n_), kInvalid);
+  std::vector<std::pair<uint32_t, Best>> best;  // (sample, its closest intersection)
+  auto offer = [&](uint32_t s, const Hit& hit) {
+    if (!canTake(s, hit.p)) return;
+    Best b{glm::distance(g_.uv[s], hit.p), hit.p, hit.edge};
+    if (slot[s] == kInvalid) {
+      slot[s] = uint32_t(best.size());
+      best.push_back({s, b});
+      return;
+    }
+    // Closest first; ties: lowest mesh edge, then lowest point, so hit order never matters.
+    auto key = [](const Best& x) { return std::tuple(x.dist, x.edge, x.p.x, x.p.y); };
+    Best& cur = best[slot[s]].second;
+    if (key(b) < key(cur)) cur = b;
+  };
+  auto snapped = [&](uint32_t s) { return g_.kind[s] != SnapKind::None; };
+  for (const Hit& hit : hits) {
+    double ds = glm::distance(g_.uv[hit.s], hit.p), dt = glm::distance(g_.uv[hit.t], hit.p);
+    if ((snapped(hit.s) && ds < kCaptured) || (snapped(hit.t) && dt < kCaptured)) continue;
+    uint32_t closer = dt < ds ? hit.t : hit.s, other = closer == hit.s ? hit.t : hit.s;
+    if (!fixed_[closer]) offer(closer, hit);
+    else if (pass == 3 && (g_.pass[closer] == 2 || g_.kind[closer] == SnapKind::Corner)) offer(other, hit);
+  }
+
+  std::sort(best.begin(), best.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  for (const auto& [s, b] : best) {
+    if (!tryMove(s, ontoSide(s, b.p))) continue;
+    g_.kind[s] = SnapKind::Edge;
+    g_.feature[s] = b.edge;
+    g_.pass[s] = pass;
+    fixed_[s] = 1;
+    ++(pass == 2 ? g_.stats.edgePass1 : g_.stats.edgePass2);
+  }
+}
+
+void checkGridSize(int n) {
+  if (n < 2) throw Error(ErrorKind::InvalidArgument, "grid size " + std::to_string(n) + " is too small (at least 2)");
+  if (n > kMaxN)
+    throw Error(ErrorKind::Resource, "grid size " + std::to_string(n) + " is too large (at most " + std::to_string(kMaxN) + ")");
+}
+
+}  // namespace
+
+SampleGrid regularGrid(int n) {
+  checkGridSize(n);
+  SampleGrid g;
+  g.n = n;
+  const size_t count = size_t(n) * size_t(n);
+  g.uv.resize(count);
+  for (int y = 0; y < n; ++y)
+    for (int x = 0; x < n; ++x) g.uv[g.index(x, y)] = g.regular(x, y);
+  g.kind.assign(count, SnapKind::None);
+  g.feature.assign(count, kInvalid);
+  g.pass.assign(count, 0);
+  return g;
+}
+
+SampleGrid alignGrid(const SurfaceMesh& mesh, const Features& features, const std::vector<Vec2>& uv, int n,
+                     const SnapOptions& options) {
+  checkGridSize(n);
+  if (uv.size() != mesh.numVertices())
+    throw Error(ErrorKind::InvalidArgument, "alignGrid: " + std::to_string(uv.size()) + " uv for " +
+                                                std::to_string(mesh.numVertices()) + " vertices");
+  if (features.sharp.size() != mesh.numEdges() || features.isCorner.size() != mesh.numVertices())
+    throw Error(ErrorKind::InvalidArgument, "alignGrid: features belong to another mesh");
+  if (options.pass2 && !options.pass1) throw Error(ErrorKind::InvalidArgument, "alignGrid: edge pass 2 requires pass 1");
+  for (size_t v = 0; v < uv.size(); ++v)
+    if (!std::isfinite(uv[v].x) || !std::isfinite(uv[v].y))
+      throw Error(ErrorKind::NonFinite, "alignGrid: vertex " + std::to_string(v) + ": non-finite uv");
+
+  SampleGrid grid = regularGrid(n);
+  Aligner aligner(mesh, features, uv, grid);
+  if (options.corners) aligner.corners();
+  if (options.pass1) aligner.edgePass(2);
+  if (options.pass2) aligner.edgePass(3);
+  return grid;
+}
+
+size_t countUncapturedCrossings(const SurfaceMesh& mesh, const Features& features, const std::vector<Vec2>& uv,
+                                const SampleGrid& grid, double tolerance) {
+  if (uv.size() != mesh.numVertices() || features.sharp.size() != mesh.numEdges() || grid.n < 2 ||
+      grid.uv.size() != size_t(grid.n) * size_t(grid.n))
+    throw Error(ErrorKind::InvalidArgument, "countUncapturedCrossings: mismatched mesh, uv, features or grid");
+  const double reach = gridReach(grid);
+  size_t count = 0;
+  for (uint32_t e = 0; e < mesh.numEdges(); ++e) {
+    if (!features.sharp[e]) continue;
+    Halfedge h = mesh.halfedge(Edge(e), 0);
+    Vec2 a = uv[mesh.fromVertex(h).idx], b = uv[mesh.toVertex(h).idx];
+    intersectGrid(grid, a, b, reach, [&](const double* params, int k, bool collinear, size_t s, size_t t) {
+      if (collinear) return;  // running along a grid edge is sampled correctly
+      for (int i = 0; i < k; ++i) {
+        Vec2 p = a + (b - a) * params[i];
+        if (glm::distance(p, grid.uv[s]) > tolerance && glm::distance(p, grid.uv[t]) > tolerance) ++count;
+      }
+    });
+  }
+  return count;
+}
+
+}  // namespace gim

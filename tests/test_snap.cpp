@@ -1,0 +1,483 @@
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <string>
+
+#include "core/error.h"
+#include "features/features.h"
+#include "scenes/scenes.h"
+#include "snap/snap.h"
+
+using namespace gim;
+
+namespace {
+
+double cross(Vec2 a, Vec2 b) { return a.x * b.y - a.y * b.x; }
+
+bool allQuadsConvex(const SampleGrid& g) {
+  for (int y = 0; y + 1 < g.n; ++y)
+    for (int x = 0; x + 1 < g.n; ++x) {
+      const Vec2 q[4] = {g.uv[g.index(x, y)], g.uv[g.index(x + 1, y)], g.uv[g.index(x + 1, y + 1)], g.uv[g.index(x, y + 1)]};
+      for (int i = 0; i < 4; ++i)
+        if (!(cross(q[(i + 1) % 4] - q[i], q[(i + 2) % 4] - q[(i + 1) % 4]) > 0.0)) return false;
+    }
+  return true;
+}
+
+bool boundaryOnSides(const SampleGrid& g) {
+  const int m = g.n - 1;
+  for (int i = 0; i <= m; ++i) {
+    if (g.uv[g.index(i, 0)].y != 0.0 || g.uv[g.index(i, m)].y != 1.0) return false;
+    if (g.uv[g.index(0, i)].x != 0.0 || g.uv[g.index(m, i)].x != 1.0) return false;
+  }
+  return g.uv[g.index(0, 0)] == Vec2(0, 0) && g.uv[g.index(m, 0)] == Vec2(1, 0) && g.uv[g.index(0, m)] == Vec2(0, 1) &&
+         g.uv[g.index(m, m)] == Vec2(1, 1);
+}
+
+// Brute force, independent of the library: sharp edges that cross a grid edge (not along it) at
+// a point farther than 1e-9 from both of its samples.
+size_t bruteCrossings(const SurfaceMesh& mesh, const Features& f, const std::vector<Vec2>& uv, const SampleGrid& g) {
+  size_t count = 0;
+  for (uint32_t e = 0; e < mesh.numEdges(); ++e) {
+    if (!f.isSharp(Edge(e))) continue;
+    Vec2 a = uv[mesh.fromVertex(mesh.halfedge(Edge(e), 0)).idx], b = uv[mesh.toVertex(mesh.halfedge(Edge(e), 0)).idx];
+    for (int y = 0; y < g.n; ++y)
+      for (int x = 0; x < g.n; ++x)
+        for (int dir = 0; dir < 2; ++dir) {
+          int x2 = x + (dir == 0), y2 = y + (dir == 1);
+          if (x2 >= g.n || y2 >= g.n) continue;
+          Vec2 s = g.uv[g.index(x, y)], t = g.uv[g.index(x2, y2)];
+          double den = cross(b - a, t - s);
+          // Parallel (a grid edge along a ridge whose samples both snapped onto it): no crossing.
+          if (std::abs(den) <= 1e-9 * glm::length(b - a) * glm::length(t - s)) continue;
+          double ta = cross(s - a, t - s) / den, ts = cross(s - a, b - a) / den;
+          if (ta < -1e-12 || ta > 1 + 1e-12 || ts < -1e-12 || ts > 1 + 1e-12) continue;
+          Vec2 p = a + (b - a) * ta;
+          if (glm::distance(p, s) > 1e-9 && glm::distance(p, t) > 1e-9) ++count;
+        }
+  }
+  return count;
+}
+
+// The Figure 4 patch (scenes.h): apex c = (0.42, 0.57), ridge ends B = (0.16, 0), R = (1, 0.65),
+// T = (0.89, 1), L = (0, 0.35); mesh vertices 0 = c, 1 = B, 3 = R, 5 = T, 7 = L.
+const Vec2 kC(0.42, 0.57), kB(0.16, 0.0), kR(1.0, 0.65), kT(0.89, 1.0), kL(0.0, 0.35);
+// Points of the ridge c -> e on the line x = const or y = const, computed from the line equation.
+Vec2 ridgeAtX(Vec2 e, double x) { return Vec2(x, kC.y + (e.y - kC.y) * (x - kC.x) / (e.x - kC.x)); }
+Vec2 ridgeAtY(Vec2 e, double y) { return Vec2(kC.x + (e.x - kC.x) * (y - kC.y) / (e.y - kC.y), y); }
+
+struct Expected {
+  int x, y;
+  Vec2 p;
+  uint32_t ridgeEnd;  // mesh vertex at the ridge's border end: the sample's edge is (0, ridgeEnd)
+  uint8_t pass;
+};
+
+// Hand derivation for the 9 x 9 grid (spacing h = 1/8, sample (x, y) at (x, y) / 8, index 9y + x).
+//
+// Corner pass: c * 8 = (3.36, 4.56) rounds to sample (3, 5) (index 48), which moves onto c.
+// Its four grid edges now end at c, so each ridge meets them only at c (a corner end: ignored);
+// every other grid edge is still on the lines x = i/8, y = j/8.
+//
+// Edge pass 1: the 25 crossings of the ridges with those lines, with the closer end sample:
+//   ridge cB, x(y) = 0.16 + 0.26 y / 0.57:
+//    1 B (0.16, 0)             bottom side (1,0)-(2,0): (1,0) at 0.035  -> takes it (on its side)
+//    2 y=1/8 x=0.217018        row 1 (1,1)-(2,1):       (2,1) at 0.0330
+//    3 x=1/4 y=0.197308        col 2 (2,1)-(2,2):       (2,2) at 0.0527
+//    4 y=1/4 x=0.274035        row 2 (2,2)-(3,2):       (2,2) at 0.0240 -> better than 3
+//    5 y=3/8 x=0.331053        row 3 (2,3)-(3,3):       (3,3) at 0.0439
+//    6 x=3/8 y=0.471346        col 3 (3,3)-(3,4):       (3,4) at 0.0287
+//    7 y=1/2 x=0.388070        row 4 (3,4)-(4,4):       (3,4) at 0.0131 -> better than 6
+//   ridge cR, y(x) = 0.57 + 0.08 (x - 0.42) / 0.58:
+//    8 x=1/2 y=0.581034        col 4 (4,4)-(4,5):       (4,5) at 0.0440 (loses to 14)
+//    9 x=5/8 y=0.598276        col 5 (5,4)-(5,5):       (5,5) at 0.0267
+//   10 x=3/4 y=0.615517        col 6 (6,4)-(6,5):       (6,5) at 0.0095
+//   11 y=5/8 x=0.818750        row 5 (6,5)-(7,5):       (7,5) at 0.0563
+//   12 x=7/8 y=0.632759        col 7 (7,5)-(7,6):       (7,5) at 0.0078 -> better than 11
+//   13 R (1, 0.65)             right side (8,5)-(8,6):  (8,5) at 0.025  -> takes it
+//   ridge cT, y(x) = 0.57 + 0.43 (x - 0.42) / 0.47 (its crossing of y = 5/8 is on (3,5)-(4,5),
+//   which now starts at c: no crossing there):
+//   14 x=1/2 y=0.643191        col 4 (4,5)-(4,6):       (4,5) at 0.0182 -> better than 8
+//   15 y=3/4 x=0.616744        row 6 (4,6)-(5,6):       (5,6) at 0.0083
+//   16 x=5/8 y=0.757553        col 5 (5,6)-(5,7):       (5,6) at 0.0076 -> better than 15
+//   17 x=3/4 y=0.871915        col 6 (6,6)-(6,7):       (6,7) at 0.0031
+//   18 y=7/8 x=0.753372        row 7 (6,7)-(7,7):       (6,7) at 0.0034 (worse than 17)
+//   19 x=7/8 y=0.986277        col 7 (7,7)-(7,8):       (7,8) at 0.0137, a top sample: off its side
+//   20 T (0.89, 1)             top side (7,8)-(8,8):    (7,8) at 0.015  -> takes it
+//   ridge cL, y(x) = 0.35 + 0.22 x / 0.42 (its crossing of x = 3/8 is on (3,4)-(3,5): none):
+//   21 L (0, 0.35)             left side (0,2)-(0,3):   (0,3) at 0.025  -> takes it
+//   22 y=3/8 x=0.047727        row 3 (0,3)-(1,3):       (0,3) at 0.0477 (worse than 21)
+//   23 x=1/8 y=0.415476        col 1 (1,3)-(1,4):       (1,3) at 0.0405
+//   24 x=1/4 y=0.480952        col 2 (2,3)-(2,4):       (2,4) at 0.0190
+//   25 y=1/2 x=0.286364        row 4 (2,4)-(3,4):       (2,4) at 0.0364 (worse than 24)
+// 16 samples move; no quad folds (every move is less than half a cell, and neighbours that move
+// together move along the same ridge).
+//
+// Edge pass 2: recomputed against that grid, every crossing is at a moved sample (captured;
+// grid edges between two samples on one ridge are collinear with it) except crossing 8: the grid
+// edge (4,4)-(4,5) now runs from (0.5, 0.5) to (0.5, 0.643191) and still crosses cR at y =
+// 0.581034, closer to (4,5) (0.0622, marked in pass 1) than to (4,4) (0.0810). So the
+// second-closest (4,4) takes it: the one pass-2 move.
+//
+// Remaining crossings of grid-edge interiors: 27 on the regular grid (the 25 above, and cT, cL
+// crossing the two regular edges at (3,5) that the corner move takes away), 25 after the corner
+// pass, 1 (crossing 8) after pass 1, 0 after pass 2.
+const Expected kCornerSample{3, 5, kC, 0, 1};
+const Expected kPass1[16] = {
+    {1, 0, kB, 1, 2},
+    {2, 1, ridgeAtY(kB, 0.125), 1, 2},
+    {2, 2, ridgeAtY(kB, 0.25), 1, 2},
+    {0, 3, kL, 7, 2},
+    {1, 3, ridgeAtX(kL, 0.125), 7, 2},
+    {3, 3, ridgeAtY(kB, 0.375), 1, 2},
+    {2, 4, ridgeAtX(kL, 0.25), 7, 2},
+    {3, 4, ridgeAtY(kB, 0.5), 1, 2},
+    {4, 5, ridgeAtX(kT, 0.5), 5, 2},
+    {5, 5, ridgeAtX(kR, 0.625), 3, 2},
+    {6, 5, ridgeAtX(kR, 0.75), 3, 2},
+    {7, 5, ridgeAtX(kR, 0.875), 3, 2},
+    {8, 5, kR, 3, 2},
+    {5, 6, ridgeAtX(kT, 0.625), 5, 2},
+    {6, 7, ridgeAtX(kT, 0.75), 5, 2},
+    {7, 8, kT, 5, 2},
+};
+const Expected kPass2{4, 4, ridgeAtX(kR, 0.5), 3, 3};
+
+struct Figure4 {
+  SurfaceMesh mesh = scenes::figure4Patch(1);
+  Features features = detectFeatures(mesh);
+  std::vector<Vec2> uv = scenes::projectionUv(mesh);
+  uint32_t edgeTo(uint32_t end) const { return SurfaceMesh::edge(mesh.findHalfedge(Vertex(0), Vertex(end))).idx; }
+};
+
+// Checks that exactly the expected samples moved, where, and to what.
+void checkGrid(const Figure4& f, const SampleGrid& g, const std::vector<Expected>& moved) {
+  std::vector<int> expectedAt(size_t(g.n) * size_t(g.n), -1);
+  for (size_t i = 0; i < moved.size(); ++i) expectedAt[g.index(moved[i].x, moved[i].y)] = int(i);
+  for (int y = 0; y < g.n; ++y)
+    for (int x = 0; x < g.n; ++x) {
+      CAPTURE(x);
+      CAPTURE(y);
+      size_t s = g.index(x, y);
+      if (expectedAt[s] < 0) {
+        CHECK(g.uv[s] == g.regular(x, y));
+        CHECK(g.kind[s] == SnapKind::None);
+        CHECK(g.feature[s] == kInvalid);
+        CHECK(g.pass[s] == 0);
+        continue;
+      }
+      const Expected& e = moved[size_t(expectedAt[s])];
+      CHECK(g.uv[s].x == doctest::Approx(e.p.x).epsilon(1e-12));
+      CHECK(g.uv[s].y == doctest::Approx(e.p.y).epsilon(1e-12));
+      CHECK(std::abs(g.uv[s].x - e.p.x) < 1e-12);
+      CHECK(std::abs(g.uv[s].y - e.p.y) < 1e-12);
+      CHECK(g.pass[s] == e.pass);
+      if (e.pass == 1) {
+        CHECK(g.kind[s] == SnapKind::Corner);
+        CHECK(g.feature[s] == 0u);
+        CHECK(g.uv[s] == kC);
+      } else {
+        CHECK(g.kind[s] == SnapKind::Edge);
+        CHECK(g.feature[s] == f.edgeTo(e.ridgeEnd));
+      }
+    }
+}
+
+SnapOptions stages(bool corners, bool pass1, bool pass2) {
+  SnapOptions o;
+  o.corners = corners;
+  o.pass1 = pass1;
+  o.pass2 = pass2;
+  return o;
+}
+
+// Flat 4 x 4-cell grid (vertex (x, y) = 5y + x at (x, y) / 4) whose `corners` get three user
+// sharp edges each (to the left, down and up neighbours), with uv overrides.
+struct UserCorners {
+  SurfaceMesh mesh = scenes::flatGrid(4);
+  Features features;
+  std::vector<Vec2> uv = scenes::projectionUv(mesh);
+  UserCorners(std::vector<std::pair<uint32_t, Vec2>> corners) {
+    FeatureOptions o;
+    for (auto [v, p] : corners) {
+      o.userEdges.push_back({v, v - 1});
+      o.userEdges.push_back({v, v - 5});
+      o.userEdges.push_back({v, v + 5});
+      uv[v] = p;
+    }
+    features = detectFeatures(mesh, o);
+  }
+};
+
+}  // namespace
+
+TEST_CASE("figure 4 (9 x 9): corner pass only") {
+  Figure4 f;
+  REQUIRE(f.features.corners.size() == 1);
+  SampleGrid g = alignGrid(f.mesh, f.features, f.uv, 9, stages(true, false, false));
+  checkGrid(f, g, {kCornerSample});
+  CHECK(g.stats.cornersSnapped == 1);
+  CHECK(g.stats.cornersDropped == 0);
+  CHECK(g.stats.edgePass1 == 0);
+  CHECK(g.stats.edgePass2 == 0);
+  CHECK(g.stats.refusedFold == 0);
+  CHECK(countUncapturedCrossings(f.mesh, f.features, f.uv, g) == 25);
+  CHECK(bruteCrossings(f.mesh, f.features, f.uv, g) == 25);
+  CHECK(countUncapturedCrossings(f.mesh, f.features, f.uv, regularGrid(9)) == 27);
+  CHECK(bruteCrossings(f.mesh, f.features, f.uv, regularGrid(9)) == 27);
+}
+
+TEST_CASE("figure 4 (9 x 9): corners and edge pass 1") {
+  Figure4 f;
+  SampleGrid g = alignGrid(f.mesh, f.features, f.uv, 9, stages(true, true, false));
+  std::vector<Expected> moved{kCornerSample};
+  moved.insert(moved.end(), std::begin(kPass1), std::end(kPass1));
+  checkGrid(f, g, moved);
+  CHECK(g.stats.cornersSnapped == 1);
+  CHECK(g.stats.intersections == 25);
+  CHECK(g.stats.edgePass1 == 16);
+  CHECK(g.stats.edgePass2 == 0);
+  CHECK(g.stats.refusedFold == 0);
+  CHECK(countUncapturedCrossings(f.mesh, f.features, f.uv, g) == 1);
+  CHECK(bruteCrossings(f.mesh, f.features, f.uv, g) == 1);
+}
+
+TEST_CASE("figure 4 (9 x 9): all three stages") {
+  Figure4 f;
+  SampleGrid g = alignGrid(f.mesh, f.features, f.uv, 9);
+  std::vector<Expected> moved{kCornerSample};
+  moved.insert(moved.end(), std::begin(kPass1), std::end(kPass1));
+  moved.push_back(kPass2);
+  checkGrid(f, g, moved);
+  CHECK(g.stats.cornersSnapped == 1);
+  CHECK(g.stats.intersections == 25);
+  CHECK(g.stats.edgePass1 == 16);
+  CHECK(g.stats.edgePass2 == 1);
+  CHECK(g.stats.refusedFold == 0);
+  CHECK(countUncapturedCrossings(f.mesh, f.features, f.uv, g) == 0);
+  CHECK(bruteCrossings(f.mesh, f.features, f.uv, g) == 0);
+  CHECK(allQuadsConvex(g));
+  CHECK(boundaryOnSides(g));
+}
+
+TEST_CASE("figure 4: finer grids leave no crossing, subdivided ridges snap alike") {
+  Figure4 f;
+  SurfaceMesh fine = scenes::figure4Patch(3);  // each ridge is 3 collinear sharp edges
+  Features fineFeatures = detectFeatures(fine);
+  std::vector<Vec2> fineUv = scenes::projectionUv(fine);
+  for (int n : {17, 33}) {
+    CAPTURE(n);
+    SampleGrid g = alignGrid(f.mesh, f.features, f.uv, n);
+    CHECK(g.stats.cornersSnapped == 1);
+    CHECK(g.stats.refusedFold == 0);
+    CHECK(g.stats.edgePass1 > 0);
+    CHECK(countUncapturedCrossings(f.mesh, f.features, f.uv, g) == 0);
+    CHECK(bruteCrossings(f.mesh, f.features, f.uv, g) == 0);
+    CHECK(allQuadsConvex(g));
+    CHECK(boundaryOnSides(g));
+    CHECK(countUncapturedCrossings(f.mesh, f.features, f.uv, regularGrid(n)) > 0);
+
+    SampleGrid h = alignGrid(fine, fineFeatures, fineUv, n);
+    CHECK(countUncapturedCrossings(fine, fineFeatures, fineUv, h) == 0);
+    for (size_t s = 0; s < g.uv.size(); ++s) {
+      CHECK(glm::distance(g.uv[s], h.uv[s]) < 1e-12);
+      CHECK(g.kind[s] == h.kind[s]);
+    }
+  }
+}
+
+TEST_CASE("crossing search: long sharp edges are searched along their whole length") {
+  // Each ridge of figure4Patch(1) is one mesh edge spanning up to 2/3 of the square: the search
+  // cuts it into cell-sized pieces; the brute force over all grid edges must agree.
+  Figure4 f;
+  for (int n : {17, 33, 65}) {
+    CAPTURE(n);
+    SampleGrid r = regularGrid(n);
+    size_t regular = bruteCrossings(f.mesh, f.features, f.uv, r);
+    CHECK(regular > size_t(n));
+    CHECK(countUncapturedCrossings(f.mesh, f.features, f.uv, r) == regular);
+    SampleGrid c = alignGrid(f.mesh, f.features, f.uv, n, stages(true, false, false));
+    CHECK(countUncapturedCrossings(f.mesh, f.features, f.uv, c) == bruteCrossings(f.mesh, f.features, f.uv, c));
+    CHECK(alignGrid(f.mesh, f.features, f.uv, n, stages(true, true, false)).stats.intersections ==
+          bruteCrossings(f.mesh, f.features, f.uv, c));
+  }
+}
+
+TEST_CASE("no features: the grid stays regular") {
+  SurfaceMesh mesh = scenes::flatGrid(5);
+  Features features = detectFeatures(mesh);
+  SampleGrid g = alignGrid(mesh, features, scenes::projectionUv(mesh), 7);
+  SampleGrid r = regularGrid(7);
+  CHECK(g.uv == r.uv);
+  CHECK(g.kind == r.kind);
+  CHECK(g.stats.intersections == 0);
+  CHECK(g.stats.cornersSnapped + g.stats.edgePass1 + g.stats.edgePass2 + g.stats.refusedFold == 0);
+  CHECK(r.uv[r.index(3, 2)] == Vec2(0.5, 2.0 / 6.0));
+}
+
+TEST_CASE("fold refusal: two corners that would shear one quad") {
+  // Corner P = (0.43, 0.56) takes sample (3, 4) and corner Q = (0.44, 0.44) takes (4, 4): each is
+  // its own closest sample, but with both moved quad (3, 4) turns concave at (3, 4) (corner
+  // cross product (0.055, -0.065) x (0.01, -0.12) < 0). (3, 4) moves first (index order) and
+  // keeps its corner; (4, 4) is refused and stays regular.
+  UserCorners u({{11, Vec2(0.43, 0.56)}, {12, Vec2(0.44, 0.44)}});
+  REQUIRE(u.features.corners.size() == 2);
+  SampleGrid g = alignGrid(u.mesh, u.features, u.uv, 9, stages(true, false, false));
+  CHECK(g.stats.refusedFold == 1);
+  CHECK(g.stats.cornersSnapped == 1);
+  CHECK(g.stats.cornersDropped == 0);
+  CHECK(g.uv[g.index(3, 4)] == Vec2(0.43, 0.56));
+  CHECK(g.kind[g.index(3, 4)] == SnapKind::Corner);
+  CHECK(g.feature[g.index(3, 4)] == 11u);
+  CHECK(g.uv[g.index(4, 4)] == g.regular(4, 4));
+  CHECK(g.kind[g.index(4, 4)] == SnapKind::None);
+  CHECK(allQuadsConvex(g));
+
+  SampleGrid full = alignGrid(u.mesh, u.features, u.uv, 9);
+  CHECK(full.stats.refusedFold >= 1);
+  CHECK(allQuadsConvex(full));
+  CHECK(boundaryOnSides(full));
+}
+
+TEST_CASE("fold refusal: a pass-2 second-closest move that would make a reflex corner") {
+  // A wavy sharp chain (mesh row 6 of flatGrid(12), uv given). Pass 1 moves (6,5) down to
+  // (0.75, 0.588...) and (5,4) up to (0.625, 0.541...). The grid edge (5,5)-(6,5) now slants and
+  // crosses the chain edge (0.6574, 0.5431)-(0.7358, 0.5953) at (0.733, 0.593), closer to the
+  // marked (6,5): pass 2 offers it to (5,5), whose move (more than half the grid edge) would
+  // put (5,5) beyond the line (4,4)-(5,4) and make (5,4) a reflex corner of quad (4,4):
+  // (0.125, 0.073) x (0.108, 0.053) < 0. It is refused; (5,5) stays regular.
+  const Vec2 chain[13] = {{0.0, 0.5},       {0.1120, 0.4598}, {0.1551, 0.4901}, {0.2252, 0.4476}, {0.3043, 0.4821},
+                          {0.4388, 0.5062}, {0.4936, 0.4625}, {0.5937, 0.5387}, {0.6574, 0.5431}, {0.7358, 0.5953},
+                          {0.8186, 0.5556}, {0.8971, 0.5779}, {1.0, 0.5}};
+  SurfaceMesh mesh = scenes::flatGrid(12);
+  std::vector<Vec2> uv = scenes::projectionUv(mesh);
+  FeatureOptions o;
+  for (uint32_t x = 0; x < 12; ++x) o.userEdges.push_back({6 * 13 + x, 6 * 13 + x + 1});
+  for (uint32_t x = 0; x <= 12; ++x) uv[6 * 13 + x] = chain[x];
+  Features features = detectFeatures(mesh, o);
+  SampleGrid g = alignGrid(mesh, features, uv, 9);
+  CHECK(g.stats.refusedFold == 1);
+  CHECK(g.stats.edgePass2 == 0);
+  CHECK(g.uv[g.index(5, 5)] == g.regular(5, 5));
+  CHECK(g.kind[g.index(5, 5)] == SnapKind::None);
+  CHECK(g.pass[g.index(6, 5)] == 2);
+  CHECK(g.uv[g.index(6, 5)].x == 0.75);
+  CHECK(g.pass[g.index(5, 4)] == 2);
+  CHECK(g.uv[g.index(5, 4)].x == 0.625);
+  CHECK(allQuadsConvex(g));
+  // Without pass 2 nothing is refused, and the crossing stays.
+  SampleGrid p1 = alignGrid(mesh, features, uv, 9, stages(true, true, false));
+  CHECK(p1.stats.refusedFold == 0);
+  CHECK(countUncapturedCrossings(mesh, features, uv, p1) == countUncapturedCrossings(mesh, features, uv, g));
+}
+
+TEST_CASE("a dense zig-zag chain keeps every quad convex") {
+  // A sharp chain along mesh row 10 of a 40-cell grid, its uv zig-zagging +-0.03 around v = 0.5
+  // with 40 teeth: many intersections compete for the same samples. (Pass-1 moves stay within
+  // half a grid edge and do not fold here; the convexity guard matters for corners and pass 2.)
+  SurfaceMesh mesh = scenes::flatGrid(40);
+  std::vector<Vec2> uv = scenes::projectionUv(mesh);
+  FeatureOptions o;
+  for (uint32_t x = 0; x < 40; ++x) o.userEdges.push_back({10 * 41 + x, 10 * 41 + x + 1});
+  for (uint32_t x = 0; x <= 40; ++x) uv[10 * 41 + x] = Vec2(x / 40.0, 0.5 + (x % 2 ? 0.03 : -0.03));
+  Features features = detectFeatures(mesh, o);
+  REQUIRE(features.segments.size() == 1);
+  for (int n : {5, 9, 17}) {
+    CAPTURE(n);
+    SampleGrid g = alignGrid(mesh, features, uv, n);
+    CHECK(allQuadsConvex(g));
+    CHECK(boundaryOnSides(g));
+    CHECK(g.stats.edgePass1 > 0);
+    // Both chain ends are on the left and right sides: the side samples there take them.
+    CHECK(countUncapturedCrossings(mesh, features, uv, g) < countUncapturedCrossings(mesh, features, uv, regularGrid(n)));
+  }
+}
+
+TEST_CASE("image corners never move, boundary samples take only what is on their side") {
+  // Corner near the image corner (0, 0): dropped. Corner at (0.03, 0.5): its closest sample (0, 4)
+  // is on the side u = 0, which the corner is not on: dropped. Corner at (0.5, 0.52) (mesh vertex
+  // 12): snaps normally.
+  UserCorners u({{6, Vec2(0.02, 0.03)}, {11, Vec2(0.03, 0.5)}, {13, Vec2(0.5, 0.52)}});
+  REQUIRE(u.features.corners.size() == 3);
+  SampleGrid g = alignGrid(u.mesh, u.features, u.uv, 9);
+  CHECK(g.stats.cornersDropped == 2);
+  CHECK(g.stats.cornersSnapped == 1);
+  CHECK(g.uv[g.index(4, 4)] == Vec2(0.5, 0.52));
+  CHECK(g.kind[g.index(0, 0)] == SnapKind::None);
+  CHECK(g.kind[g.index(0, 4)] != SnapKind::Corner);
+  CHECK(boundaryOnSides(g));
+  CHECK(allQuadsConvex(g));
+
+  // A corner on the border: the fan around V = (0.52, 0) with three user sharp edges to (1, 1),
+  // (0.5, 1) and (0, 1). Sample (4, 0) slides along the bottom onto V.
+  std::vector<Vec3> p = {{0.52, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0.5, 1, 0}, {0, 1, 0}, {0, 0, 0}};
+  std::vector<Triangle> t = {{0, 1, 2}, {0, 2, 3}, {0, 3, 4}, {0, 4, 5}};
+  SurfaceMesh fan = SurfaceMesh::build(p, t, "fan");
+  FeatureOptions o;
+  o.userEdges = {{0, 2}, {0, 3}, {0, 4}};
+  Features ff = detectFeatures(fan, o);
+  REQUIRE(ff.corners.size() == 1);
+  std::vector<Vec2> fanUv = scenes::projectionUv(fan);
+  SampleGrid fg = alignGrid(fan, ff, fanUv, 9);
+  CHECK(fg.uv[fg.index(4, 0)] == Vec2(0.52, 0.0));
+  CHECK(fg.kind[fg.index(4, 0)] == SnapKind::Corner);
+  CHECK(boundaryOnSides(fg));
+  CHECK(allQuadsConvex(fg));
+  // (0.5, 1) is exactly the sample (4, 8): the edge V-(0.5, 1) ends there, captured by it.
+  CHECK(fg.uv[fg.index(4, 8)] == Vec2(0.5, 1.0));
+  CHECK(countUncapturedCrossings(fan, ff, fanUv, fg) <= countUncapturedCrossings(fan, ff, fanUv, regularGrid(9)));
+}
+
+TEST_CASE("determinism: two runs give identical grids") {
+  SurfaceMesh mesh = scenes::openBox(6);
+  Features features = detectFeatures(mesh);
+  // A simple non-projective uv for the open box: its vertices' (x + 0.3 z, y + 0.2 z) squeezed
+  // into the unit square keeps the test about determinism, not about a good parameterization.
+  std::vector<Vec2> uv;
+  for (const Vec3& q : mesh.positions()) uv.push_back(Vec2(q.x + 0.3 * q.z, q.y + 0.2 * q.z) / Vec2(1.3, 1.2));
+  SampleGrid a = alignGrid(mesh, features, uv, 33), b = alignGrid(mesh, features, uv, 33);
+  CHECK(a.uv == b.uv);
+  CHECK(a.kind == b.kind);
+  CHECK(a.feature == b.feature);
+  CHECK(a.pass == b.pass);
+  CHECK(a.stats.intersections == b.stats.intersections);
+  CHECK(a.stats.edgePass1 == b.stats.edgePass1);
+  CHECK(allQuadsConvex(a));
+}
+
+TEST_CASE("collinear and through-sample sharp edges") {
+  // A user chain along mesh row y = 2 of flatGrid(4) lies on the grid line v = 1/2 of a 9 x 9
+  // grid: every grid edge on it overlaps the chain, and it passes exactly through samples.
+  // The overlap ends are samples, so they are captured in place: nothing moves, nothing is left.
+  SurfaceMesh mesh = scenes::flatGrid(4);
+  FeatureOptions o;
+  for (uint32_t x = 0; x < 4; ++x) o.userEdges.push_back({10 + x, 11 + x});
+  Features features = detectFeatures(mesh, o);
+  std::vector<Vec2> uv = scenes::projectionUv(mesh);
+  SampleGrid g = alignGrid(mesh, features, uv, 9);
+  for (int y = 0; y < 9; ++y)
+    for (int x = 0; x < 9; ++x) CHECK(g.uv[g.index(x, y)] == g.regular(x, y));
+  for (int x = 1; x < 8; ++x) CHECK(g.kind[g.index(x, 4)] == SnapKind::Edge);
+  CHECK(countUncapturedCrossings(mesh, features, uv, g) == 0);
+  CHECK(allQuadsConvex(g));
+}
+
+TEST_CASE("bad input is rejected") {
+  Figure4 f;
+  CHECK_THROWS_AS(regularGrid(1), Error);
+  CHECK_THROWS_AS(alignGrid(f.mesh, f.features, f.uv, 0), Error);
+  CHECK_THROWS_AS(alignGrid(f.mesh, f.features, f.uv, 9, stages(true, false, true)), Error);
+  std::vector<Vec2> shortUv(f.uv.begin(), f.uv.end() - 1);
+  CHECK_THROWS_AS(alignGrid(f.mesh, f.features, shortUv, 9), Error);
+  std::vector<Vec2> nanUv = f.uv;
+  nanUv[3].x = std::nan("");
+  try {
+    alignGrid(f.mesh, f.features, nanUv, 9);
+    FAIL("expected an error");
+  } catch (const Error& e) {
+    CHECK(e.kind() == ErrorKind::NonFinite);
+    CHECK(std::string(e.what()).find("vertex 3") != std::string::npos);
+  }
+  Features other = detectFeatures(scenes::flatGrid(3));
+  CHECK_THROWS_AS(alignGrid(f.mesh, other, f.uv, 9), Error);
+}
