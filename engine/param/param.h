@@ -5,7 +5,7 @@
 // (a convex-combination map, never flips), then stretch minimization that keeps every triangle
 // positively oriented. The result is a uv per vertex in [0,1]^2, counter-clockwise triangles
 // have positive signed area.
-#include <optional>
+#include <array>
 #include <vector>
 
 #include "mesh/mesh.h"
@@ -30,18 +30,29 @@ struct Parameterization {
   int iterations = 0;                // stretch iterations actually run
 };
 
+// Square corners: boundary vertices ranked by the sum of their face angles (smallest = sharpest;
+// sums within 1e-8 rad tie), then by the 3D turning angle of the boundary polyline (largest
+// first), then by vertex index; taken greedily in that order, skipping a candidate closer than
+// 1/8 of the perimeter (boundary arc length) to a corner already taken (the gap is halved, then
+// dropped, when that leaves fewer than four), so the corners are four distinct vertices. The corner
+// at (0,0) is the one with the lexicographically smallest position (x, y, z); the others follow
+// counter-clockwise. Interior solve: BiCGSTAB preconditioned by a Cholesky factorization of the
+// symmetrized weights, factored once; sparse LU as the fallback.
 // Throws gim::Error(Topology) unless the mesh is one connected disk (one boundary loop,
-// Euler characteristic 1), gim::Error(Solver) when a solve fails.
+// Euler characteristic 1) with at least 4 boundary vertices, gim::Error(Solver) when a solve fails.
 Parameterization parameterizeDisk(const SurfaceMesh& mesh, const ParamOptions& options = {});
 
 // Interior only: boundary uv given (one entry per vertex; only boundary vertices are read, they
 // must be on the square's perimeter, counter-clockwise, with no interior edge having both ends on
-// one side). The entry point the cutting stage uses for seamless boundaries. result.mesh = mesh.
+// one side). The entry point the cutting stage uses for seamless boundaries. result.mesh = mesh;
+// result.squareCorners[k] is the boundary vertex whose uv is exactly that square corner, invalid
+// where none is. Throws gim::Error(InvalidArgument) for a boundary that breaks these rules.
 Parameterization parameterizeWithBoundary(const SurfaceMesh& mesh, const std::vector<Vec2>& boundaryUv,
                                           const ParamOptions& options = {});
 
 // Sander et al. 2001 L2 stretch, normalized so that 1 is an isometry up to global scale:
-// sqrt( sum_f A3(f) * L2(f)^2 / sum_f A3(f) ) * sqrt( sum A2 / sum A3 ).
+// sqrt( sum_f A3(f) * L2(f)^2 / sum_f A3(f) ) * sqrt( sum A2 / sum A3 ). Infinity when a
+// triangle has non-positive uv area.
 double l2Stretch(const SurfaceMesh& mesh, const std::vector<Vec2>& uv);
 
 // Number of triangles with non-positive signed area in uv.
@@ -51,21 +62,26 @@ size_t countFlipped(const SurfaceMesh& mesh, const std::vector<Vec2>& uv);
 // coordinates. Uniform bucket grid over the triangles' uv bounding boxes.
 class UvLocator {
 public:
+  // Copies what it needs. Throws gim::Error unless uv has one finite entry per vertex.
   UvLocator(const SurfaceMesh& mesh, const std::vector<Vec2>& uv);
   struct Hit {
     Face face;
     Vec3 bary;  // weights of mesh.vertices(face)[0..2]
   };
   // The triangle containing p (ties broken deterministically: lowest face index); when p lies
-  // outside every triangle (round-off at the boundary), the nearest triangle with p clamped in.
+  // outside every triangle (round-off at the boundary), the nearest triangle with p clamped in
+  // (the nearest point of that triangle's border; ties again by lowest face index). The weights
+  // are non-negative and sum to 1.
   Hit locate(Vec2 p) const;
 
 private:
-  const SurfaceMesh* mesh_;
-  const std::vector<Vec2>* uv_;
-  int cells_ = 1;
-  Vec2 lo_{0}, hi_{1};
-  std::vector<uint32_t> start_, items_;
+  double distance2(uint32_t face, Vec2 p, Vec3& bary) const;
+
+  std::vector<std::array<uint32_t, 3>> tris_;  // copies: the locator does not refer to its inputs
+  std::vector<Vec2> uv_;
+  int cells_ = 1;                        // cells_ x cells_ buckets over [lo_, hi_]
+  Vec2 lo_{0}, scale_{1};                // cell of p: (p - lo_) * scale_
+  std::vector<uint32_t> start_, items_;  // faces of cell c: items_[start_[c] .. start_[c + 1]), ascending
 };
 
 }  // namespace gim

@@ -38,8 +38,31 @@ struct SampleStats {
   size_t featureDiagonals = 0;  // quads whose diagonal follows a sharp feature
 };
 
-// Samples the mesh at the grid. With `sharpNormals` false (the --no-snap baseline) every sample
-// gets one interpolated normal in all 8 octants and every quad the shorter 3D diagonal.
+// Samples the mesh at the grid (uv: per vertex of `mesh`; features: of `mesh`).
+//  - position: barycentric in the uv triangle under the sample; a corner sample takes its vertex,
+//    an edge sample the point of its mesh edge at its uv (projected onto the edge in uv).
+//  - plain sample: vertex normals interpolated, or the face normal when the face has a vertex on
+//    a sharp feature; the same in all 8 octants.
+//  - corner / edge sample: each sharp edge leaving it is followed along its sharp chain (through
+//    vertices of sharp valence 2) to the neighbour sample it reaches: the neighbour snapped onto
+//    the chain that is closest along it (Fig. 7); if none is, the neighbour whose direction is
+//    closest in angle to where the chain leaves the 1-ring polygon (or to where it ends, inside).
+//    Corners: the faces between consecutive sharp edges (counter-clockwise) give angle-weighted
+//    normals for the octants between their directions; edges: the face on the left of each
+//    half-edge takes the octants counter-clockwise from its direction to the other's. Falls back
+//    to the vertex normal (corner) / the mean of the two face normals (edge) when fewer than two
+//    distinct directions are reached or they are not in counter-clockwise order.
+//  - border samples: at a mesh boundary vertex the faces run from one boundary edge to the other
+//    over the octants used by existing quads; octants outside the square (never read) copy the
+//    nearest used octant's normal.
+//  - diagonal bit: the diagonal whose two samples are joined by a sharp chain (one reached the
+//    other through the snapped-neighbour rule above); otherwise, or if both are, the shorter 3D
+//    diagonal of the stored positions (tie: A-C).
+// The caller fills source, sharpAngleDeg and snapped. With `sharpNormals` false (the --no-snap
+// baseline) every sample is sampled as plain with interpolated vertex normals (no feature test),
+// snap kind none and feature kInvalid, and every quad takes the shorter 3D diagonal.
+// Throws gim::Error(InvalidArgument) when the sizes of grid, uv and features do not match the
+// mesh or n < 2; a snapped sample whose feature index is out of range is sampled as plain.
 GeometryImage sampleGeometryImage(const SurfaceMesh& mesh, const Features& features,
                                   const std::vector<Vec2>& uv, const SampleGrid& grid,
                                   bool sharpNormals = true, SampleStats* stats = nullptr);

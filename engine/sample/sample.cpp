@@ -1,0 +1,494 @@
+#include "sample/sample.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "core/error.h"
+#include "gim_conventions.h"
+#include "param/param.h"
+
+namespace gim {
+
+namespace {
+
+using conv::kDirDx;
+using conv::kDirDy;
+
+struct Context {
+  const SurfaceMesh& mesh;
+  const Features& features;
+  const std::vector<Vec2>& uv;
+  const SampleGrid& grid;
+  std::vector<Vec3> faceNormal;
+  std::vector<Vec3> vertexNormal;
+  std::vector<uint8_t> faceTouchesFeature;
+};
+
+// The 1-ring of a grid sample: its (up to 8) neighbours by direction, and the octants a
+// triangle of the reconstruction can use (those of existing quads).
+struct Ring {
+  Vec2 center{0};
+  std::array<bool, 8> has{};
+  std::array<size_t, 8> index{};
+  std::array<Vec2, 8> pos{};
+  std::array<bool, 8> used{};  // octant k is read by a reconstructed triangle
+  double radius = 0;           // farthest neighbour
+  bool border = false;
+};
+
+// A sharp chain followed in uv from a start point: pts[i] -> pts[i + 1] lies on hes[i].
+struct Polyline {
+  std::vector<Vec2> pts;
+  std::vector<Halfedge> hes;
+  std::vector<double> arc;  // arc length at pts[i]
+};
+
+// Which neighbour a followed chain reaches: dir -1 when none can be.
+struct Reach {
+  int dir = -1;
+  bool viaSnapped = false;  // the neighbour is snapped onto the chain (not the angle rule)
+};
+
+using Octants = std::array<Vec3, 8>;
+
+double cross2(Vec2 a, Vec2 b) { return a.x * b.y - a.y * b.x; }
+
+Vec3 normalizeOr(Vec3 n, Vec3 fallback) {
+  const double len = glm::length(n);
+  return len > 1e-300 ? n / len : fallback;
+}
+
+Ring makeRing(const SampleGrid& grid, int x, int y) {
+  Ring r;
+  const int n = grid.n;
+  r.center = grid.uv[grid.index(x, y)];
+  for (int k = 0; k < 8; ++k) {
+    const int nx = x + kDirDx[k], ny = y + kDirDy[k];
+    if (nx < 0 || ny < 0 || nx >= n || ny >= n) continue;
+    r.has[k] = true;
+    r.index[k] = grid.index(nx, ny);
+    r.pos[k] = grid.uv[r.index[k]];
+    r.radius = std::max(r.radius, glm::length(r.pos[k] - r.center));
+  }
+  // Octants 2q, 2q+1 lie in quadrant q, i.e. in the quad at offset (qx, qy) from (x, y).
+  for (int k = 0; k < 8; ++k) {
+    const int q = k / 2;
+    const int qx = (q == 0 || q == 3) ? x : x - 1;
+    const int qy = (q == 0 || q == 1) ? y : y - 1;
+    r.used[k] = qx >= 0 && qy >= 0 && qx < n - 1 && qy < n - 1;
+  }
+  r.border = x == 0 || y == 0 || x == n - 1 || y == n - 1;
+  return r;
+}
+
+// For a border sample: the used octants form one counter-clockwise run [first, first + count).
+void usedRun(const Ring& r, int& first, int& count) {
+  count = 0;
+  first = 0;
+  for (int k = 0; k < 8; ++k) {
+    count += r.used[k];
+    if (r.used[k] && !r.used[(k + 7) % 8]) first = k;
+  }
+}
+
+// Octants no triangle reads (outside the square) take the normal of the nearest used one
+// (cyclic distance; with runs of 2 or 4 used octants there is never a tie).
+void fillUnused(const Ring& r, Octants& o) {
+  if (!r.border) return;
+  Octants out = o;
+  for (int k = 0; k < 8; ++k) {
+    if (r.used[k]) continue;
+    int best = -1, bestDist = 9;
+    for (int j = 0; j < 8; ++j) {
+      if (!r.used[j]) continue;
+      const int d = std::min((k - j + 8) % 8, (j - k + 8) % 8);
+      if (d < bestDist) bestDist = d, best = j;
+    }
+    if (best >= 0) out[k] = o[best];
+  }
+  o = out;
+}
+
+// The other sharp edge at a chain vertex of sharp valence 2.
+Halfedge otherSharp(const Context& c, Vertex w, Edge from) {
+  const Halfedge start = c.mesh.halfedge(w);
+  Halfedge h = start;
+  do {
+    const Edge e = SurfaceMesh::edge(h);
+    if (e != from && c.features.isSharp(e)) return h;
+    h = c.mesh.nextAroundVertex(h);
+  } while (h != start);
+  return Halfedge();
+}
+
+// Follows the sharp segment from `start` (a point on h) through to(h) and on along the chain,
+// until it ends (corner, chain end, loop closed) or leaves the disk of `radius` around `center`.
+Polyline follow(const Context& c, Vec2 start, Halfedge h, Vec2 center, double radius) {
+  Polyline p;
+  p.pts.push_back(start);
+  p.arc.push_back(0);
+  const Edge first = SurfaceMesh::edge(h);
+  for (size_t step = 0; step < c.mesh.numEdges(); ++step) {
+    const Vertex w = c.mesh.toVertex(h);
+    const Vec2 q = c.uv[w.idx];
+    p.arc.push_back(p.arc.back() + glm::length(q - p.pts.back()));
+    p.pts.push_back(q);
+    p.hes.push_back(h);
+    if (glm::length(q - center) > radius) break;
+    if (c.features.isCorner[w.idx] || c.features.sharpValence[w.idx] != 2) break;
+    const Halfedge g = otherSharp(c, w, SurfaceMesh::edge(h));
+    if (!g.valid() || SurfaceMesh::edge(g) == first) break;
+    h = g;
+  }
+  return p;
+}
+
+// Arc length along the chain at which neighbour sample `s` sits, if it is snapped onto the
+// chain ahead of the start point; infinity otherwise.
+double arcOnChain(const Context& c, const Polyline& p, size_t s) {
+  const double inf = std::numeric_limits<double>::infinity();
+  const SnapKind kind = c.grid.kind[s];
+  const uint32_t f = c.grid.feature[s];
+  const Vec2 q = c.grid.uv[s];
+  double best = inf;
+  for (size_t i = 0; i < p.hes.size(); ++i) {
+    double at = inf;
+    if (kind == SnapKind::Edge && SurfaceMesh::edge(p.hes[i]).idx == f) {
+      const Vec2 d = p.pts[i + 1] - p.pts[i];
+      const double len2 = glm::dot(d, d);
+      const double t = len2 > 0 ? glm::dot(q - p.pts[i], d) / len2 : 1.0;
+      if (i == 0 && !(t > 1e-9)) continue;  // at or behind the start point
+      at = p.arc[i] + std::clamp(t, 0.0, 1.0) * std::sqrt(len2);
+    } else if (kind == SnapKind::Corner && c.mesh.toVertex(p.hes[i]).idx == f) {
+      at = p.arc[i + 1];
+    }
+    if (at > 0 && at < best) best = at;
+  }
+  return best;
+}
+
+// Paper §3.2: the neighbour sample the chain reaches. First choice: the neighbour snapped onto
+// the chain closest along it (Fig. 7). Otherwise the neighbour whose direction is closest in
+// angle to where the chain leaves the 1-ring polygon (or to its end, if it ends inside).
+Reach reach(const Context& c, const Ring& r, const Polyline& p) {
+  Reach out;
+  double bestArc = std::numeric_limits<double>::infinity();
+  for (int k = 0; k < 8; ++k) {
+    if (!r.has[k] || c.grid.kind[r.index[k]] == SnapKind::None) continue;
+    const double a = arcOnChain(c, p, r.index[k]);
+    if (a < bestArc) bestArc = a, out.dir = k;
+  }
+  if (out.dir >= 0) {
+    out.viaSnapped = true;
+    return out;
+  }
+
+  Vec2 exit = p.pts.back();
+  bool found = false;
+  for (size_t i = 0; i + 1 < p.pts.size() && !found; ++i) {
+    const Vec2 a = p.pts[i], d = p.pts[i + 1] - a;
+    double bestS = 2;
+    for (int k = 0; k < 8; ++k) {
+      const int k1 = (k + 1) % 8;
+      if (!r.has[k] || !r.has[k1]) continue;
+      const Vec2 b = r.pos[k], e = r.pos[k1] - b;
+      const double den = cross2(d, e);
+      if (den == 0) continue;
+      const double s = cross2(b - a, e) / den, u = cross2(b - a, d) / den;
+      const double tol = 1e-12;
+      if (u < -tol || u > 1 + tol || s > 1 + tol || s < -tol) continue;
+      if (i == 0 && s <= 1e-9) continue;  // the start point itself
+      if (s < bestS) bestS = s;
+    }
+    if (bestS <= 1 + 1e-12) {
+      exit = a + std::min(bestS, 1.0) * d;
+      found = true;
+    }
+  }
+  const Vec2 dv = exit - r.center;
+  if (!(glm::length(dv) > 1e-12 * std::max(r.radius, 1e-300))) return out;
+  double bestAngle = std::numeric_limits<double>::infinity();
+  for (int k = 0; k < 8; ++k) {
+    if (!r.has[k]) continue;
+    const Vec2 nk = r.pos[k] - r.center;
+    const double ang = std::abs(std::atan2(cross2(dv, nk), glm::dot(dv, nk)));
+    if (ang < bestAngle) bestAngle = ang, out.dir = k;
+  }
+  return out;
+}
+
+double traceRadius(const Ring& r) { return 1.5 * r.radius; }
+
+double cornerAngle(const SurfaceMesh& m, Halfedge out) {
+  const Vec3 p = m.position(m.fromVertex(out));
+  const Vec3 a = m.position(m.toVertex(out)) - p;
+  const Vec3 b = m.position(m.toVertex(m.next(out))) - p;
+  return std::atan2(glm::length(glm::cross(a, b)), glm::dot(a, b));
+}
+
+// Angle-weighted normal of the faces of `count` consecutive outgoing half-edges of the
+// counter-clockwise rotation `out`, starting at out[begin] (cyclically).
+Vec3 wedgeNormal(const Context& c, const std::vector<Halfedge>& out, size_t begin, size_t count, Vertex v) {
+  Vec3 sum(0);
+  for (size_t t = 0; t < count; ++t) {
+    const Halfedge h = out[(begin + t) % out.size()];
+    if (!c.mesh.isBoundary(h)) sum += cornerAngle(c.mesh, h) * c.faceNormal[c.mesh.face(h).idx];
+  }
+  return normalizeOr(sum, c.vertexNormal[v.idx]);
+}
+
+// Corner sample (Fig. 6 left). Returns false when it has to fall back to the vertex normal.
+bool cornerNormals(const Context& c, const Ring& r, Vertex v, Octants& o, uint8_t& mask) {
+  std::vector<Halfedge> out;
+  const Halfedge h0 = c.mesh.halfedge(v);
+  Halfedge h = h0;
+  do {
+    out.push_back(h);
+    h = c.mesh.nextAroundVertex(h);
+  } while (h != h0);
+  const bool boundary = c.mesh.isBoundary(h0);
+
+  std::vector<size_t> sharp;  // positions in `out`, counter-clockwise
+  std::vector<int> dirs;
+  for (size_t j = 0; j < out.size(); ++j) {
+    const Edge e = SurfaceMesh::edge(out[j]);
+    if (!c.features.isSharp(e) || c.mesh.isBoundary(e)) continue;
+    const Polyline p = follow(c, c.uv[v.idx], out[j], r.center, traceRadius(r));
+    const Reach rc = reach(c, r, p);
+    if (rc.viaSnapped) mask |= uint8_t(1u << rc.dir);
+    sharp.push_back(j);
+    dirs.push_back(rc.dir);
+  }
+  const size_t k = sharp.size();
+  for (int d : dirs)
+    if (d < 0) return false;
+
+  if (!boundary) {
+    if (k < 2) return false;
+    int span = 0;
+    for (size_t i = 0; i < k; ++i) {
+      const int s = (dirs[(i + 1) % k] - dirs[i] + 8) % 8;
+      if (s == 0) return false;
+      span += s;
+    }
+    if (span != 8) return false;  // the reached directions are not in counter-clockwise order
+    for (size_t i = 0; i < k; ++i) {
+      const size_t m = out.size();
+      const Vec3 nw = wedgeNormal(c, out, sharp[i], (sharp[(i + 1) % k] + m - sharp[i]) % m, v);
+      for (int d = dirs[i]; d != dirs[(i + 1) % k]; d = (d + 1) % 8) o[d] = nw;
+    }
+    return true;
+  }
+
+  // Boundary vertex: out[0] is the boundary half-edge, the faces run from out[1] to the end,
+  // which in the grid is the run of used octants of a border sample.
+  if (!r.border || k < 1) return false;
+  int first = 0, count = 0;
+  usedRun(r, first, count);
+  std::vector<int> rel{0};
+  for (int d : dirs) rel.push_back((d - first + 8) % 8);
+  rel.push_back(count);
+  for (size_t i = 0; i + 1 < rel.size(); ++i)
+    if (rel[i] >= rel[i + 1]) return false;
+  std::vector<size_t> bounds{1};
+  bounds.insert(bounds.end(), sharp.begin(), sharp.end());
+  bounds.push_back(out.size());
+  for (size_t i = 0; i + 1 < bounds.size(); ++i) {
+    const Vec3 nw = wedgeNormal(c, out, bounds[i], bounds[i + 1] - bounds[i], v);
+    for (int d = rel[i]; d < rel[i + 1]; ++d) o[(first + d) % 8] = nw;
+  }
+  return true;
+}
+
+// Edge sample (Fig. 6 right, Fig. 7). Returns false when it has to fall back.
+bool edgeNormals(const Context& c, const Ring& r, Edge e, Octants& o, uint8_t& mask) {
+  const Halfedge h[2] = {c.mesh.halfedge(e, 0), c.mesh.halfedge(e, 1)};
+  const Face f[2] = {c.mesh.face(h[0]), c.mesh.face(h[1])};
+  if (!f[0].valid() || !f[1].valid()) return false;
+  Reach rc[2];
+  double length[2];
+  for (int i = 0; i < 2; ++i) {
+    const Polyline p = follow(c, r.center, h[i], r.center, traceRadius(r));
+    length[i] = p.arc.back();
+    rc[i] = reach(c, r, p);
+    if (rc[i].viaSnapped) mask |= uint8_t(1u << rc[i].dir);
+  }
+  const Vec3 n0 = c.faceNormal[f[0].idx], n1 = c.faceNormal[f[1].idx];
+  if (rc[0].dir >= 0 && rc[1].dir >= 0 && rc[0].dir != rc[1].dir) {
+    // In uv the face of a half-edge lies on its left: counter-clockwise from its direction.
+    for (int d = rc[0].dir; d != rc[1].dir; d = (d + 1) % 8) o[d] = n0;
+    for (int d = rc[1].dir; d != rc[0].dir; d = (d + 1) % 8) o[d] = n1;
+    return true;
+  }
+  // On the square's border the chain may end right at the sample (a sharp edge ending on the
+  // boundary): the inward half-edge alone splits the run of used octants.
+  if (!r.border) return false;
+  int in = -1;
+  for (int i = 0; i < 2; ++i)
+    if (rc[i].dir >= 0 && rc[1 - i].dir < 0 && length[1 - i] <= 1e-12 * r.radius) in = i;
+  if (in < 0) return false;
+  int first = 0, count = 0;
+  usedRun(r, first, count);
+  const int rel = (rc[in].dir - first + 8) % 8;
+  if (rel <= 0 || rel >= count) return false;
+  const Vec3 left = c.faceNormal[f[in].idx], right = c.faceNormal[f[1 - in].idx];
+  for (int d = 0; d < count; ++d) o[(first + d) % 8] = d < rel ? right : left;
+  return true;
+}
+
+void checkInputs(const SurfaceMesh& mesh, const Features& features, const std::vector<Vec2>& uv,
+                 const SampleGrid& grid) {
+  const auto fail = [](const std::string& what) { throw Error(ErrorKind::InvalidArgument, "sampleGeometryImage: " + what); };
+  if (grid.n < 2) fail("grid size " + std::to_string(grid.n) + " is below 2");
+  const size_t n2 = size_t(grid.n) * size_t(grid.n);
+  if (grid.uv.size() != n2 || grid.kind.size() != n2 || grid.feature.size() != n2)
+    fail("grid arrays have " + std::to_string(grid.uv.size()) + " uv, " + std::to_string(grid.kind.size()) +
+         " kinds, " + std::to_string(grid.feature.size()) + " features for n = " + std::to_string(grid.n) + " (" +
+         std::to_string(n2) + " expected)");
+  if (!grid.pass.empty() && grid.pass.size() != n2)
+    fail("grid has " + std::to_string(grid.pass.size()) + " pass entries (" + std::to_string(n2) + " expected)");
+  if (uv.size() != mesh.numVertices())
+    fail(std::to_string(uv.size()) + " uv for " + std::to_string(mesh.numVertices()) + " vertices");
+  if (features.sharp.size() != mesh.numEdges() || features.sharpValence.size() != mesh.numVertices() ||
+      features.isCorner.size() != mesh.numVertices())
+    fail("features do not belong to the mesh (" + std::to_string(features.sharp.size()) + " edges flagged, " +
+         std::to_string(mesh.numEdges()) + " in the mesh)");
+}
+
+}  // namespace
+
+bool GeometryImage::diagonalBD(int x, int y) const {
+  if (x < 0 || y < 0 || x >= n || y >= n) return false;
+  return (flags[size_t(y) * size_t(n) + size_t(x)] & conv::kFlagDiagonalBD) != 0;
+}
+
+GeometryImage sampleGeometryImage(const SurfaceMesh& mesh, const Features& features, const std::vector<Vec2>& uv,
+                                  const SampleGrid& grid, bool sharpNormals, SampleStats* stats) {
+  checkInputs(mesh, features, uv, grid);
+  Context c{mesh, features, uv, grid, {}, {}, {}};
+  c.faceNormal.resize(mesh.numFaces());
+  c.faceTouchesFeature.resize(mesh.numFaces());
+  for (uint32_t f = 0; f < mesh.numFaces(); ++f) {
+    c.faceNormal[f] = mesh.faceNormal(Face(f));
+    for (Vertex v : mesh.vertices(Face(f))) c.faceTouchesFeature[f] |= uint8_t(features.onFeature(v));
+  }
+  c.vertexNormal.resize(mesh.numVertices());
+  for (uint32_t v = 0; v < mesh.numVertices(); ++v) c.vertexNormal[v] = mesh.vertexNormal(Vertex(v));
+
+  const int n = grid.n;
+  const size_t np = grid.uv.size();
+  GeometryImage img;
+  img.n = n;
+  // Filled in pixel order with push_back: each large array is written once.
+  img.position.reserve(np);
+  img.uv.reserve(np);
+  img.normal.reserve(np * 8);
+  img.flags.reserve(np);
+  img.feature.reserve(np);
+
+  SampleStats st;
+  std::vector<uint8_t> mask(np, 0);  // directions reached through a neighbour snapped on the chain
+  const UvLocator locator(mesh, uv);
+
+  for (int y = 0; y < n; ++y) {
+    for (int x = 0; x < n; ++x) {
+      const size_t s = grid.index(x, y);
+      const Vec2 p = grid.uv[s];
+      SnapKind kind = sharpNormals ? grid.kind[s] : SnapKind::None;
+      const uint32_t feat = grid.feature[s];
+      if (kind == SnapKind::Corner && feat >= mesh.numVertices()) kind = SnapKind::None;
+      if (kind == SnapKind::Edge && feat >= mesh.numEdges()) kind = SnapKind::None;
+
+      Octants o;
+      Vec3 pos;
+      uint32_t featureOut = kInvalid;
+      if (kind == SnapKind::None) {
+        const UvLocator::Hit hit = locator.locate(p);
+        const auto fv = mesh.vertices(hit.face);
+        pos = hit.bary[0] * mesh.position(fv[0]) + hit.bary[1] * mesh.position(fv[1]) +
+                 hit.bary[2] * mesh.position(fv[2]);
+        Vec3 nrm;
+        if (sharpNormals && c.faceTouchesFeature[hit.face.idx]) {
+          nrm = c.faceNormal[hit.face.idx];
+        } else {
+          nrm = normalizeOr(hit.bary[0] * c.vertexNormal[fv[0].idx] + hit.bary[1] * c.vertexNormal[fv[1].idx] +
+                                hit.bary[2] * c.vertexNormal[fv[2].idx],
+                            c.faceNormal[hit.face.idx]);
+        }
+        o.fill(nrm);
+      } else {
+        const Ring r = makeRing(grid, x, y);
+        bool ok;
+        if (kind == SnapKind::Corner) {
+          const Vertex v(feat);
+          pos = mesh.position(v);
+          ok = cornerNormals(c, r, v, o, mask[s]);
+          if (!ok) o.fill(c.vertexNormal[v.idx]);
+          ++st.cornerSamples;
+        } else {
+          const Edge e(feat);
+          const Halfedge h = mesh.halfedge(e, 0);
+          const Vertex a = mesh.fromVertex(h), b = mesh.toVertex(h);
+          const Vec2 d = uv[b.idx] - uv[a.idx];
+          const double len2 = glm::dot(d, d);
+          const double t = len2 > 0 ? std::clamp(glm::dot(p - uv[a.idx], d) / len2, 0.0, 1.0) : 0.0;
+          pos = (1 - t) * mesh.position(a) + t * mesh.position(b);
+          ok = edgeNormals(c, r, e, o, mask[s]);
+          if (!ok) {
+            Vec3 sum(0);
+            for (int i = 0; i < 2; ++i) {
+              const Face f = mesh.face(mesh.halfedge(e, i));
+              if (f.valid()) sum += c.faceNormal[f.idx];
+            }
+            o.fill(normalizeOr(sum, c.vertexNormal[a.idx]));
+          }
+          ++st.edgeSamples;
+        }
+        if (ok) fillUnused(r, o);
+        else ++st.fallbackSamples;
+        featureOut = feat;
+      }
+
+      img.position.push_back(glm::vec3(pos));
+      img.uv.push_back(glm::vec2(p));
+      img.feature.push_back(featureOut);
+      for (const Vec3& nk : o) img.normal.push_back(glm::vec3(nk));
+      uint32_t fl = uint32_t(kind) << conv::kFlagSnapShift;
+      if (kind != SnapKind::None && !grid.pass.empty() && grid.pass[s] == 3) fl |= conv::kFlagPass2;
+      if (x == 0 || y == 0 || x == n - 1 || y == n - 1) fl |= conv::kFlagBoundary;
+      img.flags.push_back(fl);
+    }
+  }
+
+  // Diagonal bits: a diagonal joined by a sharp segment wins, else the shorter one in 3D (of
+  // the stored positions, so that the choice can be checked from the image alone).
+  const auto at = [&](size_t i) { return Vec3(img.position[i]); };
+  for (int y = 0; y + 1 < n; ++y) {
+    for (int x = 0; x + 1 < n; ++x) {
+      const size_t a = grid.index(x, y), b = grid.index(x + 1, y), cc = grid.index(x + 1, y + 1),
+                   d = grid.index(x, y + 1);
+      const bool ac = (mask[a] >> 1 & 1u) || (mask[cc] >> 5 & 1u);
+      const bool bd = (mask[b] >> 3 & 1u) || (mask[d] >> 7 & 1u);
+      bool useBD;
+      if (ac != bd) {
+        useBD = bd;
+        ++st.featureDiagonals;
+      } else {
+        useBD = glm::length(at(b) - at(d)) < glm::length(at(a) - at(cc));
+      }
+      if (useBD) img.flags[a] |= conv::kFlagDiagonalBD;
+    }
+  }
+
+  glm::vec3 lo(std::numeric_limits<float>::infinity()), hi(-std::numeric_limits<float>::infinity());
+  for (const glm::vec3& q : img.position) {
+    lo = glm::min(lo, q);
+    hi = glm::max(hi, q);
+  }
+  img.bounds = {lo, hi};
+  if (stats) *stats = st;
+  return img;
+}
+
+}  // namespace gim
