@@ -11,6 +11,10 @@ namespace gim {
 struct EvalOptions {
   double sharpAngleDeg = 30.0;   // for sharp edges of both meshes
   double recallTolerance = 0.005;  // fraction of the original's bounding-box diagonal
+  // A reconstruction sharp edge only recalls an original one that it runs along: their
+  // directions differ by at most this angle. Without it, the staircase of creases a regular
+  // grid leaves beside a crease (edges across the crease, not along it) would count as recall.
+  double recallMaxAngleDeg = 30.0;
   size_t samplesPerMesh = 200000;  // surface samples for the distance estimates
 };
 
@@ -27,8 +31,22 @@ struct EvalResult {
   size_t reconstructionSharpEdges = 0;
 };
 
-// `reconstruction` is a RenderMesh (normals per corner); it is welded by position for topology
-// and sharp-edge detection. Deterministic (fixed sample seeds).
+// `reconstruction` is a RenderMesh (normals per corner); it is welded by exact position for
+// topology and sharp-edge detection. Deterministic (fixed sample seeds, no threads).
+//  - Distances: `samplesPerMesh` area-uniform (stratified) samples on each surface plus all
+//    vertices, each to the exact closest point of the other surface. Zero-area reconstruction
+//    triangles get no samples (they still count as geometry: their edges).
+//  - Normal error: at each reconstruction sample, the interpolated corner normal against the
+//    face normal of the closest original triangle. Samples near original creases are kept, so
+//    a blurred crease shows up here.
+//  - Reconstruction sharp edges: welded edges of exactly two triangles whose face normals differ
+//    by more than sharpAngleDeg, or whose corner normals differ by more than it at both ends
+//    (a shading crease). Edges of one triangle are open; of three or more, neither.
+//  - Recall: each original sharp edge is cut into pieces of length <= tolerance / 2; a piece
+//    counts when its midpoint is within tolerance of a reconstruction sharp edge. 1 when the
+//    original has no sharp edges.
+// Throws gim::Error: InvalidArgument (options, index count, normal count), IndexOutOfRange,
+// NonFinite, EmptyMesh (no reconstruction triangle with non-zero area).
 EvalResult evaluate(const SurfaceMesh& original, const RenderMesh& reconstruction, const EvalOptions& options = {});
 
 }  // namespace gim
