@@ -65,12 +65,13 @@ void subdivide(std::vector<Vec3>& points, std::vector<Triangle>& triangles, int 
 
 }  // namespace
 
-SurfaceMesh figure4Patch(int subdivision) {
+SurfaceMesh figure4Patch(int subdivision, double apexHeight) {
   checkCount(subdivision, "figure4Patch subdivision");
   if (size_t(subdivision) * size_t(subdivision) > kMaxTriangles / 8)
     throw Error(ErrorKind::Resource, "figure4Patch subdivision " + std::to_string(subdivision) + " is too large");
+  if (!(apexHeight > 0 && apexHeight <= 10))
+    throw Error(ErrorKind::InvalidArgument, "figure4Patch apex height must be in (0, 10]");
   const Vec2 apex(0.42, 0.57);
-  const double apexHeight = 0.5;
   // Counter-clockwise around the apex: ridge ends (z = 0) alternate with square corners.
   const Vec2 ring[8] = {{0.16, 0.0}, {1.0, 0.0}, {1.0, 0.65}, {1.0, 1.0},
                         {0.89, 1.0}, {0.0, 1.0}, {0.0, 0.35}, {0.0, 0.0}};

@@ -20,7 +20,10 @@ namespace gim::scenes {
 // then counter-clockwise around c: 1 = B, 2 = (1,0), 3 = R, 4 = (1,1), 5 = T, 6 = (0,1),
 // 7 = L, 8 = (0,0); triangles (c, ring i, ring i+1), 8 of them. Subdivision s splits each
 // triangle into s * s (the ridges into s collinear edges).
-SurfaceMesh figure4Patch(int subdivision = 1);
+// `apexHeight` scales every height (the facets stay planar, uv is unchanged); at 0.25 the ridge
+// dihedral angles are still above 30 degrees and the bounding box is less dominated by the
+// steep facet at (0, 1).
+SurfaceMesh figure4Patch(int subdivision = 1, double apexHeight = 0.5);
 
 // The projection parameterization of a height field patch: uv = (x, y) per vertex.
 std::vector<Vec2> projectionUv(const SurfaceMesh& mesh);

@@ -1,0 +1,54 @@
+#pragma once
+// The baker: mesh -> sharp features -> parameterization -> grid alignment -> sampling.
+// One call per stage, in the order of the paper; bake() runs them all and reports each stage.
+#include <functional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "features/features.h"
+#include "mesh/mesh.h"
+#include "param/param.h"
+#include "sample/sample.h"
+#include "snap/snap.h"
+
+namespace gim {
+
+struct BakeOptions {
+  int resolution = 129;               // N x N samples, N >= 3
+  double sharpAngleDeg = 30.0;
+  bool snap = true;                   // false: the Gu et al. 2002 baseline (regular grid, one normal)
+  std::vector<std::pair<uint32_t, uint32_t>> userEdges;  // extra sharp edges (vertex indices)
+  ParamOptions param;
+  std::string source;                 // recorded in the file's metadata
+};
+
+struct StageTime {
+  std::string stage;
+  double seconds = 0;
+};
+
+struct BakeReport {
+  size_t vertices = 0, faces = 0;
+  size_t sharpEdges = 0, corners = 0, segments = 0;
+  size_t splitEdges = 0;              // edges split for the square boundary
+  double stretchFloater = 0, stretchFinal = 0;
+  size_t flipped = 0;                 // parameter triangles with non-positive area (must be 0)
+  SnapStats snap;
+  SampleStats sample;
+  std::vector<StageTime> times;
+  double totalSeconds() const;
+};
+
+// Bytes a bake at resolution n needs at its peak (images and grid), for refusing up front.
+size_t estimateBakeBytes(int n);
+
+// Throws gim::Error(InvalidArgument) for n < 3, gim::Error(Resource) when the estimate exceeds
+// half the machine's physical memory.
+void checkResolution(int n);
+
+// Runs every stage. `progress`, when set, is called after each stage with its name and time.
+GeometryImage bake(const SurfaceMesh& mesh, const BakeOptions& options, BakeReport* report = nullptr,
+                   const std::function<void(const StageTime&)>& progress = {});
+
+}  // namespace gim

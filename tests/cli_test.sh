@@ -1,0 +1,77 @@
+#!/usr/bin/env bash
+# End-to-end checks of the gim program: the main job, error handling, no partial output,
+# determinism, --help everywhere. Usage: cli_test.sh path/to/gim source-dir
+set -u
+gim="$1"
+src="$2"
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+passed=0
+failed=0
+ok() { passed=$((passed + 1)); }
+bad() { failed=$((failed + 1)); echo "FAIL: $*"; }
+
+# expect_error CMD...: non-zero exit, exactly one line on stderr, nothing on stdout.
+expect_error() {
+  "$@" >"$tmp/out" 2>"$tmp/err"
+  local rc=$?
+  local lines
+  lines=$(wc -l <"$tmp/err")
+  if [ $rc -ne 0 ] && [ "$lines" -eq 1 ] && [ ! -s "$tmp/out" ]; then ok; else
+    bad "expected one-line error from: $* (rc=$rc, stderr lines=$lines)"; cat "$tmp/err"; fi
+}
+
+# The main job on the bundled default scene.
+"$gim" bake "$src/scenes/open_box.obj" -o "$tmp/box.gim.exr" --resolution 33 >"$tmp/log" 2>&1 && ok || { bad "bake"; cat "$tmp/log"; }
+grep -q "4 corners" "$tmp/log" && ok || bad "bake report names the 4 corners"
+"$gim" remesh "$tmp/box.gim.exr" -o "$tmp/box.obj" >/dev/null && ok || bad "remesh to obj"
+"$gim" remesh "$tmp/box.gim.exr" -o "$tmp/box.glb" >/dev/null && ok || bad "remesh to glb"
+"$gim" info "$tmp/box.gim.exr" --json | grep -q '"resolution": 33' && ok || bad "info --json on a geometry image"
+"$gim" info "$src/scenes/open_box.obj" | grep -q "a disk" && ok || bad "info on a mesh"
+"$gim" eval "$src/scenes/open_box.obj" "$tmp/box.obj" --json --samples 5000 >"$tmp/eval.json" && ok || bad "eval"
+python3 - "$tmp/eval.json" <<'PY' && ok || bad "eval json: recall and open edges"
+import json, sys
+r = json.load(open(sys.argv[1]))
+assert r["sharpRecall"] >= 0.9, r
+assert r["openEdges"] > 0, r  # an open box keeps its border
+PY
+
+# Determinism: same input and options, same bytes.
+"$gim" bake "$src/scenes/open_box.obj" -o "$tmp/box2.gim.exr" --resolution 33 --quiet && cmp -s "$tmp/box.gim.exr" "$tmp/box2.gim.exr" && ok || bad "bake is not byte-identical"
+"$gim" bake "$src/scenes/open_box.obj" -o "$tmp/plain.gim.exr" --resolution 33 --no-snap --quiet && ok || bad "bake --no-snap"
+"$gim" info "$tmp/plain.gim.exr" --json | grep -q '"snapped": false' && ok || bad "no-snap is recorded"
+
+# Generated scenes.
+for s in figure4 open-box flat-grid; do
+  "$gim" scene $s -o "$tmp/$s.obj" >/dev/null && ok || bad "scene $s"
+done
+
+# Errors: one line, non-zero, no partial output.
+expect_error "$gim" bake "$tmp/missing.obj" -o "$tmp/x.gim.exr"
+[ ! -e "$tmp/x.gim.exr" ] && ok || bad "failed bake left a file"
+printf 'v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n' >"$tmp/range.obj"
+expect_error "$gim" bake "$tmp/range.obj" -o "$tmp/x.gim.exr"
+grep -q "range.obj" "$tmp/err" && ok || bad "error names the file"
+printf 'v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 2 3 4\nf 1 4 3\n' >"$tmp/tet.obj"
+expect_error "$gim" bake "$tmp/tet.obj" -o "$tmp/x.gim.exr"  # closed: not a disk yet
+expect_error "$gim" bake "$src/scenes/open_box.obj" -o "$tmp/x.gim.exr" --resolution 2
+expect_error "$gim" bake "$src/scenes/open_box.obj" -o "$tmp/x.gim.exr" --resolution 1000000
+expect_error "$gim" bake "$src/scenes/open_box.obj" -o "$tmp/x.gim.exr" --resolution abc
+expect_error "$gim" bake "$src/scenes/open_box.obj" -o "$tmp/x.gim.exr" --frobnicate
+expect_error "$gim" bake "$src/scenes/open_box.obj" -o "$tmp/nodir/x.gim.exr"
+[ ! -e "$tmp/x.gim.exr" ] && ok || bad "failed bakes left a file"
+ls "$tmp" | grep -q "tmp-" && bad "temporary file left behind" || ok
+printf 'not an exr' >"$tmp/fake.gim.exr"
+expect_error "$gim" remesh "$tmp/fake.gim.exr" -o "$tmp/y.obj"
+[ ! -e "$tmp/y.obj" ] && ok || bad "failed remesh left a file"
+expect_error "$gim" info "$tmp/fake.gim.exr"
+expect_error "$gim" frobnicate
+expect_error "$gim" scene teapot -o "$tmp/t.obj"
+
+# --help on every subcommand.
+for c in bake remesh info eval scene; do
+  "$gim" $c --help | grep -q "gim $c" && ok || bad "$c --help"
+done
+
+echo "$passed passed, $failed failed"
+[ $failed -eq 0 ]

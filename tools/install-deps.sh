@@ -1,0 +1,22 @@
+#!/usr/bin/env bash
+# Installs everything gim needs to build, test and benchmark on Debian 12 (bookworm).
+set -euo pipefail
+packages=(
+  build-essential cmake pkg-config
+  libglm-dev libeigen3-dev libtinygltf-dev libopenimageio-dev openimageio-tools doctest-dev
+  libvulkan-dev mesa-vulkan-drivers vulkan-validationlayers glslang-tools
+  libmeshoptimizer-dev
+)
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install-deps: all ${#packages[@]} packages already installed"
+  exit 0
+fi
+sudo=""
+[ "$(id -u)" -eq 0 ] || sudo="sudo"
+echo "install-deps: installing ${missing[*]}"
+$sudo apt-get update -qq
+DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
