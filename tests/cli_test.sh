@@ -11,13 +11,13 @@ failed=0
 ok() { passed=$((passed + 1)); }
 bad() { failed=$((failed + 1)); echo "FAIL: $*"; }
 
-# expect_error CMD...: non-zero exit, exactly one line on stderr, nothing on stdout.
+# expect_error CMD...: non-zero exit, exactly one line on stderr (stdout may hold progress).
 expect_error() {
   "$@" >"$tmp/out" 2>"$tmp/err"
   local rc=$?
   local lines
   lines=$(wc -l <"$tmp/err")
-  if [ $rc -ne 0 ] && [ "$lines" -eq 1 ] && [ ! -s "$tmp/out" ]; then ok; else
+  if [ $rc -ne 0 ] && [ "$lines" -eq 1 ]; then ok; else
     bad "expected one-line error from: $* (rc=$rc, stderr lines=$lines)"; cat "$tmp/err"; fi
 }
 

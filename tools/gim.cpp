@@ -46,6 +46,14 @@ bool endsWith(const std::string& s, const std::string& suffix) {
   return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
 
+// Fails before any work when the output's folder does not exist.
+void checkOutputFolder(const std::string& output) {
+  const std::filesystem::path parent = std::filesystem::path(output).parent_path();
+  std::error_code ec;
+  if (!parent.empty() && !std::filesystem::is_directory(parent, ec))
+    throw Error(ErrorKind::Io, output + ": cannot write: folder " + parent.string() + " does not exist");
+}
+
 bool isGeometryImage(const std::string& path) { return endsWith(path, ".exr") || endsWith(path, ".EXR"); }
 
 std::string fixed(double v, int digits) {
@@ -123,10 +131,14 @@ int runBake(int argc, char** argv) {
     throw Error(ErrorKind::InvalidArgument, "--sharp-angle must be between 0 and 180 degrees");
   if (options.param.stretchIterations < 0) throw Error(ErrorKind::InvalidArgument, "--stretch-iterations must be >= 0");
   checkResolution(options.resolution);  // before reading a large mesh
+  checkOutputFolder(output);
 
   const std::string input = args.positional()[0];
   auto progress = [quiet](const StageTime& t) {
-    if (!quiet) std::fprintf(stderr, "[bake] %-13s %8.3f s\n", t.stage.c_str(), t.seconds);
+    if (!quiet) {
+      std::printf("[bake] %-13s %8.3f s\n", t.stage.c_str(), t.seconds);
+      std::fflush(stdout);
+    }
   };
   const auto t0 = std::chrono::steady_clock::now();
   ReadInfo info;
@@ -184,6 +196,7 @@ int runRemesh(int argc, char** argv) {
   const std::string output = args.str("output");
   args.finish(1, 1, kRemeshUsage);
   if (output.empty()) throw Error(ErrorKind::InvalidArgument, "missing -o OUT.obj|OUT.glb");
+  checkOutputFolder(output);
   const GeometryImage image = readGeometryImage(args.positional()[0]);
   const RemeshResult r = remesh(image);
   writeMesh(output, r.mesh);

@@ -1,0 +1,114 @@
+// gim_render_bench: GPU time of the draw (timestamps) and wall time of the frame, image-driven (triangle stream + vertex pulling from
+// the geometry image) against conventional (indexed vertex buffers of remesh()), the same
+// triangles, 1024 x 1024 output. Prints a markdown table of medians.
+//   gim_render_bench [--frames F] [--warmup W] [--size S]... [--validate]
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#include "core/error.h"
+#include "remesh/remesh.h"
+#include "vk/renderer.h"
+
+using namespace gim;
+
+namespace {
+
+// A smooth wavy height field over the unit square with analytic normals, the same in all 8
+// octants (so remesh() welds one vertex per pixel, like a conventional indexed mesh).
+GeometryImage wavyImage(int n) {
+  GeometryImage image;
+  image.n = n;
+  image.position.resize(image.pixels());
+  image.normal.resize(image.pixels() * 8);
+  image.flags.resize(image.pixels());
+  const float k = 6.0f * 3.14159265f, a = 0.05f;
+  for (int y = 0; y < n; ++y)
+    for (int x = 0; x < n; ++x) {
+      const float u = float(x) / float(n - 1), v = float(y) / float(n - 1);
+      const size_t p = size_t(y) * n + x;
+      image.position[p] = glm::vec3(u, v, a * std::sin(k * u) * std::cos(k * v));
+      const glm::vec3 normal = glm::normalize(
+          glm::vec3(-a * k * std::cos(k * u) * std::cos(k * v), a * k * std::sin(k * u) * std::sin(k * v), 1.0f));
+      for (int o = 0; o < 8; ++o) image.normal[p * 8 + o] = normal;
+      image.flags[p] = ((x + y) & 1) ? 1u : 0u;
+    }
+  image.bounds = {glm::vec3(0, 0, -a), glm::vec3(1, 1, a)};
+  return image;
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const size_t m = v.size() / 2;
+  return v.size() % 2 ? v[m] : 0.5 * (v[m - 1] + v[m]);
+}
+
+int parsePositive(const char* option, const char* value) {
+  char* end = nullptr;
+  const long v = std::strtol(value, &end, 10);
+  if (!*value || *end || v < 1 || v > 100000)
+    throw Error(ErrorKind::InvalidArgument, std::string(option) + ": '" + value + "' is not a positive integer");
+  return int(v);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    int frames = 50, warmup = 10;
+    bool validate = false;
+    std::vector<int> sizes;
+    for (int i = 1; i < argc; ++i) {
+      const std::string a = argv[i];
+      if ((a == "--frames" || a == "--warmup" || a == "--size") && i + 1 < argc) {
+        const int v = parsePositive(argv[i], argv[i + 1]);
+        ++i;
+        if (a == "--frames") frames = v;
+        else if (a == "--warmup") warmup = v;
+        else sizes.push_back(v);
+      } else if (a == "--validate") {
+        validate = true;
+      } else {
+        std::fprintf(stderr, "usage: gim_render_bench [--frames F] [--warmup W] [--size S]... [--validate]\n");
+        return a == "--help" ? 0 : 1;
+      }
+    }
+    if (sizes.empty()) sizes = {129, 257, 1025};
+
+    vk::Renderer renderer(vk::RendererOptions{.validation = validate});
+    vk::RenderOptions options;
+    options.width = options.height = 1024;
+    std::printf("device: %s; output %dx%d, lit; medians over %d frames after %d warm-up\n\n",
+                renderer.deviceName().c_str(), options.width, options.height, frames, warmup);
+    std::printf("| image | triangles | draw, image-driven (ms) | draw, conventional (ms) | ratio "
+                "| frame, image-driven (ms) | frame, conventional (ms) | ratio |\n");
+    std::printf("|---|---:|---:|---:|---:|---:|---:|---:|\n");
+    for (int n : sizes) {
+      const GeometryImage image = wavyImage(n);
+      const RemeshResult cpu = remesh(image);
+      const vk::Camera camera = vk::frame(image.bounds);
+      auto afterWarmup = [&](std::vector<double> t) {
+        t.erase(t.begin(), t.begin() + warmup);
+        return median(t);
+      };
+      const vk::Renderer::DrawTimes a = renderer.drawTimesGeometryImage(image, camera, options, warmup + frames);
+      const vk::Renderer::DrawTimes b = renderer.drawTimesMesh(cpu.mesh, camera, options, warmup + frames);
+      const double gpuA = afterWarmup(a.gpuMs), gpuB = afterWarmup(b.gpuMs);
+      const double wallA = afterWarmup(a.wallMs), wallB = afterWarmup(b.wallMs);
+      std::printf("| %dx%d | %zu | %.3f | %.3f | %.2f | %.3f | %.3f | %.2f |\n", n, n, cpu.mesh.indices.size() / 3,
+                  gpuA, gpuB, gpuA / gpuB, wallA, wallB, wallA / wallB);
+      std::fflush(stdout);
+    }
+    if (validate && renderer.validationMessages() != 0) {
+      std::fprintf(stderr, "gim_render_bench: %u validation messages\n", renderer.validationMessages());
+      return 1;
+    }
+    return 0;
+  } catch (const Error& e) {
+    std::fprintf(stderr, "gim_render_bench: %s\n", e.what());
+    return 1;
+  }
+}

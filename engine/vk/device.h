@@ -1,0 +1,44 @@
+#pragma once
+// Headless Vulkan instance and device: no surface extensions, one queue that does graphics and
+// compute. A discrete GPU is preferred when asked, any device (lavapipe included) is accepted.
+#include <atomic>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include <vulkan/vulkan.h>
+
+namespace gim::vk {
+
+struct DeviceOptions {
+  bool validation = false;     // VK_LAYER_KHRONOS_validation + a debug messenger counting messages
+  bool preferDiscrete = true;
+};
+
+// Every validation message (any severity of warning or error) is counted and kept.
+struct ValidationLog {
+  std::atomic<uint32_t> count{0};
+  std::mutex mutex;
+  std::vector<std::string> messages;  // the first few
+};
+
+struct Device {
+  VkInstance instance = VK_NULL_HANDLE;
+  VkDebugUtilsMessengerEXT messenger = VK_NULL_HANDLE;
+  VkPhysicalDevice physical = VK_NULL_HANDLE;
+  VkDevice device = VK_NULL_HANDLE;
+  VkQueue queue = VK_NULL_HANDLE;
+  uint32_t queueFamily = 0;
+  VkPhysicalDeviceProperties properties{};
+  VkPhysicalDeviceMemoryProperties memory{};
+  bool fillModeNonSolid = false;
+  uint32_t timestampValidBits = 0;
+  std::unique_ptr<ValidationLog> log;
+};
+
+// Throws gim::Error(Vulkan) when there is no Vulkan driver or no usable device.
+void createDevice(Device& device, const DeviceOptions& options);
+void destroyDevice(Device& device);
+
+}  // namespace gim::vk

@@ -1,0 +1,25 @@
+#version 450
+#extension GL_GOOGLE_include_directive : require
+// Pass 4, one invocation per quad: writes the vertex ids of its kept triangles.
+#include "gim_bindings.glsl"
+#include "stream.glsl"
+layout(local_size_x = 8, local_size_y = 8) in;
+
+void main() {
+  uint q = pc.n - 1u;
+  uvec2 quad = gl_GlobalInvocationID.xy;
+  if (quad.x >= q || quad.y >= q) return;
+  uint info = quadInfo[quad.y * q + quad.x];
+  uint triangle = rowInfo[quad.y] + (info >> 2);
+  uint d = texelFetch(flagsImage, ivec2(quad), 0).x & kFlagDiagonalBD;
+  for (uint t = 0u; t < 2u; ++t) {
+    if ((info & (1u << t)) == 0u) continue;
+    for (uint i = 0u; i < 3u; ++i) {
+      uint k = d * 6u + t * 3u + i;
+      uint corner = kTriCorner[k];
+      uint pixel = (quad.y + uint(kCornerDy[corner])) * pc.n + quad.x + uint(kCornerDx[corner]);
+      stream[triangle * 3u + i] = (pixel << kOctantBits) | kTriOctant[k];
+    }
+    ++triangle;
+  }
+}

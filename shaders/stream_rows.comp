@@ -1,0 +1,19 @@
+#version 450
+#extension GL_GOOGLE_include_directive : require
+// Pass 2, one invocation per quad row: exclusive prefix sum of kept triangles along the row.
+#include "gim_bindings.glsl"
+#include "stream.glsl"
+layout(local_size_x = 64) in;
+
+void main() {
+  uint q = pc.n - 1u;
+  uint row = gl_GlobalInvocationID.x;
+  if (row >= q) return;
+  uint sum = 0u;
+  for (uint x = 0u; x < q; ++x) {
+    uint mask = quadInfo[row * q + x] & 3u;
+    quadInfo[row * q + x] = (sum << 2) | mask;
+    sum += bitCount(mask);
+  }
+  rowInfo[row] = sum;
+}
