@@ -68,8 +68,20 @@ expect_error "$gim" info "$tmp/fake.gim.exr"
 expect_error "$gim" frobnicate
 expect_error "$gim" scene teapot -o "$tmp/t.obj"
 
+# Rendering (when built with Vulkan): the main job's last step, and its errors.
+commands="bake remesh info eval scene"
+if "$gim" --help | grep -q "render IN"; then
+  commands="$commands render"
+  "$gim" render "$tmp/box.gim.exr" -o "$tmp/box.png" --width 128 --height 128 --validate >"$tmp/log" 2>&1 && [ -s "$tmp/box.png" ] && ok || { bad "render a geometry image"; cat "$tmp/log"; }
+  "$gim" render "$tmp/box.obj" -o "$tmp/mesh.png" --width 128 --height 128 --shading normals --wireframe >/dev/null 2>&1 && [ -s "$tmp/mesh.png" ] && ok || bad "render a mesh"
+  expect_error "$gim" render "$tmp/box.gim.exr" -o "$tmp/r.png" --shading glossy
+  expect_error "$gim" render "$tmp/fake.gim.exr" -o "$tmp/r.png"
+  VK_ICD_FILENAMES=/nonexistent.json VK_DRIVER_FILES=/nonexistent.json expect_error "$gim" render "$tmp/box.gim.exr" -o "$tmp/r.png"
+  [ ! -e "$tmp/r.png" ] && ok || bad "failed render left a file"
+fi
+
 # --help on every subcommand.
-for c in bake remesh info eval scene; do
+for c in $commands; do
   "$gim" $c --help | grep -q "gim $c" && ok || bad "$c --help"
 done
 
