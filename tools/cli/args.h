@@ -54,30 +54,8 @@ public:
     auto it = options_.find(name);
     return it == options_.end() ? fallback : it->second;
   }
-  int integer(const std::string& name, int fallback) {
-    used_.insert(name);
-    auto it = options_.find(name);
-    if (it == options_.end()) return fallback;
-    int v = 0;
-    const char* b = it->second.data();
-    const char* e = b + it->second.size();
-    auto [p, ec] = std::from_chars(b, e, v);
-    if (ec != std::errc() || p != e)
-      throw Error(ErrorKind::InvalidArgument, "option --" + name + ": '" + it->second + "' is not an integer");
-    return v;
-  }
-  double real(const std::string& name, double fallback) {
-    used_.insert(name);
-    auto it = options_.find(name);
-    if (it == options_.end()) return fallback;
-    double v = 0;
-    const char* b = it->second.data();
-    const char* e = b + it->second.size();
-    auto [p, ec] = std::from_chars(b, e, v);
-    if (ec != std::errc() || p != e)
-      throw Error(ErrorKind::InvalidArgument, "option --" + name + ": '" + it->second + "' is not a number");
-    return v;
-  }
+  int integer(const std::string& name, int fallback) { return number(name, fallback, "an integer"); }
+  double real(const std::string& name, double fallback) { return number(name, fallback, "a number"); }
   const std::vector<std::string>& positional() const { return positional_; }
 
   // Throws on an option that no accessor asked about, or a wrong number of positionals.
@@ -91,6 +69,20 @@ public:
   }
 
 private:
+  template <class T>
+  T number(const std::string& name, T fallback, const char* what) {
+    used_.insert(name);
+    auto it = options_.find(name);
+    if (it == options_.end()) return fallback;
+    T v{};
+    const char* b = it->second.data();
+    const char* e = b + it->second.size();
+    auto [p, ec] = std::from_chars(b, e, v);
+    if (ec != std::errc() || p != e)
+      throw Error(ErrorKind::InvalidArgument, "option --" + name + ": '" + it->second + "' is not " + what);
+    return v;
+  }
+
   std::set<std::string> valued_;
   std::map<std::string, std::string> options_;
   std::set<std::string> flags_, used_;
