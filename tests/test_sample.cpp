@@ -297,6 +297,50 @@ TEST_CASE("bad inputs are errors") {
   CHECK(img.feature[4] == kInvalid);
 }
 
+// The paper's Figure 4 case on its 9 x 9 grid (the snapped grid is derived by hand in
+// test_snap.cpp): the corner sample (3, 5) sits on the apex c; its ring neighbours snapped on the
+// four ridges are (4, 5) on cT (direction 0), (2, 4) on cL (direction 5), (3, 4) on cB (direction
+// 6) and (4, 4) on cR (direction 7, taken in pass 2). Counter-clockwise around c the ridges come
+// R, T, L, B, so the wedges between them cover octants 7 (R..T), 0-4 (T..L), 5 (L..B) and 6
+// (B..R), each receiving its facet's normal. Facets (figure4Patch(1) faces, two per planar facet):
+// B-R = faces 0, 1; R-T = 2, 3; T-L = 4, 5; L-B = 6, 7.
+TEST_CASE("figure 4 (9 x 9): which normal each octant of the corner and of an edge sample gets") {
+  const SurfaceMesh m = scenes::figure4Patch(1);
+  const std::vector<Vec2> uv = scenes::projectionUv(m);
+  const Features f = detectFeatures(m);
+  const SampleGrid grid = alignGrid(m, f, uv, 9);
+  SampleStats st;
+  const GeometryImage img = sampleGeometryImage(m, f, uv, grid, true, &st);
+  CHECK(st.fallbackSamples == 0);
+  const glm::vec3 br(m.faceNormal(Face(0))), rt(m.faceNormal(Face(2))), tl(m.faceNormal(Face(4))),
+      lb(m.faceNormal(Face(6)));
+  REQUIRE(glm::distance(br, glm::vec3(m.faceNormal(Face(1)))) < 1e-6f);  // the facets are planar
+  auto near = [](const glm::vec3& a, const glm::vec3& b) { return glm::distance(a, b) < 1e-6f; };
+
+  const size_t corner = grid.index(3, 5);
+  REQUIRE(grid.kind[corner] == SnapKind::Corner);
+  const glm::vec3 expectCorner[8] = {tl, tl, tl, tl, tl, lb, br, rt};
+  for (unsigned k = 0; k < 8; ++k) {
+    CAPTURE(k);
+    CHECK(near(img.octantNormal(corner, k), expectCorner[k]));
+  }
+  // Edge sample (6, 5) on ridge cR, whose neighbours along the ridge are (5, 5) (direction 4) and
+  // (7, 5) (direction 0): octants 0-3 lie above cR (facet R-T), 4-7 below it (facet B-R).
+  const size_t edge = grid.index(6, 5);
+  REQUIRE(grid.kind[edge] == SnapKind::Edge);
+  for (unsigned k = 0; k < 8; ++k) {
+    CAPTURE(k);
+    CHECK(near(img.octantNormal(edge, k), k < 4 ? rt : br));
+  }
+  // Every face of this coarse patch touches the apex (a feature), so a plain sample takes the
+  // normal of the face under it rather than an interpolated one: (1, 7) lies in facet T-L.
+  for (unsigned k = 0; k < 8; ++k) CHECK(near(img.octantNormal(grid.index(1, 7), k), tl));
+  // Diagonal bits: quad (3, 4) has corners A (3, 4) on cB, B (4, 4) on cR, C (4, 5) on cT, D the
+  // apex: B-D follows ridge cR. Quad (2, 4) has A (2, 4) on cL and C the apex: A-C follows cL.
+  CHECK(img.diagonalBD(3, 4));
+  CHECK(!img.diagonalBD(2, 4));
+}
+
 TEST_CASE("figure 4 patch end to end: snapped, sampled and remeshed") {
   const SurfaceMesh m = scenes::figure4Patch(2);
   const std::vector<Vec2> uv = scenes::projectionUv(m);
