@@ -140,6 +140,13 @@ int main(int argc, char** argv) {
       {"open box (sub 8)", [] { return scenes::openBox(8); }},
       {"open box (sub 32)", [] { return scenes::openBox(32); }},
   };
+  // The bundled default scene, when run from a source tree.
+  for (const char* bundled : {"scenes/open_box.obj", GIM_SOURCE_DIR "/scenes/open_box.obj"})
+    if (std::filesystem::exists(bundled)) {
+      const std::string path = bundled;
+      models.push_back({"scenes/open_box.obj", [path] { return readMesh(path); }});
+      break;
+    }
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--resolutions" && i + 1 < argc) resolutions = parseList(argv[++i]);

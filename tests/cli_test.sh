@@ -52,8 +52,12 @@ expect_error "$gim" bake "$tmp/missing.obj" -o "$tmp/x.gim.exr"
 printf 'v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n' >"$tmp/range.obj"
 expect_error "$gim" bake "$tmp/range.obj" -o "$tmp/x.gim.exr"
 grep -q "range.obj" "$tmp/err" && ok || bad "error names the file"
+printf 'v 0 0 0\nv 1 0 0\nv 0 1 0\nv 5 0 0\nv 6 0 0\nv 5 1 0\nf 1 2 3\nf 4 5 6\n' >"$tmp/two.obj"
+expect_error "$gim" bake "$tmp/two.obj" -o "$tmp/x.gim.exr"  # two components: multi-chart is not supported
+grep -q "components" "$tmp/err" && ok || bad "the two-component error says why"
 printf 'v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 2 3 4\nf 1 4 3\n' >"$tmp/tet.obj"
-expect_error "$gim" bake "$tmp/tet.obj" -o "$tmp/x.gim.exr"  # closed: not a disk yet
+"$gim" bake "$tmp/tet.obj" -o "$tmp/tet.gim.exr" --resolution 17 --quiet && "$gim" remesh "$tmp/tet.gim.exr" -o "$tmp/tet_r.obj" >/dev/null && ok || bad "a closed tetrahedron bakes (cut to a disk)"
+"$gim" eval "$tmp/tet.obj" "$tmp/tet_r.obj" --json --samples 2000 | grep -q '"openEdges": 0,' && ok || bad "the closed tetrahedron reconstructs watertight"
 expect_error "$gim" bake "$src/scenes/open_box.obj" -o "$tmp/x.gim.exr" --resolution 2
 expect_error "$gim" bake "$src/scenes/open_box.obj" -o "$tmp/x.gim.exr" --resolution 1000000
 expect_error "$gim" bake "$src/scenes/open_box.obj" -o "$tmp/x.gim.exr" --resolution abc

@@ -162,13 +162,18 @@ int runBake(int argc, char** argv) {
                 report.vertices, report.faces, report.splitEdges);
     std::printf("features: %zu sharp edges (> %g deg), %zu corners, %zu sharp segments\n", report.sharpEdges,
                 options.sharpAngleDeg, report.corners, report.segments);
+    if (report.cutEdges > 0)
+      std::printf("cut: %zu edges in %zu paths, seam length %.6g (each path's two sides get equal grid spacings)\n",
+                  report.cutEdges, report.cutPaths, report.seamLength);
+    else
+      std::printf("cut: none (the mesh is a disk)\n");
     std::printf("parameterization: L2 stretch %.4f (Floater) -> %.4f, %zu flipped triangles\n",
                 report.stretchFloater, report.stretchFinal, report.flipped);
     if (options.snap)
       std::printf("snapping %dx%d: %zu corner samples (%zu corners dropped), %zu + %zu edge samples (pass 1 + 2), "
-                  "%zu moves refused (fold)\n",
+                  "%zu moves refused (fold), %zu moved with their mate across a seam\n",
                   options.resolution, options.resolution, report.snap.cornersSnapped, report.snap.cornersDropped,
-                  report.snap.edgePass1, report.snap.edgePass2, report.snap.refusedFold);
+                  report.snap.edgePass1, report.snap.edgePass2, report.snap.refusedFold, report.snap.mateMoves);
     else
       std::printf("no snapping: regular %dx%d grid, one interpolated normal per sample\n", options.resolution,
                   options.resolution);

@@ -4,6 +4,8 @@
 #include <unistd.h>
 
 #include "core/error.h"
+#include "cut/cut.h"
+#include "seam/seam.h"
 
 namespace gim {
 
@@ -55,11 +57,76 @@ void checkResolution(int n) {
   }
 }
 
+namespace {
+
+bool isDisk(const SurfaceMesh& mesh) {
+  return mesh.numComponents() == 1 && mesh.boundaryLoops().size() == 1 && mesh.eulerCharacteristic() == 1;
+}
+
+// Cut -> seamless square boundary -> interior parameterization -> snapping with mates ->
+// sampling with the seam post-process.
+GeometryImage bakeCut(const SurfaceMesh& input, const BakeOptions& options, BakeReport& report, Stopwatch& watch) {
+  FeatureOptions fo;
+  fo.sharpAngleDeg = options.sharpAngleDeg;
+  fo.userEdges = options.userEdges;
+  const Features inputFeatures = detectFeatures(input, fo);
+  report.sharpEdges = inputFeatures.numSharpEdges;
+  report.corners = inputFeatures.corners.size();
+  report.segments = inputFeatures.segments.size();
+  const CutGraph graph = computeCut(input, inputFeatures);
+  const CutMesh cut = cutAlong(input, graph);
+  report.cutPaths = 0;
+  for (const auto& path : graph.paths)
+    if (!path.empty() && !input.isBoundary(path.front())) ++report.cutPaths;
+  watch.lap("cut");
+
+  SeamLayout layout = layoutSeams(input, inputFeatures, cut, options.resolution);
+  report.cutEdges = layout.cutEdges;
+  report.seamLength = layout.seamLength;
+  report.splitEdges = layout.cornerSplits + layout.sideSplits;
+  Parameterization param = parameterizeWithBoundary(layout.disk, layout.boundaryUv, options.param);
+  const SurfaceMesh& mesh = param.mesh;
+  report.stretchFloater = param.stretchFloater;
+  report.stretchFinal = param.stretchFinal;
+  report.flipped = countFlipped(mesh, param.uv);
+  watch.lap("parameterize");
+
+  // The input's sharp edges carry over (edges on the cut become border edges, never sharp).
+  FeatureOptions diskOptions;
+  diskOptions.sharpAngleDeg = options.sharpAngleDeg;
+  diskOptions.userEdges = std::move(layout.sharpEdges);
+  const Features features = detectFeatures(mesh, diskOptions);
+  watch.lap("features");
+
+  SeamInfo& seams = layout.seams;
+  const SampleGrid grid = options.snap ? alignGrid(mesh, features, param.uv, options.resolution, {}, &seams)
+                                       : regularGrid(options.resolution);
+  report.snap = grid.stats;
+  finishSeams(input, layout, grid, seams);
+  watch.lap("snap");
+
+  GeometryImage image = sampleGeometryImage(mesh, features, param.uv, grid, options.snap, &report.sample, &seams);
+  watch.lap("sample");
+  report.vertices = mesh.numVertices();
+  report.faces = mesh.numFaces();
+  return image;
+}
+
+}  // namespace
+
 GeometryImage bake(const SurfaceMesh& input, const BakeOptions& options, BakeReport* reportOut,
                    const std::function<void(const StageTime&)>& progress) {
   checkResolution(options.resolution);
   BakeReport report;
   Stopwatch watch(report, progress);
+  if (!isDisk(input)) {
+    GeometryImage image = bakeCut(input, options, report, watch);
+    image.sharpAngleDeg = options.sharpAngleDeg;
+    image.snapped = options.snap;
+    image.source = options.source;
+    if (reportOut) *reportOut = std::move(report);
+    return image;
+  }
 
   // The parameterization may split edges so that no triangle lies along a side of the square;
   // features are found on the mesh it returns (the splits keep the geometry exactly).

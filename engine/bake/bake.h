@@ -1,6 +1,9 @@
 #pragma once
 // The baker: mesh -> sharp features -> parameterization -> grid alignment -> sampling.
 // One call per stage, in the order of the paper; bake() runs them all and reports each stage.
+// A disk is parameterized as it is; any other single-component mesh (closed, or open with
+// several boundary loops or genus) is first cut into a disk (engine/cut) whose boundary is laid
+// out seamlessly on the square (engine/seam), and snapping and sampling keep its mates together.
 #include <functional>
 #include <string>
 #include <utility>
@@ -32,6 +35,9 @@ struct BakeReport {
   size_t vertices = 0, faces = 0;
   size_t sharpEdges = 0, corners = 0, segments = 0;
   size_t splitEdges = 0;              // edges split for the square boundary
+  size_t cutEdges = 0;                // input edges cut open (0 for a disk)
+  size_t cutPaths = 0;                // cut paths (each with two sides on the border)
+  double seamLength = 0;              // 3D length of the cut edges
   double stretchFloater = 0, stretchFinal = 0;
   size_t flipped = 0;                 // parameter triangles with non-positive area (must be 0)
   SnapStats snap;
@@ -48,6 +54,7 @@ size_t estimateBakeBytes(int n);
 void checkResolution(int n);
 
 // Runs every stage. `progress`, when set, is called after each stage with its name and time.
+// Throws gim::Error(Topology) for a mesh of several connected components.
 GeometryImage bake(const SurfaceMesh& mesh, const BakeOptions& options, BakeReport* report = nullptr,
                    const std::function<void(const StageTime&)>& progress = {});
 

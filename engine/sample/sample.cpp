@@ -337,6 +337,94 @@ bool edgeNormals(const Context& c, const Ring& r, Edge e, Octants& o, uint8_t& m
   return true;
 }
 
+// Union-find over runs of octants, with path halving.
+uint32_t findRoot(std::vector<uint32_t>& parent, uint32_t a) {
+  while (parent[a] != a) a = parent[a] = parent[parent[a]];
+  return a;
+}
+
+// Paper §3.2, last paragraph: the octants of border samples are joined across the seam.
+size_t joinAcrossSeams(const SampleGrid& grid, const SeamInfo& seam, GeometryImage& img) {
+  const int n = grid.n;
+  const uint32_t border = uint32_t(seam.ahead.size());
+  struct Run {
+    uint32_t p;
+    int first, count;  // octants (first + i) % 8, i < count
+  };
+  std::vector<Run> runs;
+  std::vector<uint32_t> firstRun(border + 1);
+  std::vector<Ring> rings(border);
+  for (uint32_t p = 0; p < border; ++p) {
+    firstRun[p] = uint32_t(runs.size());
+    const auto [x, y] = borderPixel(n, p);
+    rings[p] = makeRing(grid, x, y);
+    int first = 0, count = 0;
+    usedRun(rings[p], first, count);
+    const size_t pixel = grid.index(x, y);
+    for (int d = 0; d < count; ++d) {
+      const int k = (first + d) % 8;
+      if (d > 0 && img.normal[pixel * 8 + size_t(k)] == img.normal[pixel * 8 + size_t((k + 7) % 8)]) {
+        ++runs.back().count;
+        continue;
+      }
+      runs.push_back({p, k, 1});
+    }
+  }
+  firstRun[border] = uint32_t(runs.size());
+  std::vector<uint32_t> parent(runs.size());
+  for (uint32_t i = 0; i < parent.size(); ++i) parent[i] = i;
+  size_t joins = 0;
+  for (uint32_t p = 0; p < border; ++p) {
+    const uint32_t q = seam.ahead[p];
+    if (q == kInvalid || seam.aheadSharp[p] || firstRun[p] == firstRun[p + 1] || firstRun[q] == firstRun[q + 1]) continue;
+    // The run beside the seam edge ahead of p is its first; at q the same edge lies behind.
+    const uint32_t a = findRoot(parent, firstRun[p]), b = findRoot(parent, firstRun[q + 1] - 1);
+    if (a == b) continue;
+    parent[std::max(a, b)] = std::min(a, b);
+    ++joins;
+  }
+  std::vector<Vec3> sum(runs.size(), Vec3(0));
+  std::vector<uint32_t> members(runs.size(), 0);
+  for (uint32_t i = 0; i < runs.size(); ++i) {
+    const auto [x, y] = borderPixel(n, runs[i].p);
+    const uint32_t r = findRoot(parent, i);
+    sum[r] += Vec3(img.normal[grid.index(x, y) * 8 + size_t(runs[i].first)]);
+    ++members[r];
+  }
+  for (uint32_t i = 0; i < runs.size(); ++i) {
+    const uint32_t r = findRoot(parent, i);
+    if (members[r] < 2) continue;
+    const auto [x, y] = borderPixel(n, runs[i].p);
+    const size_t pixel = grid.index(x, y);
+    const glm::vec3 joined(normalizeOr(sum[r], Vec3(img.normal[pixel * 8 + size_t(runs[i].first)])));
+    for (int d = 0; d < runs[i].count; ++d) img.normal[pixel * 8 + size_t((runs[i].first + d) % 8)] = joined;
+  }
+  for (uint32_t p = 0; p < border; ++p) {
+    const auto [x, y] = borderPixel(n, p);
+    const size_t pixel = grid.index(x, y);
+    Octants o;
+    for (int k = 0; k < 8; ++k) o[k] = Vec3(img.normal[pixel * 8 + size_t(k)]);
+    fillUnused(rings[p], o);
+    for (int k = 0; k < 8; ++k) img.normal[pixel * 8 + size_t(k)] = glm::vec3(o[k]);
+  }
+  return joins;
+}
+
+void checkSeam(const SurfaceMesh& mesh, const SampleGrid& grid, const SeamInfo& seam) {
+  const size_t border = 4 * size_t(grid.n - 1);
+  if (seam.ahead.size() != border || seam.aheadSharp.size() != border || seam.position.size() != border)
+    throw Error(ErrorKind::InvalidArgument, "sampleGeometryImage: seam info has " + std::to_string(seam.ahead.size()) +
+                                                " ahead, " + std::to_string(seam.aheadSharp.size()) + " sharp and " +
+                                                std::to_string(seam.position.size()) + " position entries for " +
+                                                std::to_string(border) + " border samples");
+  for (uint32_t q : seam.ahead)
+    if (q != kInvalid && q >= border)
+      throw Error(ErrorKind::InvalidArgument, "sampleGeometryImage: seam neighbour " + std::to_string(q) + " out of range");
+  if (!seam.vertexNormal.empty() && seam.vertexNormal.size() != mesh.numVertices())
+    throw Error(ErrorKind::InvalidArgument, "sampleGeometryImage: seam has " + std::to_string(seam.vertexNormal.size()) +
+                                                " vertex normals for " + std::to_string(mesh.numVertices()) + " vertices");
+}
+
 void checkInputs(const SurfaceMesh& mesh, const Features& features, const std::vector<Vec2>& uv,
                  const SampleGrid& grid) {
   const auto fail = [](const std::string& what) { throw Error(ErrorKind::InvalidArgument, "sampleGeometryImage: " + what); };
@@ -364,8 +452,10 @@ bool GeometryImage::diagonalBD(int x, int y) const {
 }
 
 GeometryImage sampleGeometryImage(const SurfaceMesh& mesh, const Features& features, const std::vector<Vec2>& uv,
-                                  const SampleGrid& grid, bool sharpNormals, SampleStats* stats) {
+                                  const SampleGrid& grid, bool sharpNormals, SampleStats* stats,
+                                  const SeamInfo* seam) {
   checkInputs(mesh, features, uv, grid);
+  if (seam) checkSeam(mesh, grid, *seam);
   Context c{mesh, features, uv, grid, {}, {}, {}};
   c.faceNormal.resize(mesh.numFaces());
   c.faceTouchesFeature.resize(mesh.numFaces());
@@ -374,7 +464,9 @@ GeometryImage sampleGeometryImage(const SurfaceMesh& mesh, const Features& featu
     for (Vertex v : mesh.vertices(Face(f))) c.faceTouchesFeature[f] |= uint8_t(features.onFeature(v));
   }
   c.vertexNormal.resize(mesh.numVertices());
-  for (uint32_t v = 0; v < mesh.numVertices(); ++v) c.vertexNormal[v] = mesh.vertexNormal(Vertex(v));
+  if (seam && !seam->vertexNormal.empty()) c.vertexNormal = seam->vertexNormal;
+  else
+    for (uint32_t v = 0; v < mesh.numVertices(); ++v) c.vertexNormal[v] = mesh.vertexNormal(Vertex(v));
 
   const int n = grid.n;
   const size_t np = grid.uv.size();
@@ -450,6 +542,10 @@ GeometryImage sampleGeometryImage(const SurfaceMesh& mesh, const Features& featu
         featureOut = feat;
       }
 
+      if (seam) {
+        const uint32_t bp = borderPosition(n, x, y);
+        if (bp != kInvalid) pos = seam->position[bp];
+      }
       img.position.push_back(glm::vec3(pos));
       img.uv.push_back(glm::vec2(p));
       img.feature.push_back(featureOut);
@@ -460,6 +556,8 @@ GeometryImage sampleGeometryImage(const SurfaceMesh& mesh, const Features& featu
       img.flags.push_back(fl);
     }
   }
+
+  if (seam) st.seamJoins = joinAcrossSeams(grid, *seam, img);
 
   // Diagonal bits: a diagonal joined by a sharp segment wins, else the shorter one in 3D (of
   // the stored positions, so that the choice can be checked from the image alone).

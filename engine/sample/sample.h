@@ -36,6 +36,7 @@ struct SampleStats {
   size_t edgeSamples = 0;
   size_t fallbackSamples = 0;   // snapped samples that fell back to the vertex normal
   size_t featureDiagonals = 0;  // quads whose diagonal follows a sharp feature
+  size_t seamJoins = 0;         // runs of octants joined across a seam
 };
 
 // Samples the mesh at the grid (uv: per vertex of `mesh`; features: of `mesh`).
@@ -58,13 +59,23 @@ struct SampleStats {
 //  - diagonal bit: the diagonal whose two samples are joined by a sharp chain (one reached the
 //    other through the snapped-neighbour rule above); otherwise, or if both are, the shorter 3D
 //    diagonal of the stored positions (tie: A-C).
+//  - seams (`seam` given, for a disk cut from a closed mesh or one of higher genus): border
+//    samples take seam->position (so mates are bit-identical) and the mesh's vertex normals are
+//    replaced by seam->vertexNormal when it is given. Then (paper §3.2, last paragraph) every
+//    border sample's used octants are split into runs of equal normals; the run beside the seam
+//    edge ahead of a sample is joined with the run beside the same seam edge at the sample across
+//    it (seam->ahead), unless the mesh edge there is sharp; joined runs take the normalized sum of
+//    their normals. A sharp segment jumping across the seam so keeps one normal on each side of it,
+//    and smooth regions get identical normals on both sides.
 // The caller fills source, sharpAngleDeg and snapped. With `sharpNormals` false (the --no-snap
 // baseline) every sample is sampled as plain with interpolated vertex normals (no feature test),
 // snap kind none and feature kInvalid, and every quad takes the shorter 3D diagonal.
 // Throws gim::Error(InvalidArgument) when the sizes of grid, uv and features do not match the
-// mesh or n < 2; a snapped sample whose feature index is out of range is sampled as plain.
+// mesh or n < 2, or the seam's arrays do not have 4(n-1) entries (vertexNormal: 0 or one per
+// vertex); a snapped sample whose feature index is out of range is sampled as plain.
 GeometryImage sampleGeometryImage(const SurfaceMesh& mesh, const Features& features,
                                   const std::vector<Vec2>& uv, const SampleGrid& grid,
-                                  bool sharpNormals = true, SampleStats* stats = nullptr);
+                                  bool sharpNormals = true, SampleStats* stats = nullptr,
+                                  const SeamInfo* seam = nullptr);
 
 }  // namespace gim

@@ -104,9 +104,18 @@ struct Hit {
 
 class Aligner {
 public:
-  Aligner(const SurfaceMesh& mesh, const Features& features, const std::vector<Vec2>& uv, SampleGrid& grid)
-      : mesh_(mesh), features_(features), uv_(uv), g_(grid), n_(grid.n), fixed_(size_t(n_) * size_t(n_), 0) {
+  Aligner(const SurfaceMesh& mesh, const Features& features, const std::vector<Vec2>& uv, SampleGrid& grid,
+          const SeamInfo* seam)
+      : mesh_(mesh), features_(features), uv_(uv), g_(grid), n_(grid.n), seam_(seam),
+        fixed_(size_t(n_) * size_t(n_), 0) {
     for (uint32_t s : {index(0, 0), index(n_ - 1, 0), index(0, n_ - 1), index(n_ - 1, n_ - 1)}) fixed_[s] = 1;
+    if (!seam_) return;
+    for (uint32_t p = 0; p < seam_->fixed.size(); ++p)
+      if (seam_->fixed[p]) fixed_[pixelIndex(p)] = 1;
+    // Mesh vertices on the square's border by perimeter coordinate, to find what a mate lands on.
+    for (uint32_t v = 0; v < mesh_.numVertices(); ++v)
+      if (mesh_.isBoundary(Vertex(v))) borderVertices_.push_back({borderCoordinate(uv_[v]), v});
+    std::sort(borderVertices_.begin(), borderVertices_.end());
   }
 
   void corners();
@@ -147,13 +156,81 @@ private:
       if (!(cross(q[(i + 1) % 4] - q[i], q[(i + 2) % 4] - q[(i + 1) % 4]) > kConvex)) return false;
     return true;
   }
-  // Moves s to p unless one of its (up to 4) quads would stop being strictly convex.
-  bool tryMove(uint32_t s, Vec2 p) {
-    Vec2 old = g_.uv[s];
-    g_.uv[s] = p;
+  bool convexAround(uint32_t s) const {
     int x = xOf(s), y = yOf(s);
-    if (quadConvex(x - 1, y - 1) && quadConvex(x, y - 1) && quadConvex(x - 1, y) && quadConvex(x, y)) return true;
+    return quadConvex(x - 1, y - 1) && quadConvex(x, y - 1) && quadConvex(x - 1, y) && quadConvex(x, y);
+  }
+  uint32_t pixelIndex(uint32_t p) const {
+    const std::array<int, 2> xy = borderPixel(n_, p);
+    return index(xy[0], xy[1]);
+  }
+  // The sample across the seam from s, kInvalid when there is none.
+  uint32_t mateOf(uint32_t s) const {
+    if (!seam_) return kInvalid;
+    const uint32_t p = borderPosition(n_, xOf(s), yOf(s));
+    if (p == kInvalid || seam_->mate[p] == kInvalid) return kInvalid;
+    return pixelIndex(seam_->mate[p]);
+  }
+  double borderCoordinate(Vec2 q) const {
+    const double m = n_ - 1;
+    if (std::abs(q.y) <= kOnSide) return q.x * m;
+    if (std::abs(q.x - 1.0) <= kOnSide) return m + q.y * m;
+    if (std::abs(q.y - 1.0) <= kOnSide) return 2 * m + (1.0 - q.x) * m;
+    return 3 * m + (1.0 - q.y) * m;
+  }
+  // What a mate moved to `q` snaps to: the corner or (lowest) sharp edge of the mesh vertex there.
+  void snapMateTo(uint32_t m, Vec2 q, uint8_t pass) {
+    g_.pass[m] = pass;
+    const double c = borderCoordinate(q), tol = 1e-7;
+    auto it = std::lower_bound(borderVertices_.begin(), borderVertices_.end(), std::pair(c - tol, 0u));
+    uint32_t w = kInvalid;
+    double best = tol;
+    for (; it != borderVertices_.end() && it->first <= c + tol; ++it)
+      if (std::abs(it->first - c) <= best) best = std::abs(it->first - c), w = it->second;
+    if (w == kInvalid) return;
+    if (features_.isCorner[w]) {
+      g_.kind[m] = SnapKind::Corner;
+      g_.feature[m] = w;
+      return;
+    }
+    uint32_t edge = kInvalid;
+    const Halfedge start = mesh_.halfedge(Vertex(w));
+    Halfedge h = start;
+    do {
+      const uint32_t e = SurfaceMesh::edge(h).idx;
+      if (features_.sharp[e] && e < edge) edge = e;
+      h = mesh_.nextAroundVertex(h);
+    } while (h != start);
+    if (edge == kInvalid) return;
+    g_.kind[m] = SnapKind::Edge;
+    g_.feature[m] = edge;
+  }
+
+  // Moves s to p unless one of its (up to 4) quads would stop being strictly convex. Across a
+  // seam the mate moves with it (same distance, opposite perimeter direction) or neither does.
+  bool tryMove(uint32_t s, Vec2 p, uint8_t pass) {
+    const uint32_t m = mateOf(s);
+    if (m != kInvalid && fixed_[m]) return false;
+    const Vec2 old = g_.uv[s];
+    g_.uv[s] = p;
+    Vec2 q(0), oldMate(0);
+    if (m != kInvalid) {
+      const uint32_t ps = borderPosition(n_, xOf(s), yOf(s)), pm = borderPosition(n_, xOf(m), yOf(m));
+      const double along = perimeterCoordinate(n_, xOf(s), yOf(s), p) - double(ps);
+      q = ontoSide(m, perimeterPoint(n_, double(pm) - along));
+      oldMate = g_.uv[m];
+      g_.uv[m] = q;
+    }
+    if (convexAround(s) && (m == kInvalid || convexAround(m))) {
+      if (m != kInvalid) {
+        snapMateTo(m, q, pass);
+        fixed_[m] = 1;
+        ++g_.stats.mateMoves;
+      }
+      return true;
+    }
     g_.uv[s] = old;
+    if (m != kInvalid) g_.uv[m] = oldMate;
     ++g_.stats.refusedFold;
     return false;
   }
@@ -165,7 +242,9 @@ private:
   const std::vector<Vec2>& uv_;
   SampleGrid& g_;
   int n_;
-  std::vector<uint8_t> fixed_;  // image corners, corner samples, samples marked by an edge pass
+  const SeamInfo* seam_;
+  std::vector<uint8_t> fixed_;  // image corners, seam-fixed samples, snapped samples, moved mates
+  std::vector<std::pair<double, uint32_t>> borderVertices_;  // (perimeter coordinate, vertex)
 };
 
 void Aligner::corners() {
@@ -205,7 +284,11 @@ void Aligner::corners() {
       continue;
     }
     uint32_t s = claims[i].first, v = claims[i].second.vertex;
-    if (!tryMove(s, ontoSide(s, uv_[v]))) continue;
+    if (fixed_[s]) {  // moved as the mate of an earlier corner sample
+      ++g_.stats.cornersDropped;
+      continue;
+    }
+    if (!tryMove(s, ontoSide(s, uv_[v]), 1)) continue;
     g_.kind[s] = SnapKind::Corner;
     g_.feature[s] = v;
     g_.pass[s] = 1;
@@ -270,7 +353,8 @@ void Aligner::edgePass(uint8_t pass) {
 
   std::sort(best.begin(), best.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
   for (const auto& [s, b] : best) {
-    if (!tryMove(s, ontoSide(s, b.p))) continue;
+    if (fixed_[s]) continue;  // moved as the mate of an earlier sample of this pass
+    if (!tryMove(s, ontoSide(s, b.p), pass)) continue;
     g_.kind[s] = SnapKind::Edge;
     g_.feature[s] = b.edge;
     g_.pass[s] = pass;
@@ -287,6 +371,47 @@ void checkGridSize(int n) {
 
 }  // namespace
 
+std::array<int, 2> borderPixel(int n, uint32_t p) {
+  const int m = n - 1, side = int(p / uint32_t(m)), t = int(p % uint32_t(m));
+  switch (side) {
+    case 0: return {t, 0};
+    case 1: return {m, t};
+    case 2: return {m - t, m};
+    default: return {0, m - t};
+  }
+}
+
+uint32_t borderPosition(int n, int x, int y) {
+  const int m = n - 1;
+  if (y == 0 && x < m) return uint32_t(x);
+  if (x == m && y < m) return uint32_t(m + y);
+  if (y == m && x > 0) return uint32_t(2 * m + (m - x));
+  if (x == 0 && y > 0) return uint32_t(3 * m + (m - y));
+  return kInvalid;
+}
+
+double perimeterCoordinate(int n, int x, int y, Vec2 uv) {
+  const double m = n - 1;
+  switch (borderPosition(n, x, y) / uint32_t(n - 1)) {
+    case 0: return uv.x * m;
+    case 1: return m + uv.y * m;
+    case 2: return 2 * m + (1.0 - uv.x) * m;
+    default: return 3 * m + (1.0 - uv.y) * m;
+  }
+}
+
+Vec2 perimeterPoint(int n, double c) {
+  const double m = n - 1;
+  const int side = int(std::clamp(std::floor(c / m), 0.0, 3.0));
+  const double t = (c - side * m) / m;
+  switch (side) {
+    case 0: return {t, 0.0};
+    case 1: return {1.0, t};
+    case 2: return {1.0 - t, 1.0};
+    default: return {0.0, 1.0 - t};
+  }
+}
+
 SampleGrid regularGrid(int n) {
   checkGridSize(n);
   SampleGrid g;
@@ -302,8 +427,18 @@ SampleGrid regularGrid(int n) {
 }
 
 SampleGrid alignGrid(const SurfaceMesh& mesh, const Features& features, const std::vector<Vec2>& uv, int n,
-                     const SnapOptions& options) {
+                     const SnapOptions& options, const SeamInfo* seam) {
   checkGridSize(n);
+  if (seam) {
+    const size_t border = 4 * size_t(n - 1);
+    if (seam->mate.size() != border || seam->fixed.size() != border)
+      throw Error(ErrorKind::InvalidArgument, "alignGrid: seam info has " + std::to_string(seam->mate.size()) +
+                                                  " mates and " + std::to_string(seam->fixed.size()) +
+                                                  " fixed flags for " + std::to_string(border) + " border samples");
+    for (uint32_t q : seam->mate)
+      if (q != kInvalid && q >= border)
+        throw Error(ErrorKind::InvalidArgument, "alignGrid: seam mate " + std::to_string(q) + " out of range");
+  }
   if (uv.size() != mesh.numVertices())
     throw Error(ErrorKind::InvalidArgument, "alignGrid: " + std::to_string(uv.size()) + " uv for " +
                                                 std::to_string(mesh.numVertices()) + " vertices");
@@ -315,7 +450,7 @@ SampleGrid alignGrid(const SurfaceMesh& mesh, const Features& features, const st
       throw Error(ErrorKind::NonFinite, "alignGrid: vertex " + std::to_string(v) + ": non-finite uv");
 
   SampleGrid grid = regularGrid(n);
-  Aligner aligner(mesh, features, uv, grid);
+  Aligner aligner(mesh, features, uv, grid, seam);
   if (options.corners) aligner.corners();
   if (options.pass1) aligner.edgePass(2);
   if (options.pass2) aligner.edgePass(3);

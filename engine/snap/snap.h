@@ -18,10 +18,17 @@
 //    1e-12; it is then placed exactly on the side), else it is not theirs (a corner whose closest
 //    sample is an image corner or off-side is dropped). For a disk this is where a sharp segment
 //    reaches the border.
+//  - Seams (a disk cut from a closed mesh or one of higher genus, `seam` given): a border sample
+//    and its mate move together, the mate by the same distance along its own side in the
+//    opposite perimeter direction (the seam runs the other way there), and neither moves if the
+//    other is fixed or would fold a quad. The mate takes the corner or sharp edge at its new
+//    point if its mesh vertex there has one (else it is moved but unsnapped). Samples listed as
+//    fixed (cut nodes, image corners and their mates) never move.
 //  - Beyond the paper: a move after which one of the sample's (up to 4) grid quads would not be
 //    strictly convex in uv (every corner cross product > 1e-14, so both triangulations keep
 //    positive area) is refused: the sample stays, unsnapped and unmarked, counted in refusedFold.
 // Cost: O(n^2 + sum over sharp edges of their uv length in grid cells, at least 1).
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -46,7 +53,35 @@ struct SnapStats {
   size_t edgePass2 = 0;
   size_t refusedFold = 0;        // moves refused because a quad would fold
   size_t intersections = 0;      // (point, grid edge) intersections found by pass 1
+  size_t mateMoves = 0;          // border samples moved with their mate across a seam
 };
+
+// The seams of a disk cut from a closed mesh (or one of higher genus), as the grid's border sees
+// them. Border position p in [0, 4(n-1)) numbers the border samples counter-clockwise from
+// pixel (0, 0) (borderPixel). The seam module fills it; snapping reads mate and fixed, sampling
+// the rest. Every array has 4(n-1) entries except vertexNormal.
+struct SeamInfo {
+  // The border position on the other side of the seam at the same 3D point, kInvalid for cut
+  // nodes (several copies) and samples on an input boundary.
+  std::vector<uint32_t> mate;
+  std::vector<uint8_t> fixed;        // never moves: cut nodes, image corners and their mates
+  // The border position across the seam edge ahead (towards p + 1) at the same 3D point: the
+  // mate, or for a cut node the copy at the far end of the mate path; kInvalid on an input
+  // boundary.
+  std::vector<uint32_t> ahead;
+  std::vector<uint8_t> aheadSharp;   // the mesh edge under the seam just ahead is sharp
+  std::vector<Vec3> position;        // exact 3D position of each border sample (mates bit-identical)
+  std::vector<Vec3> vertexNormal;    // per mesh vertex: normals of the uncut mesh; empty: the mesh's own
+};
+
+// Border position <-> pixel: p = x on the bottom row, then up the right column, left along the
+// top row and down the left column. borderPosition returns kInvalid for an inner pixel.
+std::array<int, 2> borderPixel(int n, uint32_t p);
+uint32_t borderPosition(int n, int x, int y);
+// Perimeter coordinate (in grid spacings, 0 at uv (0,0), counter-clockwise) of a point `uv` on
+// the side of border pixel (x, y) that its position p belongs to (side floor(p / (n-1))), and back.
+double perimeterCoordinate(int n, int x, int y, Vec2 uv);
+Vec2 perimeterPoint(int n, double coordinate);
 
 struct SampleGrid {
   int n = 0;                     // n x n samples; sample (x, y) has index y * n + x
@@ -66,8 +101,9 @@ SampleGrid regularGrid(int n);
 // Deforms the regular grid. `uv` is the per-vertex parameterization in [0,1]^2. Throws
 // gim::Error: n < 2 or pass2 without pass1 (InvalidArgument), n > 32768 (Resource), uv or
 // features not of this mesh (InvalidArgument), non-finite uv (NonFinite). Deterministic.
+// With `seam`, also throws gim::Error(InvalidArgument) when its arrays do not have 4(n-1) entries.
 SampleGrid alignGrid(const SurfaceMesh& mesh, const Features& features, const std::vector<Vec2>& uv,
-                     int n, const SnapOptions& options = {});
+                     int n, const SnapOptions& options = {}, const SeamInfo* seam = nullptr);
 
 // Quality: the number of (sharp edge, grid edge) intersections farther than `tolerance` from both
 // of the grid edge's samples, i.e. sharp crossings the grid will sample incorrectly (0 is the

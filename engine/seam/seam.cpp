@@ -1,0 +1,436 @@
+#include "seam/seam.h"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <unordered_map>
+
+#include "core/error.h"
+
+namespace gim {
+namespace {
+
+uint64_t directed(uint32_t a, uint32_t b) { return uint64_t(a) << 32 | b; }
+uint64_t undirected(uint32_t a, uint32_t b) { return directed(std::min(a, b), std::max(a, b)); }
+
+// Same tolerance as parameterizeWithBoundary, so that both agree on which side a vertex is on.
+uint8_t sideMask(Vec2 p) {
+  constexpr double tol = 1e-9;
+  return uint8_t((std::abs(p.y) <= tol ? 1 : 0) | (std::abs(p.x - 1) <= tol ? 2 : 0) |
+                 (std::abs(p.y - 1) <= tol ? 4 : 0) | (std::abs(p.x) <= tol ? 8 : 0));
+}
+
+// Whole numbers of spacings per segment, proportional to length, summing to `total`: a pair's
+// segments count twice. Floors (at least the minimum) first, then largest remainders take one more, or
+// while over, smallest remainders give one back.
+std::vector<uint32_t> distributeSpacings(const std::vector<double>& length, const std::vector<int>& weight,
+                                         const std::vector<uint32_t>& minimum, uint32_t total) {
+  const size_t m = length.size();
+  double weighted = 0, weights = 0;
+  for (size_t i = 0; i < m; ++i) weighted += weight[i] * length[i], weights += weight[i];
+  std::vector<double> ideal(m);
+  std::vector<uint32_t> count(m);
+  long long sum = 0;
+  for (size_t i = 0; i < m; ++i) {
+    ideal[i] = weighted > 0 ? double(total) * length[i] / weighted : double(total) / weights;
+    count[i] = std::max(minimum[i], uint32_t(std::floor(ideal[i])));
+    sum += weight[i] * count[i];
+  }
+  long long left = (long long)total - sum;
+  std::vector<size_t> order(m);
+  for (size_t i = 0; i < m; ++i) order[i] = i;
+  for (int round = 0; left != 0 && round < 8; ++round) {
+    std::sort(order.begin(), order.end(), [&](size_t a, size_t b) {
+      const double ra = ideal[a] - count[a], rb = ideal[b] - count[b];
+      if (ra != rb) return left > 0 ? ra > rb : ra < rb;
+      return a < b;
+    });
+    bool changed = false;
+    for (size_t i : order) {
+      if (left > 0 && weight[i] <= left) {
+        ++count[i];
+        left -= weight[i];
+        changed = true;
+      } else if (left < 0 && count[i] > minimum[i] && weight[i] <= -left) {
+        --count[i];
+        left += weight[i];
+        changed = true;
+      }
+    }
+    if (!changed && left < 0) {  // one spacing too many and only pairs can give: give two
+      for (size_t i : order)
+        if (count[i] > minimum[i]) {
+          --count[i];
+          left += weight[i];
+          changed = true;
+          break;
+        }
+    }
+    if (!changed) break;
+  }
+  if (left != 0)
+    throw Error(ErrorKind::InvalidArgument, "cannot lay the cut's " + std::to_string(m) + " boundary segments on " +
+                                                std::to_string(total) + " border spacings");
+  return count;
+}
+
+uint32_t thirdVertex(const Triangle& t, uint32_t a, uint32_t b) {
+  for (int k = 0; k < 3; ++k)
+    if (t[k] == a && t[(k + 1) % 3] == b) return t[(k + 2) % 3];
+  return kInvalid;
+}
+
+// A triangle soup being split: directed edge -> face, and undirected edge -> input edge.
+struct Soup {
+  std::vector<Vec3> points;
+  std::vector<Triangle> tris;
+  std::unordered_map<uint64_t, uint32_t> faceOf;
+  std::unordered_map<uint64_t, uint32_t> inputEdge;
+
+  void addFace(uint32_t f) {
+    for (int k = 0; k < 3; ++k) faceOf[directed(tris[f][k], tris[f][(k + 1) % 3])] = f;
+  }
+  uint32_t inputEdgeOf(uint32_t a, uint32_t b) const {
+    auto it = inputEdge.find(undirected(a, b));
+    return it == inputEdge.end() ? kInvalid : it->second;
+  }
+  // Splits the edge a -> b of face f (and b -> a of its other face, if any) at new vertex m.
+  void split(uint32_t a, uint32_t b, uint32_t m) {
+    const uint32_t parent = inputEdgeOf(a, b);
+    for (auto [u, v] : {std::pair(a, b), std::pair(b, a)}) {
+      auto it = faceOf.find(directed(u, v));
+      if (it == faceOf.end()) continue;
+      const uint32_t f = it->second, c = thirdVertex(tris[f], u, v);
+      faceOf.erase(it);
+      tris[f] = {u, m, c};
+      tris.push_back({m, v, c});
+      addFace(f);
+      addFace(uint32_t(tris.size() - 1));
+    }
+    if (parent != kInvalid) inputEdge[undirected(a, m)] = inputEdge[undirected(m, b)] = parent;
+  }
+};
+
+Vec3 pointOnPath(const SurfaceMesh& input, const SeamSegment& c, double f) {
+  if (!(f > 0)) return input.position(Vertex(c.path.front()));
+  if (f >= 1) return input.position(Vertex(c.path.back()));
+  const size_t j = size_t(std::upper_bound(c.fraction.begin(), c.fraction.end(), f) - c.fraction.begin()) - 1;
+  if (c.fraction[j] == f || j + 1 >= c.path.size()) return input.position(Vertex(c.path[j]));
+  const double t = (f - c.fraction[j]) / (c.fraction[j + 1] - c.fraction[j]);
+  const uint32_t a = c.path[j], b = c.path[j + 1];
+  const Vec3 pa = input.position(Vertex(a)), pb = input.position(Vertex(b));
+  return a < b ? pa + t * (pb - pa) : pb + (1.0 - t) * (pa - pb);
+}
+
+}  // namespace
+
+Vec3 seamPoint(const SurfaceMesh& input, const SeamLayout& layout, uint32_t segment, double along) {
+  const SeamSegment& s = layout.segments.at(segment);
+  const double k = s.spacings;
+  along = std::clamp(along, 0.0, k);
+  const SeamSegment& c = s.canonical ? s : layout.segments.at(s.mate);
+  return pointOnPath(input, c, (s.canonical ? along : k - along) / k);
+}
+
+SeamLayout layoutSeams(const SurfaceMesh& input, const Features& features, const CutMesh& cut, int n) {
+  if (n < 3) throw Error(ErrorKind::InvalidArgument, "seam layout: resolution " + std::to_string(n) + " is below 3");
+  const SurfaceMesh& disk = cut.disk;
+  if (cut.original.size() != disk.numVertices() || cut.mate.size() != disk.numHalfedges() ||
+      disk.numFaces() != input.numFaces())
+    throw Error(ErrorKind::InvalidArgument, "seam layout: the cut mesh was not cut from this mesh");
+  for (uint32_t o : cut.original)
+    if (o >= input.numVertices())
+      throw Error(ErrorKind::InvalidArgument, "seam layout: cut vertex copies input vertex " + std::to_string(o) +
+                                                  " of " + std::to_string(input.numVertices()));
+  if (features.sharp.size() != input.numEdges())
+    throw Error(ErrorKind::InvalidArgument, "seam layout: features belong to another mesh");
+  const auto loops = disk.boundaryLoops();
+  if (loops.size() != 1 || disk.eulerCharacteristic() != 1 || disk.numComponents() != 1)
+    throw Error(ErrorKind::Topology, "seam layout: the cut mesh is not a disk (" + std::to_string(loops.size()) +
+                                         " boundary loops)");
+
+  // The boundary counter-clockwise: ring edge j runs ring[j] -> ring[j + 1], the opposite of the
+  // (clockwise) boundary half-edge loop[L - 1 - j].
+  const std::vector<Halfedge>& loop = loops[0];
+  const size_t L = loop.size();
+  std::vector<uint32_t> ringOf(disk.numHalfedges(), kInvalid);
+  for (size_t j = 0; j < L; ++j) ringOf[loop[L - 1 - j].idx] = uint32_t(j);
+  std::vector<uint32_t> ring0(L), mate0(L);
+  for (size_t j = 0; j < L; ++j) {
+    const Halfedge b = loop[L - 1 - j];
+    ring0[j] = disk.toVertex(b).idx;
+    const uint32_t m = cut.mate[b.idx];
+    mate0[j] = m == kInvalid ? kInvalid : ringOf[m];
+    if (m != kInvalid && mate0[j] == kInvalid)
+      throw Error(ErrorKind::Topology, "seam layout: the mate of boundary half-edge " + std::to_string(b.idx) +
+                                           " is not on the boundary");
+  }
+  const auto orig = [&](uint32_t v) { return cut.original[v]; };
+
+  // Cut nodes: input vertices whose cut valence (mated ring edges count half) is not 2.
+  std::vector<uint32_t> valence2(input.numVertices(), 0);
+  for (size_t j = 0; j < L; ++j) {
+    const uint32_t w = mate0[j] == kInvalid ? 2 : 1;
+    valence2[orig(ring0[j])] += w;
+    valence2[orig(ring0[(j + 1) % L])] += w;
+  }
+  std::vector<uint8_t> nodeVertex(input.numVertices(), 0);
+  bool anyNode = false;
+  for (size_t j = 0; j < L; ++j)
+    if (valence2[orig(ring0[j])] != 4) nodeVertex[orig(ring0[j])] = 1, anyNode = true;
+  size_t r0 = L;
+  for (size_t j = 0; j < L; ++j)
+    if ((!anyNode || nodeVertex[orig(ring0[j])]) && (r0 == L || orig(ring0[j]) < orig(ring0[r0]))) r0 = j;
+  if (!anyNode) nodeVertex[orig(ring0[r0])] = 1;
+
+  std::vector<uint32_t> ring(L), ringMate(L);
+  for (size_t j = 0; j < L; ++j) {
+    ring[j] = ring0[(j + r0) % L];
+    const uint32_t m = mate0[(j + r0) % L];
+    ringMate[j] = m == kInvalid ? kInvalid : uint32_t((m + L - r0) % L);
+  }
+
+  SeamLayout out;
+  out.n = n;
+  // Segments: ring edges between consecutive node copies.
+  std::vector<size_t> first;  // ring index of each segment's first vertex; first.back() == L
+  for (size_t j = 0; j < L; ++j)
+    if (nodeVertex[orig(ring[j])]) first.push_back(j);
+  first.push_back(L);
+  const size_t S = first.size() - 1;
+  std::vector<uint32_t> segOfEdge(L);
+  for (size_t i = 0; i < S; ++i)
+    for (size_t j = first[i]; j < first[i + 1]; ++j) segOfEdge[j] = uint32_t(i);
+  const uint32_t M = 4 * uint32_t(n - 1);
+  out.segments.resize(S);
+  const auto edgeLength = [&](size_t j) {
+    return glm::length(disk.position(Vertex(ring[(j + 1) % L])) - disk.position(Vertex(ring[j])));
+  };
+  std::vector<double> length(S, 0.0);
+  std::vector<int> weight(S, 1);
+  std::vector<size_t> items;  // canonical segments
+  for (size_t i = 0; i < S; ++i) {
+    SeamSegment& s = out.segments[i];
+    const size_t a = first[i], e = first[i + 1];
+    if (ringMate[a] == kInvalid) {
+      for (size_t j = a; j < e; ++j)
+        if (ringMate[j] != kInvalid)
+          throw Error(ErrorKind::Topology, "seam layout: boundary segment " + std::to_string(i) + " is partly cut");
+      items.push_back(i);
+      continue;
+    }
+    const uint32_t mi = segOfEdge[ringMate[a]];
+    const size_t ma = first[mi], me = first[mi + 1];
+    bool paired = mi != i && me - ma == e - a;
+    for (size_t t = 0; paired && t < e - a; ++t) paired = ringMate[a + t] == me - 1 - t;
+    if (!paired)
+      throw Error(ErrorKind::Topology, "seam layout: the two sides of cut path " + std::to_string(i) + " do not pair up");
+    s.mate = mi;
+    s.canonical = i < mi;
+    if (s.canonical) {
+      items.push_back(i);
+      weight[i] = 2;
+      out.cutEdges += e - a;
+    }
+  }
+  for (size_t i : items) {
+    SeamSegment& s = out.segments[i];
+    const size_t a = first[i], e = first[i + 1];
+    std::vector<double> cum{0.0};
+    for (size_t j = a; j < e; ++j) cum.push_back(cum.back() + edgeLength(j));
+    length[i] = cum.back();
+    if (s.mate != kInvalid) out.seamLength += length[i];
+    for (size_t j = a; j <= e; ++j) {
+      s.path.push_back(orig(ring[j % L]));
+      s.fraction.push_back(j == e ? 1.0 : cum.back() > 0 ? cum[j - a] / cum.back() : double(j - a) / double(e - a));
+    }
+  }
+  // An input boundary loop (from a node back to it) keeps at least 3 spacings: with 2 its
+  // reconstruction would close up into a sliver.
+  std::vector<double> itemLength;
+  std::vector<int> itemWeight;
+  std::vector<uint32_t> itemMinimum;
+  uint32_t needed = 0;
+  for (size_t i : items) {
+    const SeamSegment& s = out.segments[i];
+    itemLength.push_back(length[i]);
+    itemWeight.push_back(weight[i]);
+    itemMinimum.push_back(s.mate == kInvalid && s.path.front() == s.path.back() ? 3 : 1);
+    needed += uint32_t(weight[i]) * itemMinimum.back();
+  }
+  if (needed > M)
+    throw Error(ErrorKind::InvalidArgument, "resolution " + std::to_string(n) + " is too small for this cut: its " +
+                                                std::to_string(S) + " boundary segments need at least " +
+                                                std::to_string(needed) + " of the " + std::to_string(M) +
+                                                " border spacings");
+  const std::vector<uint32_t> counts = distributeSpacings(itemLength, itemWeight, itemMinimum, M);
+  for (size_t k = 0; k < items.size(); ++k) {
+    SeamSegment& s = out.segments[items[k]];
+    s.spacings = counts[k];
+    if (s.mate != kInvalid) out.segments[s.mate].spacings = counts[k];
+  }
+  for (size_t i = 0, start = 0; i < S; ++i) {
+    out.segments[i].start = uint32_t(start);
+    start += out.segments[i].spacings;
+  }
+
+  // Perimeter coordinates of the ring's vertices, measured along the canonical segment for both.
+  std::vector<double> coord(L, 0.0);
+  for (size_t i = 0; i < S; ++i) {
+    const SeamSegment& s = out.segments[i];
+    coord[first[i]] = s.start;
+    if (!s.canonical) continue;
+    const size_t a = first[i], e = first[i + 1];
+    const double k = s.spacings;
+    for (size_t t = 1; t < e - a; ++t) {
+      coord[a + t] = s.start + k * s.fraction[t];
+      if (s.mate != kInvalid) {
+        const SeamSegment& m = out.segments[s.mate];
+        coord[first[s.mate] + (e - a - t)] = m.start + (k - k * s.fraction[t]);
+      }
+    }
+  }
+
+  // The soup, with each disk edge's input edge (disk face f is input face f, half-edges parallel).
+  Soup soup;
+  soup.points = disk.positions();
+  soup.tris = disk.triangles();
+  soup.faceOf.reserve(soup.tris.size() * 4);
+  for (uint32_t f = 0; f < soup.tris.size(); ++f) soup.addFace(f);
+  soup.inputEdge.reserve(disk.numEdges() * 2);
+  for (uint32_t f = 0; f < disk.numFaces(); ++f) {
+    Halfedge h = disk.halfedge(Face(f)), H = input.halfedge(Face(f));
+    for (int k = 0; k < 3; ++k, h = disk.next(h), H = input.next(H))
+      soup.inputEdge[undirected(disk.fromVertex(h).idx, disk.toVertex(h).idx)] = SurfaceMesh::edge(H).idx;
+  }
+  out.original = cut.original;
+  std::vector<Vec3> inputNormal(input.numVertices());
+  for (uint32_t v = 0; v < input.numVertices(); ++v) inputNormal[v] = input.vertexNormal(Vertex(v));
+  out.vertexNormal.resize(disk.numVertices());
+  for (uint32_t v = 0; v < disk.numVertices(); ++v) out.vertexNormal[v] = inputNormal[cut.original[v]];
+
+  // Square corners onto vertices: snap a vertex within 1e-7 spacings, else split the edge.
+  std::vector<uint32_t> ringSeg(L);
+  for (size_t j = 0; j < L; ++j) ringSeg[j] = segOfEdge[j];
+  for (uint32_t corner = 0; corner < M; corner += uint32_t(n - 1)) {
+    const size_t R = ring.size();
+    size_t j = 0;
+    while (j + 1 < R && coord[j + 1] <= corner) ++j;
+    const double next = j + 1 < R ? coord[j + 1] : double(M);
+    constexpr double tol = 1e-7;
+    if (std::abs(coord[j] - corner) <= tol) {
+      coord[j] = corner;
+      continue;
+    }
+    if (j + 1 < R && std::abs(next - corner) <= tol) {
+      coord[j + 1] = corner;
+      continue;
+    }
+    const uint32_t a = ring[j], b = ring[(j + 1) % R], m = uint32_t(soup.points.size());
+    const SeamSegment& s = out.segments[ringSeg[j]];
+    soup.points.push_back(seamPoint(input, out, ringSeg[j], double(corner - s.start)));
+    const double t = (corner - coord[j]) / (next - coord[j]);
+    out.original.push_back(kInvalid);
+    out.vertexNormal.push_back(glm::normalize((1 - t) * out.vertexNormal[a] + t * out.vertexNormal[b]));
+    soup.split(a, b, m);
+    ring.insert(ring.begin() + std::ptrdiff_t(j + 1), m);
+    coord.insert(coord.begin() + std::ptrdiff_t(j + 1), double(corner));
+    ringSeg.insert(ringSeg.begin() + std::ptrdiff_t(j + 1), ringSeg[j]);
+    ++out.cornerSplits;
+  }
+
+  // Interior edges with both ends on one side of the square: split at their midpoints.
+  const size_t R = ring.size();
+  std::vector<uint8_t> mask(soup.points.size(), 0);
+  out.boundaryUv.assign(soup.points.size(), Vec2(0.0));
+  for (size_t j = 0; j < R; ++j) {
+    out.boundaryUv[ring[j]] = perimeterPoint(n, coord[j]);
+    mask[ring[j]] = sideMask(out.boundaryUv[ring[j]]);
+  }
+  std::vector<std::pair<uint32_t, uint32_t>> toSplit;
+  for (const Triangle& t : soup.tris)
+    for (int k = 0; k < 3; ++k) {
+      const uint32_t a = t[k], b = t[(k + 1) % 3];
+      if (a < b && (mask[a] & mask[b]) && soup.faceOf.count(directed(b, a))) toSplit.push_back({a, b});
+    }
+  for (auto [a, b] : toSplit) {
+    const uint32_t m = uint32_t(soup.points.size());
+    soup.points.push_back((soup.points[a] + soup.points[b]) * 0.5);
+    out.original.push_back(kInvalid);
+    out.vertexNormal.push_back(Vec3(0));  // an interior vertex: its own normal, below
+    soup.split(a, b, m);
+  }
+  out.sideSplits = toSplit.size();
+  out.boundaryUv.resize(soup.points.size(), Vec2(0.0));
+
+  const size_t numPoints = soup.points.size();
+  out.disk = SurfaceMesh::build(std::move(soup.points), soup.tris, "<seam>");
+  if (out.disk.numVertices() != numPoints)
+    throw Error(ErrorKind::Topology, "seam layout: splitting lost vertices");
+  for (uint32_t v = uint32_t(numPoints - out.sideSplits); v < numPoints; ++v)
+    out.vertexNormal[v] = out.disk.vertexNormal(Vertex(v));
+  for (uint32_t e = 0; e < out.disk.numEdges(); ++e) {
+    if (out.disk.isBoundary(Edge(e))) continue;
+    const Halfedge h = out.disk.halfedge(Edge(e), 0);
+    const uint32_t a = out.disk.fromVertex(h).idx, b = out.disk.toVertex(h).idx;
+    const uint32_t ie = soup.inputEdgeOf(a, b);
+    if (ie != kInvalid && features.sharp[ie]) out.sharpEdges.push_back({a, b});
+  }
+  out.ringCoordinate = coord;
+  out.ringSharp.resize(R);
+  for (size_t j = 0; j < R; ++j) {
+    const uint32_t ie = soup.inputEdgeOf(ring[j], ring[(j + 1) % R]);
+    out.ringSharp[j] = ie != kInvalid && features.sharp[ie];
+  }
+
+  // Border positions: their segment, mate, the sample across the seam ahead, what may not move.
+  SeamInfo& info = out.seams;
+  out.segmentOf.resize(M);
+  info.mate.assign(M, kInvalid);
+  info.ahead.assign(M, kInvalid);
+  info.fixed.assign(M, 0);
+  for (uint32_t i = 0; i < S; ++i) {
+    const SeamSegment& s = out.segments[i];
+    for (uint32_t p = s.start; p < s.start + s.spacings; ++p) {
+      out.segmentOf[p] = i;
+      if (s.mate != kInvalid) {
+        const uint32_t across = (out.segments[s.mate].start + s.spacings - (p - s.start)) % M;
+        info.ahead[p] = across;
+        if (p != s.start) info.mate[p] = across;
+      }
+      if (p == s.start || p % uint32_t(n - 1) == 0) info.fixed[p] = 1;
+    }
+  }
+  for (uint32_t corner = 0; corner < M; corner += uint32_t(n - 1))
+    if (info.mate[corner] != kInvalid) info.fixed[info.mate[corner]] = 1;
+  info.vertexNormal = out.vertexNormal;
+  return out;
+}
+
+void finishSeams(const SurfaceMesh& input, const SeamLayout& layout, const SampleGrid& grid, SeamInfo& seams) {
+  const int n = layout.n;
+  const uint32_t M = 4 * uint32_t(n - 1);
+  if (grid.n != n || grid.uv.size() != size_t(n) * size_t(n))
+    throw Error(ErrorKind::InvalidArgument, "finishSeams: grid of size " + std::to_string(grid.n) +
+                                                " for a seam layout of size " + std::to_string(n));
+  if (seams.mate.size() != M || layout.segmentOf.size() != M)
+    throw Error(ErrorKind::InvalidArgument, "finishSeams: seam info is not of this layout");
+  seams.position.assign(M, Vec3(0));
+  seams.aheadSharp.assign(M, 0);
+  const size_t R = layout.ringCoordinate.size();
+  for (uint32_t p = 0; p < M; ++p) {
+    const auto [x, y] = borderPixel(n, p);
+    const uint32_t i = layout.segmentOf[p];
+    const SeamSegment& s = layout.segments[i];
+    // Unmoved samples sit at whole spacings: mates then compute bit-identical points themselves.
+    const Vec2 uv = grid.uv[grid.index(x, y)];
+    const double c = p == s.start || uv == grid.regular(x, y) ? double(p) : perimeterCoordinate(n, x, y, uv);
+    const uint32_t m = seams.mate[p];
+    seams.position[p] = m != kInvalid && m < p ? seams.position[m] : seamPoint(input, layout, i, c - s.start);
+    const size_t j = size_t(std::upper_bound(layout.ringCoordinate.begin(), layout.ringCoordinate.end(), c) -
+                            layout.ringCoordinate.begin());
+    seams.aheadSharp[p] = layout.ringSharp[std::min(j == 0 ? 0 : j - 1, R - 1)];
+  }
+}
+
+}  // namespace gim

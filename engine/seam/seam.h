@@ -1,0 +1,74 @@
+#pragma once
+// Seamless square boundary for a disk cut from a closed mesh or one of higher genus (paper §3:
+// "a parameterization inside the unit square that respects the relative lengths of cut paths").
+//
+// The disk's boundary is split at the copies of cut nodes (cut-graph vertices of valence != 2)
+// into segments: each cut path appears twice, as a segment and its mate running the other way;
+// an input boundary path appears once. Resolution n gives the square's perimeter 4(n-1) grid
+// spacings. Every segment gets a whole number of spacings (at least 1) in proportion to its 3D
+// length (an input boundary loop at least 3), its mate the same number (largest remainders,
+// ties to the lower segment), so every cut node lands on a border sample. Inside a segment vertices are placed by arc length,
+// measured along the lower segment of a pair for both. Then:
+//  - each square corner not at a vertex splits the boundary edge under it (the four image
+//    corners lie on mesh vertices);
+//  - every interior edge with both ends on one side of the square is split at its midpoint
+//    (no triangle then has all three vertices on one side).
+// The first segment starts at uv (0, 0), at the copy of the node with the lowest input index.
+#include <cstdint>
+#include <utility>
+#include <vector>
+
+#include "cut/cut.h"
+#include "features/features.h"
+#include "mesh/mesh.h"
+#include "snap/snap.h"
+
+namespace gim {
+
+struct SeamSegment {
+  uint32_t start = 0;      // perimeter position of its first node (grid spacings)
+  uint32_t spacings = 0;   // grid spacings it spans
+  uint32_t mate = kInvalid;  // the other side of the same cut path, kInvalid on an input boundary
+  bool canonical = true;   // positions along a pair are measured along its canonical segment
+  // Canonical segments only: input vertices along it in boundary order, and their arc-length
+  // fractions (0 at the first, exactly 1 at the last).
+  std::vector<uint32_t> path;
+  std::vector<double> fraction;
+};
+
+struct SeamLayout {
+  int n = 0;
+  SurfaceMesh disk;                 // the cut mesh after the splits: what later stages work on
+  std::vector<Vec2> boundaryUv;     // per disk vertex: its uv on the square's border (0 inside)
+  std::vector<uint32_t> original;   // per disk vertex: the input vertex it copies, kInvalid if new
+  std::vector<Vec3> vertexNormal;   // per disk vertex: the uncut input's normal there
+  // Interior edges of `disk` that are sharp in the input (vertex pairs), for detectFeatures.
+  std::vector<std::pair<uint32_t, uint32_t>> sharpEdges;
+  std::vector<SeamSegment> segments;
+  // The final boundary counter-clockwise from uv (0,0): perimeter coordinate of each vertex, and
+  // for each edge (ring[i] -> ring[i+1]) whether its input edge is sharp.
+  std::vector<double> ringCoordinate;
+  std::vector<uint8_t> ringSharp;
+  std::vector<uint32_t> segmentOf;  // per border position: the segment it lies in
+  SeamInfo seams;                   // mate, fixed and ahead; position and aheadSharp: finishSeams
+  size_t cornerSplits = 0, sideSplits = 0;
+  size_t cutEdges = 0;              // input edges cut (each once; input boundary edges excluded)
+  double seamLength = 0;            // their 3D length
+};
+
+// `features` are the input's (their sharp edges carry over to the disk). Throws gim::Error:
+// (InvalidArgument) for n < 3 or a cut or features of another mesh, (Topology) for a cut mesh that
+// is not one disk or whose mates do not pair up, (InvalidArgument) when the 4(n-1) border spacings
+// are fewer than the boundary's segments. Deterministic.
+SeamLayout layoutSeams(const SurfaceMesh& input, const Features& features, const CutMesh& cut, int n);
+
+// The 3D point of segment `segment` at offset `along` (grid spacings from its start, clamped to
+// [0, spacings]), interpolated on the input edge under it from its lower-index vertex. Mates at
+// mirrored offsets (along + along' = spacings) with integer offsets give bit-identical points.
+Vec3 seamPoint(const SurfaceMesh& input, const SeamLayout& layout, uint32_t segment, double along);
+
+// After snapping (grid.n == layout.n): fills seams.position (mates copied from the lower border
+// position, so they are bit-identical even when snapping moved them) and seams.aheadSharp.
+void finishSeams(const SurfaceMesh& input, const SeamLayout& layout, const SampleGrid& grid, SeamInfo& seams);
+
+}  // namespace gim
