@@ -2,9 +2,13 @@
 // printed as a markdown table. Each configuration runs in a child process so that its peak
 // resident memory is its own (getrusage of the child).
 //
-//   gim_bench [--resolutions 17,33,65,129] [--samples K] [--models DIR] [MESH ...]
+//   gim_bench [--resolutions 17,33,65,129,257] [--samples K] [--models DIR] [--big] [MESH ...]
 //
-// Generated disk scenes always run; mesh files named on the command line (disks) join them.
+// Generated scenes (disks and the paper's solids) and the bundled scene always run; the models
+// of ../shared/data/models (or --models DIR) join them when present, and so do mesh files named
+// on the command line. --big adds a 1M-triangle open box at 257 x 257. Next to the geometry
+// images, meshoptimizer's simplifier (when built with it) reduces the original to the geometry
+// image's vertex count (N x N) for the same quality figures.
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -23,6 +27,10 @@
 #include "io/io.h"
 #include "remesh/remesh.h"
 #include "scenes/scenes.h"
+#include "scenes/solids.h"
+#if GIM_HAVE_MESHOPT
+#include <meshoptimizer.h>
+#endif
 
 using namespace gim;
 
@@ -36,8 +44,9 @@ struct Model {
 struct Row {
   double read = 0, param = 0, features = 0, snap = 0, sample = 0, remesh = 0, total = 0;
   double peakMiB = 0;
-  size_t faces = 0, outTriangles = 0;
-  EvalResult snapped, plain;
+  size_t faces = 0, outTriangles = 0, cutEdges = 0;
+  EvalResult snapped, plain, simplified;
+  size_t simplifiedVertices = 0;  // 0: no meshoptimizer, or nothing to simplify
   char error[200] = {0};
 };
 
@@ -46,6 +55,57 @@ double stage(const BakeReport& r, const char* name) {
     if (t.stage == name) return t.seconds;
   return 0;
 }
+
+#if GIM_HAVE_MESHOPT
+// meshoptimizer's simplifier down to at most `target` vertices, with smooth (area-weighted)
+// vertex normals: the conventional way to reach a vertex budget.
+RenderMesh simplifyTo(const SurfaceMesh& mesh, size_t target) {
+  std::vector<float> xyz;
+  xyz.reserve(mesh.numVertices() * 3);
+  for (const Vec3& p : mesh.positions()) xyz.insert(xyz.end(), {float(p.x), float(p.y), float(p.z)});
+  std::vector<uint32_t> indices;
+  for (const Triangle& t : mesh.triangles()) indices.insert(indices.end(), t.begin(), t.end());
+  // Aim at the index count of a mesh with `target` vertices (about 2 triangles a vertex), then
+  // shrink the aim until the vertex count fits.
+  size_t targetIndices = std::min(indices.size(), target * 6);
+  std::vector<uint32_t> out(indices.size());
+  size_t count = 0;
+  for (int attempt = 0; attempt < 12; ++attempt) {
+    count = meshopt_simplify(out.data(), indices.data(), indices.size(), xyz.data(), mesh.numVertices(),
+                             sizeof(float) * 3, targetIndices, 1.0f, 0, nullptr);
+    std::vector<uint8_t> used(mesh.numVertices(), 0);
+    size_t vertices = 0;
+    for (size_t i = 0; i < count; ++i)
+      if (!used[out[i]]) used[out[i]] = 1, ++vertices;
+    if (vertices <= target) break;
+    targetIndices = size_t(double(targetIndices) * double(target) / double(vertices) * 0.98);
+  }
+  out.resize(count);
+  RenderMesh simple;
+  std::vector<uint32_t> remap(mesh.numVertices(), kInvalid);
+  std::vector<glm::dvec3> normalSum;
+  for (uint32_t v : out)
+    if (remap[v] == kInvalid) {
+      remap[v] = uint32_t(simple.positions.size());
+      simple.positions.push_back(glm::vec3(mesh.position(Vertex(v))));
+      normalSum.push_back(glm::dvec3(0));
+    }
+  for (size_t t = 0; t + 2 < out.size(); t += 3) {
+    const Vec3 a = mesh.position(Vertex(out[t])), b = mesh.position(Vertex(out[t + 1])),
+               c = mesh.position(Vertex(out[t + 2]));
+    const Vec3 areaNormal = glm::cross(b - a, c - a);
+    for (size_t k = 0; k < 3; ++k) {
+      simple.indices.push_back(remap[out[t + k]]);
+      normalSum[remap[out[t + k]]] += areaNormal;
+    }
+  }
+  for (const glm::dvec3& ns : normalSum) {
+    const double len = glm::length(ns);
+    simple.normals.push_back(len > 0 ? glm::vec3(ns / len) : glm::vec3(0, 0, 1));
+  }
+  return simple;
+}
+#endif
 
 // Runs in the child: bake with snapping (timed), remesh, evaluate; bake without snapping, evaluate.
 void measure(const Model& model, int n, size_t samples, Row& row) {
@@ -75,6 +135,15 @@ void measure(const Model& model, int n, size_t samples, Row& row) {
     row.snapped = evaluate(mesh, rm.mesh, eo);
     o.snap = false;
     row.plain = evaluate(mesh, remesh(bake(mesh, o)).mesh, eo);
+    row.cutEdges = report.cutEdges;
+#if GIM_HAVE_MESHOPT
+    const size_t target = size_t(n) * size_t(n);
+    if (mesh.numVertices() > target) {
+      const RenderMesh simple = simplifyTo(mesh, target);
+      row.simplifiedVertices = simple.positions.size();
+      row.simplified = evaluate(mesh, simple, eo);
+    }
+#endif
   } catch (const std::exception& e) {
     std::snprintf(row.error, sizeof row.error, "%s", e.what());
   }
@@ -133,12 +202,17 @@ std::vector<int> parseList(const std::string& s) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::vector<int> resolutions = {17, 33, 65, 129};
+  std::vector<int> resolutions = {17, 33, 65, 129, 257};
   size_t samples = 50000;
+  bool big = false;
+  std::string modelsDir = GIM_SOURCE_DIR "/../shared/data/models";
   std::vector<Model> models = {
       {"figure4 (sub 4)", [] { return scenes::figure4Patch(4); }},
       {"open box (sub 8)", [] { return scenes::openBox(8); }},
       {"open box (sub 32)", [] { return scenes::openBox(32); }},
+      {"square torus (32)", [] { return scenes::squareTorus(32); }},
+      {"pipe-hole (32)", [] { return scenes::pipeHole(32); }},
+      {"holed slab (genus 3)", [] { return scenes::holedSlab(3); }},
   };
   // The bundled default scene, when run from a source tree.
   for (const char* bundled : {"scenes/open_box.obj", GIM_SOURCE_DIR "/scenes/open_box.obj"})
@@ -150,9 +224,11 @@ int main(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--resolutions" && i + 1 < argc) resolutions = parseList(argv[++i]);
+    else if (a == "--models" && i + 1 < argc) modelsDir = argv[++i];
+    else if (a == "--big") big = true;
     else if (a == "--samples" && i + 1 < argc) samples = size_t(std::stoul(argv[++i]));
     else if (a == "--help" || a == "-h") {
-      std::printf("usage: gim_bench [--resolutions 17,33,65,129] [--samples K] [MESH ...]\n");
+      std::printf("usage: gim_bench [--resolutions 17,33,65,129,257] [--samples K] [--models DIR] [--big] [MESH ...]\n");
       return 0;
     } else {
       const std::string path = a;
@@ -160,23 +236,49 @@ int main(int argc, char** argv) {
     }
   }
 
-  std::printf("| model | N | faces | out tris | param s | features s | snap s | sample s | remesh s | total s | "
-              "peak MiB | RMS snap / plain | Hausdorff snap / plain | normal mean deg snap / plain | "
-              "sharp recall snap / plain |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+  for (const char* name : {"fandisk.off", "block.off", "trimesh_plate_holes.obj", "trimesh_round.obj",
+                           "rocker_arm_2500.off", "sharp_sphere.off", "bunny.off", "spot.obj"}) {
+    const std::string path = modelsDir + "/" + name;
+    if (std::filesystem::exists(path)) models.push_back({name, [path] { return readMesh(path); }});
+  }
+  if (big) models.push_back({"open box 1M (sub 317)", [] { return scenes::openBox(317); }});
+
+  std::printf("gim = snapped geometry image, plain = --no-snap, mopt = meshoptimizer's meshopt_simplify to at most "
+              "N x N vertices (smooth normals)%s\n\n",
+#if GIM_HAVE_MESHOPT
+              "");
+#else
+              " (not built: no meshoptimizer)");
+#endif
+  std::printf("| model | N | faces | cut edges | out tris | param s | features s | snap s | sample s | remesh s | total s | "
+              "peak MiB | open edges gim / plain | RMS gim / plain / mopt | Hausdorff gim / plain / mopt | "
+              "normal mean deg gim / plain / mopt | sharp recall gim / plain / mopt |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   std::fflush(stdout);
   for (const Model& m : models) {
+    const bool isBig = m.name.rfind("open box 1M", 0) == 0;
     for (int n : resolutions) {
+      if (isBig && n != 257) continue;
       const Row r = runIsolated(m, n, samples);
       if (r.error[0]) {
         std::printf("| %s | %d | error: %s |\n", m.name.c_str(), n, r.error);
+        std::fflush(stdout);
         continue;
       }
-      std::printf("| %s | %d | %zu | %zu | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f | %.1f | %.5f / %.5f | "
-                  "%.4f / %.4f | %.2f / %.2f | %.3f / %.3f |\n",
-                  m.name.c_str(), n, r.faces, r.outTriangles, r.param, r.features, r.snap, r.sample, r.remesh,
-                  r.total, r.peakMiB, r.snapped.rms, r.plain.rms, r.snapped.hausdorff, r.plain.hausdorff,
-                  r.snapped.normalMeanDeg, r.plain.normalMeanDeg, r.snapped.sharpRecall, r.plain.sharpRecall);
+      auto mopt = [&](double v, const char* fmt) {
+        if (!r.simplifiedVertices) return std::string("-");
+        char buf[32];
+        std::snprintf(buf, sizeof buf, fmt, v);
+        return std::string(buf);
+      };
+      std::printf("| %s | %d | %zu | %zu | %zu | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f | %.1f | %zu / %zu | "
+                  "%.5f / %.5f / %s | %.4f / %.4f / %s | %.2f / %.2f / %s | %.3f / %.3f / %s |\n",
+                  m.name.c_str(), n, r.faces, r.cutEdges, r.outTriangles, r.param, r.features, r.snap, r.sample,
+                  r.remesh, r.total, r.peakMiB, r.snapped.openEdges, r.plain.openEdges, r.snapped.rms, r.plain.rms,
+                  mopt(r.simplified.rms, "%.5f").c_str(), r.snapped.hausdorff, r.plain.hausdorff,
+                  mopt(r.simplified.hausdorff, "%.4f").c_str(), r.snapped.normalMeanDeg, r.plain.normalMeanDeg,
+                  mopt(r.simplified.normalMeanDeg, "%.2f").c_str(), r.snapped.sharpRecall, r.plain.sharpRecall,
+                  mopt(r.simplified.sharpRecall, "%.3f").c_str());
       std::fflush(stdout);
     }
   }
