@@ -77,6 +77,26 @@ SurfaceMesh torusGrid(int n, int holeCell) {
   return SurfaceMesh::build(points, t, "<torus>");
 }
 
+// A steep height field over the unit square, n x n cells: z = a sin(9x) cos(7y) plus a bump of
+// height 2a at (0.3, 0.6).
+SurfaceMesh heightField(int n, double a) {
+  std::vector<Vec3> points;
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i) {
+      const double x = double(i) / n, y = double(j) / n;
+      const double bump = std::exp(-40 * ((x - 0.3) * (x - 0.3) + (y - 0.6) * (y - 0.6)));
+      points.push_back(Vec3(x, y, a * std::sin(9 * x) * std::cos(7 * y) + 2 * a * bump));
+    }
+  std::vector<Triangle> t;
+  auto id = [n](int i, int j) { return uint32_t(j * (n + 1) + i); };
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      t.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1)});
+      t.push_back({id(i, j), id(i + 1, j + 1), id(i, j + 1)});
+    }
+  return SurfaceMesh::build(points, t, "<height field>");
+}
+
 }  // namespace
 
 TEST_CASE("Floater maps a flat grid onto itself, stretch exactly 1") {
@@ -359,4 +379,37 @@ TEST_CASE("parameterizeDisk is deterministic, bit for bit") {
   CHECK(a.stretchFinal == b.stretchFinal);
   CHECK(a.iterations == b.iterations);
   CHECK(a.squareCorners == b.squareCorners);
+}
+
+// The reference values below are those of the first solver (Floater + YBS with a preconditioner
+// factored once from the Floater weights); the current one must reproduce them.
+TEST_CASE("fandisk-sized open box (13k triangles): same stretch as the first solver, no flips") {
+  const SurfaceMesh mesh = scenes::openBox(36);
+  REQUIRE(mesh.numFaces() == 12960);
+  const auto start = std::chrono::steady_clock::now();
+  const Parameterization p = parameterizeDisk(mesh);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  MESSAGE("openBox(36): " << mesh.numFaces() << " faces parameterized in " << seconds << " s");
+  CHECK(countFlipped(p.mesh, p.uv) == 0);
+  CHECK(p.stretchFloater == doctest::Approx(1.600508831102).epsilon(1e-10));
+  CHECK(p.stretchFinal == doctest::Approx(1.187635225676).epsilon(1e-10));
+  // Iteration 2 is worse than iteration 1 (1.2092): rejected, the loop stops there.
+  CHECK(p.iterations == 2);
+}
+
+// Tricky: stretch 16.7 under the Floater map, so the per-vertex stretches that divide the weights
+// vary by orders of magnitude and the reweighted matrix is far from symmetric (the first solver's
+// preconditioner needed hundreds of iterations here and stopped at a 1e-10 residual).
+TEST_CASE("steep height field: stretch 16.7 -> 2.68 in 4 iterations, no flips") {
+  const SurfaceMesh mesh = heightField(30, 1.5);
+  const Parameterization p = parameterizeDisk(mesh);
+  CHECK(countFlipped(p.mesh, p.uv) == 0);
+  CHECK(inUnitSquare(p.uv));
+  CHECK(p.stretchFloater == doctest::Approx(16.7207380505).epsilon(1e-9));
+  CHECK(p.stretchFinal == doctest::Approx(2.6794992580).epsilon(1e-7));
+  CHECK(p.iterations == 4);
+  CHECK(p.stretchFinal == l2Stretch(p.mesh, p.uv));
+  // Bit for bit the same again: the two threads solving u and v do not change the result.
+  const Parameterization q = parameterizeDisk(mesh);
+  CHECK(std::memcmp(p.uv.data(), q.uv.data(), p.uv.size() * sizeof(Vec2)) == 0);
 }

@@ -5,7 +5,7 @@ packages=(
   build-essential cmake pkg-config
   libglm-dev libeigen3-dev libtinygltf-dev libopenimageio-dev openimageio-tools doctest-dev
   libvulkan-dev mesa-vulkan-drivers vulkan-validationlayers glslang-tools
-  libmeshoptimizer-dev
+  libmeshoptimizer-dev libsuitesparse-dev
 )
 missing=()
 for p in "${packages[@]}"; do

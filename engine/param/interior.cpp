@@ -1,12 +1,20 @@
 // Interior solve: Floater mean-value map and Yoshizawa-Belyaev-Seidel stretch minimization.
+#include <algorithm>
+#include <array>
 #include <cmath>
+#include <exception>
 #include <limits>
 #include <string>
+#include <system_error>
+#include <thread>
 
 #include <Eigen/SparseCore>
 #include <Eigen/IterativeLinearSolvers>
 #include <Eigen/SparseCholesky>
 #include <Eigen/SparseLU>
+#ifdef GIM_HAVE_CHOLMOD
+#include <cholmod.h>
+#endif
 
 #include "core/error.h"
 #include "param/interior.h"
@@ -42,32 +50,168 @@ double tanHalfAngle(Vec3 e1, Vec3 e2) {
   return glm::length(glm::cross(e1, e2)) / (glm::length(e1) * glm::length(e2) + glm::dot(e1, e2));
 }
 
-// Preconditioner for BiCGSTAB: a Cholesky factorization of a symmetric Laplacian with the same
-// graph (weights (w_ij + w_ji) / 2, Dirichlet coupling w_ij to the boundary). It is spectrally
-// close to the mean-value matrix, so the iteration count stays small at any mesh size, and the
-// factorization (AMD ordering) is far cheaper than a sparse LU of the unsymmetric matrix.
 using SparseMatrix = Eigen::SparseMatrix<double>;
-using Cholesky = Eigen::SimplicialLDLT<SparseMatrix, Eigen::Lower, Eigen::AMDOrdering<int>>;
 
-class CholeskyPreconditioner {
+#ifdef GIM_HAVE_CHOLMOD
+// Cholesky factorization of a symmetric positive definite matrix (its lower triangle is read):
+// CHOLMOD's supernodal LL^T, ordered by AMD or METIS, whichever fills less (METIS, by far, on
+// large meshes). Several times faster than a simplicial factorization at 10^5+ unknowns.
+class SymmetricFactor {
 public:
-  void attach(const Cholesky* factor) { factor_ = factor; }
-  template <class M>
-  CholeskyPreconditioner& analyzePattern(const M&) { return *this; }
-  template <class M>
-  CholeskyPreconditioner& factorize(const M&) { return *this; }
-  template <class M>
-  CholeskyPreconditioner& compute(const M&) { return *this; }
-  Eigen::VectorXd solve(const Eigen::VectorXd& b) const { return factor_->solve(b); }
-  Eigen::ComputationInfo info() const { return factor_ ? factor_->info() : Eigen::InvalidInput; }
+  // What one thread needs to solve with the (shared, read-only) factor: CHOLMOD's solve writes
+  // its status and workspace into a cholmod_common, so each thread has its own.
+  class Workspace {
+  public:
+    Workspace() {
+      cholmod_start(&common_);
+      common_.print = 0;
+    }
+    ~Workspace() {
+      cholmod_free_dense(&x_, &common_);
+      cholmod_free_dense(&y_, &common_);
+      cholmod_free_dense(&e_, &common_);
+      cholmod_finish(&common_);
+    }
+    Workspace(const Workspace&) = delete;
+    Workspace& operator=(const Workspace&) = delete;
+
+  private:
+    friend class SymmetricFactor;
+    cholmod_common common_;
+    cholmod_dense *x_ = nullptr, *y_ = nullptr, *e_ = nullptr;
+  };
+
+  SymmetricFactor() {
+    cholmod_start(&common_);
+    common_.print = 0;  // failures are reported by the return values, not printed
+    common_.nmethods = 2;
+    common_.method[0].ordering = CHOLMOD_AMD;
+    common_.method[1].ordering = CHOLMOD_METIS;
+    common_.postorder = 1;
+  }
+  ~SymmetricFactor() {
+    if (factor_) cholmod_free_factor(&factor_, &common_);
+    cholmod_finish(&common_);
+  }
+  SymmetricFactor(const SymmetricFactor&) = delete;
+  SymmetricFactor& operator=(const SymmetricFactor&) = delete;
+
+  bool analyze(SparseMatrix& m) {
+    cholmod_sparse a = view(m);
+    factor_ = cholmod_analyze(&a, &common_);
+    if (!factor_) {  // e.g. a CHOLMOD built without METIS: its default choice
+      common_.nmethods = 0;
+      factor_ = cholmod_analyze(&a, &common_);
+    }
+    return factor_ != nullptr;
+  }
+  bool factorize(SparseMatrix& m) {
+    if (!factor_) return false;
+    cholmod_sparse a = view(m);
+    return cholmod_factorize(&a, factor_, &common_) && common_.status == CHOLMOD_OK && factor_->minor == factor_->n;
+  }
+  // x = M^-1 b; false when CHOLMOD fails (out of memory).
+  bool solve(const Eigen::VectorXd& b, Eigen::VectorXd& x, Workspace& w) const {
+    cholmod_dense rhs{};
+    rhs.nrow = rhs.d = rhs.nzmax = size_t(b.size());
+    rhs.ncol = 1;
+    rhs.x = const_cast<double*>(b.data());
+    rhs.xtype = CHOLMOD_REAL;
+    rhs.dtype = CHOLMOD_DOUBLE;
+    if (!cholmod_solve2(CHOLMOD_A, factor_, &rhs, nullptr, &w.x_, nullptr, &w.y_, &w.e_, &w.common_)) return false;
+    x = Eigen::Map<const Eigen::VectorXd>(static_cast<const double*>(w.x_->x), b.size());
+    return true;
+  }
 
 private:
-  const Cholesky* factor_ = nullptr;
+  static cholmod_sparse view(SparseMatrix& m) {
+    cholmod_sparse a{};
+    a.nrow = size_t(m.rows());
+    a.ncol = size_t(m.cols());
+    a.nzmax = size_t(m.nonZeros());
+    a.p = m.outerIndexPtr();
+    a.i = m.innerIndexPtr();
+    a.x = m.valuePtr();
+    a.stype = -1;  // symmetric, lower triangle stored
+    a.itype = CHOLMOD_INT;
+    a.xtype = CHOLMOD_REAL;
+    a.dtype = CHOLMOD_DOUBLE;
+    a.sorted = 1;
+    a.packed = 1;
+    return a;
+  }
+
+  cholmod_common common_;
+  cholmod_factor* factor_ = nullptr;
+};
+#else
+// Cholesky factorization of a symmetric positive definite matrix (its lower triangle is read):
+// Eigen's simplicial LDL^T with AMD ordering (CHOLMOD, when found at build time, is faster).
+class SymmetricFactor {
+public:
+  struct Workspace {};  // Eigen's solve is const and allocates its own temporaries
+  bool analyze(SparseMatrix& m) {
+    factor_.analyzePattern(m);
+    return factor_.info() == Eigen::Success;
+  }
+  bool factorize(SparseMatrix& m) {
+    factor_.factorize(m);
+    return factor_.info() == Eigen::Success;
+  }
+  bool solve(const Eigen::VectorXd& b, Eigen::VectorXd& x, Workspace&) const {
+    x = factor_.solve(b);
+    return true;
+  }
+
+private:
+  Eigen::SimplicialLDLT<SparseMatrix, Eigen::Lower, Eigen::AMDOrdering<int>> factor_;
+};
+#endif
+
+// BiCGSTAB's preconditioner: P^-1 r = t * Sym^-1 (r / s), see InteriorSystem.
+class ScaledCholeskyPreconditioner {
+public:
+  void attach(const SymmetricFactor* factor, const Eigen::VectorXd* rowScale, const Eigen::VectorXd* colScale,
+              SymmetricFactor::Workspace* workspace) {
+    factor_ = factor;
+    rowScale_ = rowScale;
+    colScale_ = colScale;
+    workspace_ = workspace;
+  }
+  template <class M>
+  ScaledCholeskyPreconditioner& analyzePattern(const M&) { return *this; }
+  template <class M>
+  ScaledCholeskyPreconditioner& factorize(const M&) { return *this; }
+  template <class M>
+  ScaledCholeskyPreconditioner& compute(const M&) { return *this; }
+  template <class V>
+  Eigen::VectorXd solve(const V& r) const {
+    const Eigen::VectorXd scaled = r.array() / rowScale_->array();
+    Eigen::VectorXd x;
+    if (!factor_->solve(scaled, x, *workspace_)) x.setConstant(scaled.size(), std::numeric_limits<double>::quiet_NaN());
+    return x.array() * colScale_->array();
+  }
+  Eigen::ComputationInfo info() const { return factor_ ? Eigen::Success : Eigen::InvalidInput; }
+
+private:
+  const SymmetricFactor* factor_ = nullptr;
+  const Eigen::VectorXd *rowScale_ = nullptr, *colScale_ = nullptr;
+  SymmetricFactor::Workspace* workspace_ = nullptr;
 };
 
 // The linear system "every interior vertex is the weighted mean of its neighbours", with the
 // sparsity pattern built once and the values rewritten for each set of weights. The pattern is
 // symmetric, so the matrix and its preconditioner share one layout.
+//
+// Solved by BiCGSTAB, preconditioned by a Cholesky factorization of a symmetric Laplacian with
+// the same graph (the ordering is computed once). The stretch reweighting w_ij = w0_ij / s_j
+// (s: the product of the vertex stretches so far) leaves the matrix far from symmetric, but
+// scaling row i by 1 / s_i gives off-diagonals w0_ij / (s_i s_j), as close to symmetric as the
+// mean-value weights themselves. So the preconditioner Sym is the symmetric part of the
+// row-scaled matrix (Dirichlet coupling to the boundary on the diagonal), P^-1 r = Sym^-1 (r / s):
+// about 8 iterations at any mesh size. A factorization costs about as much as 15 iterations on
+// large meshes, so it is kept for the next weights, w = w_f / t_j with t = s / s_f: that matrix
+// is about A_f diag(t)^-1, so P^-1 r = t * Sym_f^-1 (r / s_f). Refactored when that takes too long.
 class InteriorSystem {
 public:
   explicit InteriorSystem(const SurfaceMesh& mesh) : mesh_(mesh), unknown_(mesh.numVertices(), kInvalid) {
@@ -100,47 +244,63 @@ public:
       });
     }
     rhs_.resize(n, 2);
-    if (n > 0) cholesky_.analyzePattern(symmetric_);
+    rowScale_.resize(n);
+    colScale_.resize(n);
+    analyzed_ = n > 0 && factor_.analyze(symmetric_);
   }
 
   size_t numUnknowns() const { return interior_.size(); }
 
-  // weight[h] for each half-edge h leaving an interior vertex. Writes the interior uv; when
-  // `warm`, the interior uv already there are the starting guess.
-  void solve(const std::vector<double>& weight, std::vector<Vec2>& uv, bool warm) {
+  // weight[h] for each half-edge h leaving an interior vertex; scale[v] per vertex: the s above
+  // (all 1 for the plain mean-value weights). Writes the interior uv; when `warm`, the interior
+  // uv already there are the starting guess.
+  void solve(const std::vector<double>& weight, const std::vector<double>& scale, std::vector<Vec2>& uv, bool warm) {
     if (interior_.empty()) return;
     double* values = matrix_.valuePtr();
     double* sym = symmetric_.valuePtr();
     for (uint32_t r = 0; r < interior_.size(); ++r) {
       double diag = 0, symDiag = 0;
+      const double si = scale[interior_[r].idx];
       Vec2 b(0.0);
       forEachOutgoing(interior_[r], [&](Halfedge h) {
         const double w = weight[h.idx];
         const Vertex j = mesh_.toVertex(h);
         diag += w;
         if (unknown_[j.idx] != kInvalid) {
-          const double mean = (w + weight[SurfaceMesh::opposite(h).idx]) / 2;
+          const double mean = (w / si + weight[SurfaceMesh::opposite(h).idx] / scale[j.idx]) / 2;
           values[offSlot_[h.idx]] = -w;
           sym[offSlot_[h.idx]] = -mean;
           symDiag += mean;
         } else {
           b += w * uv[j.idx];
-          symDiag += w;
+          symDiag += w / si;
         }
       });
       values[diagSlot_[r]] = diag;
       sym[diagSlot_[r]] = symDiag;
+      rowScale_[r] = si;
       rhs_(r, 0) = b.x;
       rhs_(r, 1) = b.y;
     }
-    // The preconditioner is factored once, from the first weights: the reweighted matrices stay
-    // close enough to it. Refactored only when the iteration stalls; LU as the last resort.
-    Eigen::MatrixX2d x(rhs_.rows(), 2);
-    bool solved = factored_ && iterativeSolve(uv, warm, x);
+    Eigen::MatrixX2d x = Eigen::MatrixX2d::Zero(rhs_.rows(), 2);
+    if (warm)
+      for (uint32_t r = 0; r < interior_.size(); ++r) x.row(r) = Eigen::RowVector2d(uv[interior_[r].idx].x, uv[interior_[r].idx].y);
+    const Eigen::MatrixX2d guess = x;
+    bool solved = false;
+    int iterations = 0;
+    if (factored_ && !refactorNext_) {
+      for (uint32_t r = 0; r < interior_.size(); ++r) colScale_[r] = rowScale_[r] / factorScale_[r];
+      solved = iterativeSolve(warm, false, x, iterations);
+      refactorNext_ = iterations > kReuseIterations / 2;
+      if (!solved && x.allFinite()) warm = true;  // go on from there
+      else if (!solved) x = guess;
+    }
     if (!solved) {
-      cholesky_.factorize(symmetric_);
-      factored_ = cholesky_.info() == Eigen::Success;
-      solved = factored_ && iterativeSolve(uv, warm, x);
+      factored_ = analyzed_ && factor_.factorize(symmetric_);
+      factorScale_ = rowScale_;
+      colScale_.setOnes();
+      refactorNext_ = false;
+      solved = factored_ && iterativeSolve(warm, true, x, iterations);
     }
     if (!solved) directSolve(x);
     for (uint32_t r = 0; r < interior_.size(); ++r) {
@@ -162,27 +322,45 @@ public:
   }
 
 private:
-  bool iterativeSolve(const std::vector<Vec2>& uv, bool warm, Eigen::MatrixX2d& x) {
-    Eigen::MatrixX2d guess(rhs_.rows(), 2);
-    if (warm) {
-      for (uint32_t r = 0; r < interior_.size(); ++r) guess.row(r) = Eigen::RowVector2d(uv[interior_[r].idx].x, uv[interior_[r].idx].y);
-    } else {
-      guess = cholesky_.solve(rhs_);
+  // The u and v systems are independent: one thread each (sharing the factor read-only), the
+  // same arithmetic as one after the other, so the result does not depend on the threading.
+  // With a reused factor only full convergence counts (else it is refactored); with a fresh one,
+  // a residual that round-off keeps just above kTolerance is fine.
+  bool iterativeSolve(bool warm, bool freshFactor, Eigen::MatrixX2d& x, int& iterations) {
+    std::array<bool, 2> ok{false, false};
+    std::array<int, 2> count{0, 0};
+    std::array<std::exception_ptr, 2> failure;
+    auto column = [&](int c) {
+      try {
+        SymmetricFactor::Workspace workspace;
+        Eigen::BiCGSTAB<SparseMatrix, ScaledCholeskyPreconditioner> bicgstab;
+        bicgstab.preconditioner().attach(&factor_, &factorScale_, &colScale_, &workspace);
+        bicgstab.setTolerance(kTolerance);
+        bicgstab.setMaxIterations(freshFactor ? kMaxIterations : kReuseIterations);
+        bicgstab.compute(matrix_);
+        const Eigen::VectorXd guess = warm ? Eigen::VectorXd(x.col(c)) : bicgstab.preconditioner().solve(rhs_.col(c));
+        x.col(c) = bicgstab.solveWithGuess(rhs_.col(c), guess);
+        ok[size_t(c)] = bicgstab.info() == Eigen::Success || (freshFactor && bicgstab.error() <= kAcceptable);
+        count[size_t(c)] = int(bicgstab.iterations());
+      } catch (...) {
+        failure[size_t(c)] = std::current_exception();
+      }
+    };
+    std::thread second;
+    try {
+      second = std::thread(column, 1);
+    } catch (const std::system_error&) {
+      column(1);  // no thread to be had: the same work, in turn
     }
-    Eigen::BiCGSTAB<SparseMatrix, CholeskyPreconditioner> bicgstab;
-    bicgstab.preconditioner().attach(&cholesky_);
-    bicgstab.setTolerance(kTolerance);
-    bicgstab.setMaxIterations(kMaxIterations);
-    bicgstab.compute(matrix_);
-    for (int c = 0; c < 2; ++c) {
-      x.col(c) = bicgstab.solveWithGuess(rhs_.col(c), guess.col(c));
-      // Round-off may keep the residual just above kTolerance on huge meshes; that is still fine.
-      if (bicgstab.info() != Eigen::Success && !(bicgstab.error() <= kAcceptable)) return false;
-    }
-    return true;
+    column(0);
+    if (second.joinable()) second.join();
+    for (const std::exception_ptr& e : failure)
+      if (e) std::rethrow_exception(e);
+    iterations = std::max(count[0], count[1]);
+    return ok[0] && ok[1];
   }
 
-  // Fallback when BiCGSTAB stalls: sparse LU of the mean-value matrix (slow at large sizes).
+  // Fallback when BiCGSTAB fails: sparse LU of the mean-value matrix (slow at large sizes).
   void directSolve(Eigen::MatrixX2d& x) {
     Eigen::SparseLU<SparseMatrix, Eigen::COLAMDOrdering<int>> lu;
     lu.compute(matrix_);
@@ -193,7 +371,7 @@ private:
   }
 
   static constexpr double kTolerance = 1e-13, kAcceptable = 1e-10;  // relative residual
-  static constexpr int kMaxIterations = 200;
+  static constexpr int kMaxIterations = 200, kReuseIterations = 24;
 
   const SurfaceMesh& mesh_;
   std::vector<uint32_t> unknown_;
@@ -202,8 +380,9 @@ private:
   std::vector<Eigen::Index> diagSlot_;
   std::vector<Eigen::Index> offSlot_;
   Eigen::MatrixX2d rhs_;
-  Cholesky cholesky_;
-  bool factored_ = false;
+  Eigen::VectorXd rowScale_, factorScale_, colScale_;  // s, s_f and t of each unknown
+  SymmetricFactor factor_;
+  bool analyzed_ = false, factored_ = false, refactorNext_ = false;
 };
 
 // Floater's mean-value weights w_ij = (tan(a/2) + tan(b/2)) / |x_i - x_j|, a and b the angles at
@@ -252,7 +431,8 @@ void param_detail::solveInterior(Parameterization& result, const ParamOptions& o
   const SurfaceMesh& mesh = result.mesh;
   InteriorSystem system(mesh);
   std::vector<double> weight = meanValueWeights(mesh);
-  system.solve(weight, result.uv, false);
+  std::vector<double> scale(mesh.numVertices(), 1.0);
+  system.solve(weight, scale, result.uv, false);
   result.stretchFloater = l2Stretch(mesh, result.uv);
   result.stretchFinal = result.stretchFloater;
   result.iterations = 0;
@@ -267,7 +447,8 @@ void param_detail::solveInterior(Parameterization& result, const ParamOptions& o
     const std::vector<double> sigma = vertexStretch(mesh, current);
     for (uint32_t h = 0; h < mesh.numHalfedges(); ++h)
       if (weight[h] != 0) weight[h] /= sigma[mesh.toVertex(Halfedge(h)).idx];
-    system.solve(weight, current, true);
+    for (size_t v = 0; v < scale.size(); ++v) scale[v] *= sigma[v];
+    system.solve(weight, scale, current, true);
     result.iterations = it;
     if (countFlipped(mesh, current) != 0) break;
     const double stretch = l2Stretch(mesh, current);

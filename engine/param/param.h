@@ -36,8 +36,9 @@ struct Parameterization {
 // 1/8 of the perimeter (boundary arc length) to a corner already taken (the gap is halved, then
 // dropped, when that leaves fewer than four), so the corners are four distinct vertices. The corner
 // at (0,0) is the one with the lexicographically smallest position (x, y, z); the others follow
-// counter-clockwise. Interior solve: BiCGSTAB preconditioned by a Cholesky factorization of the
-// symmetrized weights, factored once; sparse LU as the fallback.
+// counter-clockwise. Interior solve: BiCGSTAB, u and v in two threads, preconditioned by a
+// Cholesky factorization (CHOLMOD when built with it) of the symmetrized, row-rescaled weights,
+// kept across stretch iterations while it stays effective; sparse LU as the fallback.
 // Throws gim::Error(Topology) unless the mesh is one connected disk (one boundary loop,
 // Euler characteristic 1) with at least 4 boundary vertices, gim::Error(Solver) when a solve fails.
 Parameterization parameterizeDisk(const SurfaceMesh& mesh, const ParamOptions& options = {});
