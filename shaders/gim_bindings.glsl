@@ -12,7 +12,11 @@ layout(push_constant) uniform Push {
   vec4 light;        // xyz: direction towards the light (world), w: ambient
   uint n;            // geometry image size
   uint mode;         // kMode* below
+  uint idXBits;      // vertex ids of the index buffer, deviceId below
 } pc;
+
+// The id of vertex (x, y, octant) in the index buffer (gim_conventions.h deviceVertexId).
+uint deviceId(uvec2 p, uint octant) { return deviceVertexId(p.x, p.y, octant, pc.idXBits); }
 
 const uint kModeLit = 0u;
 const uint kModeNormals = 1u;

@@ -60,8 +60,10 @@ namespace gim::conv {
 #define GIM_CONST inline constexpr
 #define GIM_TABLE(T, name, n) inline constexpr T name[n] = {
 #define GIM_TABLE_END }
+#define GIM_FN inline constexpr
 using uint = uint32_t;
 #else
+#define GIM_FN
 #define GIM_CONST const
 #define GIM_TABLE(T, name, n) const T name[n] = T[n](
 #define GIM_TABLE_END )
@@ -101,10 +103,24 @@ GIM_TABLE_END;
 // Vertex id of the triangle stream: (pixel index y * N + x) * 8 + octant.
 GIM_CONST uint kOctantBits = 3u;
 
+// The renderer's index-buffer id of vertex (x, y, octant): y, then octant, then x in `xBits`
+// (>= 8) bits, x scrambled by the row parity and the octant so that the ids of neighbouring
+// vertices spread over a 256-entry direct-mapped vertex cache (lavapipe's) instead of
+// colliding. The three functions after it decode it.
+GIM_FN uint deviceVertexId(uint x, uint y, uint octant, uint xBits) {
+  return (y << (xBits + kOctantBits)) | (octant << xBits) | (x ^ ((y & 1u) << 7) ^ (octant << 4));
+}
+GIM_FN uint deviceIdY(uint id, uint xBits) { return id >> (xBits + kOctantBits); }
+GIM_FN uint deviceIdOctant(uint id, uint xBits) { return (id >> xBits) & (kOctants - 1u); }
+GIM_FN uint deviceIdX(uint id, uint xBits) {
+  return (id & ((1u << xBits) - 1u)) ^ ((deviceIdY(id, xBits) & 1u) << 7) ^ (deviceIdOctant(id, xBits) << 4);
+}
+
 #ifdef __cplusplus
 }  // namespace gim::conv
 #endif
 #undef GIM_CONST
+#undef GIM_FN
 #undef GIM_TABLE
 #undef GIM_TABLE_END
 #endif

@@ -1,7 +1,14 @@
-// Buffers of the triangle-stream compute passes. The stream holds 3 vertex ids per kept
-// triangle, id = (pixel << kOctantBits) | octant, in quad order (row-major over quads, t0 then
-// t1), degenerate triangles left out: the order of the CPU remesher.
+// Buffers of the triangle-stream compute passes. The stream is the index buffer of the indexed
+// draw: 3 vertex ids per kept triangle, id = deviceId(pixel, octant) of gim_bindings.glsl
+// (renderer.cpp converts to gim_conventions.h's ids on read-back), in quad order
+// (row-major over quads, t0 then t1), degenerate triangles left out: the order of the CPU
+// remesher. The octant is the first one of its pixel holding a bit-identical normal, so corners
+// that share a vertex in remesh() share an id here, and post-transform vertex reuse sees the
+// same vertices as for remesh()'s mesh (read back, the id is remesh()'s vertexOctantId).
 layout(std430, set = 0, binding = 3) buffer QuadInfo { uint quadInfo[]; };    // (offset in row << 2) | keep mask
 layout(std430, set = 0, binding = 4) buffer RowInfo { uint rowInfo[]; };      // row count, then row offset
 layout(std430, set = 0, binding = 5) buffer Stream { uint stream[]; };
-layout(std430, set = 0, binding = 6) buffer Indirect { uint vertexCount; uint instanceCount; uint firstVertex; uint firstInstance; } draw;
+layout(std430, set = 0, binding = 6) buffer Indirect {
+  uint indexCount; uint instanceCount; uint firstIndex; int vertexOffset; uint firstInstance;
+} draw;                                                                        // VkDrawIndexedIndirectCommand
+layout(std430, set = 0, binding = 7) buffer FirstOctant { uint firstOctant[]; };  // per pixel: octant k -> bits 3k..3k+2

@@ -1,6 +1,8 @@
 #version 450
 #extension GL_GOOGLE_include_directive : require
-// Pass 1, one invocation per quad: which of its two triangles are kept.
+// Pass 1, one invocation per pixel: for each octant, the first octant of the pixel with a
+// bit-identical normal; and for each quad (pixels off the last row and column), which of its two
+// triangles are kept.
 #include "gim_bindings.glsl"
 #include "stream.glsl"
 layout(local_size_x = 8, local_size_y = 8) in;
@@ -10,10 +12,22 @@ bool samePosition(ivec2 a, ivec2 b) {
 }
 
 void main() {
+  uvec2 pixel = gl_GlobalInvocationID.xy;
+  if (pixel.x >= pc.n || pixel.y >= pc.n) return;
+  ivec2 p = ivec2(pixel);
+
+  uvec3 normals[kOctants];
+  uint first = 0u;
+  for (uint k = 0u; k < kOctants; ++k) {
+    normals[k] = floatBitsToUint(texelFetch(normalImage, ivec3(p, int(k)), 0).xyz);
+    uint j = 0u;
+    while (normals[j] != normals[k]) ++j;  // stops at j == k at the latest
+    first |= j << (k * kOctantBits);
+  }
+  firstOctant[pixel.y * pc.n + pixel.x] = first;
+
   uint q = pc.n - 1u;
-  uvec2 quad = gl_GlobalInvocationID.xy;
-  if (quad.x >= q || quad.y >= q) return;
-  ivec2 p = ivec2(quad);
+  if (pixel.x >= q || pixel.y >= q) return;
   uint d = texelFetch(flagsImage, p, 0).x & kFlagDiagonalBD;
   uint mask = 0u;
   for (uint t = 0u; t < 2u; ++t) {
@@ -24,5 +38,5 @@ void main() {
     }
     if (!samePosition(c[0], c[1]) && !samePosition(c[1], c[2]) && !samePosition(c[2], c[0])) mask |= 1u << t;
   }
-  quadInfo[quad.y * q + quad.x] = mask;
+  quadInfo[pixel.y * q + pixel.x] = mask;
 }

@@ -17,8 +17,9 @@ void main() {
     for (uint i = 0u; i < 3u; ++i) {
       uint k = d * 6u + t * 3u + i;
       uint corner = kTriCorner[k];
-      uint pixel = (quad.y + uint(kCornerDy[corner])) * pc.n + quad.x + uint(kCornerDx[corner]);
-      stream[triangle * 3u + i] = (pixel << kOctantBits) | kTriOctant[k];
+      uvec2 p = quad + uvec2(kCornerDx[corner], kCornerDy[corner]);
+      uint octant = (firstOctant[p.y * pc.n + p.x] >> (kTriOctant[k] * kOctantBits)) & (kOctants - 1u);
+      stream[triangle * 3u + i] = deviceId(p, octant);
     }
     ++triangle;
   }

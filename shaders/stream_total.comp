@@ -1,6 +1,6 @@
 #version 450
 #extension GL_GOOGLE_include_directive : require
-// Pass 3, a single invocation: row counts -> row offsets, and the indirect draw.
+// Pass 3, a single invocation: row counts -> row offsets, and the indexed indirect draw.
 #include "gim_bindings.glsl"
 #include "stream.glsl"
 layout(local_size_x = 1) in;
@@ -12,8 +12,9 @@ void main() {
     rowInfo[row] = sum;
     sum += count;
   }
-  draw.vertexCount = 3u * sum;
+  draw.indexCount = 3u * sum;
   draw.instanceCount = 1u;
-  draw.firstVertex = 0u;
+  draw.firstIndex = 0u;
+  draw.vertexOffset = 0;
   draw.firstInstance = 0u;
 }

@@ -113,9 +113,9 @@ GeometryImage bakedScene(const std::string& name) {
   return bake(name == "figure4" ? scenes::figure4Patch(2) : scenes::openBox(4), options);
 }
 
-// The CPU triangles as (pixel, octant) per corner, mapped through vertexOctantId. remesh()
-// keeps the first octant of a pixel with a given normal, the GPU the octant of the table: the
-// comparison is by pixel and by bit-identical normal.
+// The CPU triangles as (pixel, octant) per corner, mapped through vertexOctantId. Both sides
+// take the first octant of a pixel with a given normal, so the ids are equal, and so are the
+// position and normal the vertex shader fetches by id.
 void checkStreamMatchesRemesh(const GeometryImage& image) {
   const std::vector<uint32_t> stream = gpu().triangleStream(image);
   const RemeshResult cpu = remesh(image);
@@ -123,6 +123,7 @@ void checkStreamMatchesRemesh(const GeometryImage& image) {
   for (size_t i = 0; i < stream.size(); ++i) {
     const uint32_t gpuPixel = stream[i] >> conv::kOctantBits, octant = stream[i] & 7u;
     const uint32_t v = cpu.mesh.indices[i];
+    REQUIRE(stream[i] == cpu.vertexOctantId[v]);
     const uint32_t cpuPixel = cpu.vertexOctantId[v] >> conv::kOctantBits;
     REQUIRE(gpuPixel == cpuPixel);
     REQUIRE(sameBits(image.position[gpuPixel], cpu.mesh.positions[v]));
@@ -178,12 +179,40 @@ TEST_CASE("triangle stream: tent with a collapsed row equals remesh() in order")
   const GeometryImage image = tentImage();
   const std::vector<uint32_t> stream = gpu().triangleStream(image);
   CHECK(stream.size() == 120 * 3);
-  // Quad (0, 0) has diagonal bit 1 ((0 * 7 + 0) % 5 < 2): t0 = (A, B, D) with octants 0, 3, 6.
+  // Quad (0, 0) has diagonal bit 1 ((0 * 7 + 0) % 5 < 2): t0 = (A, B, D) = pixels 0, 1, 9 with
+  // table octants 0, 3, 6. The id carries the first octant with the same normal bits, which for
+  // B and D depends on float rounding of the face normals: checkStreamMatchesRemesh checks it.
   REQUIRE(stream.size() >= 3);
   CHECK(stream[0] == ((0u << 3) | 0u));
-  CHECK(stream[1] == ((1u << 3) | 3u));
-  CHECK(stream[2] == ((9u << 3) | 6u));
+  CHECK((stream[1] >> 3) == 1u);
+  CHECK((stream[2] >> 3) == 9u);
   checkStreamMatchesRemesh(image);
+  CHECK(gpu().validationMessages() == 0);
+}
+
+TEST_CASE("triangle stream: corners with the same normal share the id of its first octant") {
+  // One flat quad split A-C: t0 = (A, B, C) reads octants 0, 2, 5, t1 = (A, C, D) octants 1, 4, 6.
+  // Tricky: A's octant 1 repeats octant 0 (id of octant 0); B's octant 2 has x = +0.0 where
+  // octants 0 and 1 have -0.0, equal as floats but not as bits (its own id, as remesh() makes two
+  // vertices); C's octants 4 and 5 match each other but none before (both triangles share id
+  // 3 * 8 + 4); D's octant 6 repeats octant 3, not 0 (id 2 * 8 + 3).
+  GeometryImage image;
+  image.n = 2;
+  image.position = {glm::vec3(0, 0, 0), glm::vec3(1, 0, 0), glm::vec3(0, 1, 0), glm::vec3(1, 1, 0)};
+  image.flags.assign(4, 0u);
+  image.normal.assign(4 * 8, glm::vec3(0, 0, 1));
+  const glm::vec3 tilted = glm::normalize(glm::vec3(1, 0, 1)), other = glm::normalize(glm::vec3(0, 1, 1));
+  image.normal[1 * 8 + 0] = image.normal[1 * 8 + 1] = glm::vec3(-0.0f, 0, 1);
+  for (int k = 0; k < 8; ++k) image.normal[3 * 8 + k] = other;
+  image.normal[3 * 8 + 4] = image.normal[3 * 8 + 5] = tilted;
+  image.normal[2 * 8 + 3] = image.normal[2 * 8 + 6] = tilted;
+  setBounds(image);
+  const std::vector<uint32_t> stream = gpu().triangleStream(image);
+  const std::vector<uint32_t> expected = {0u << 3 | 0u, 1u << 3 | 2u, 3u << 3 | 4u, 0u << 3 | 0u, 3u << 3 | 4u, 2u << 3 | 3u};
+  CHECK(stream == expected);
+  checkStreamMatchesRemesh(image);
+  // remesh(): A 1 vertex, B 2 (-0.0 and +0.0), C 2, D 2.
+  CHECK(remesh(image).mesh.positions.size() == 7);
   CHECK(gpu().validationMessages() == 0);
 }
 
@@ -199,6 +228,29 @@ TEST_CASE("triangle stream: baked scenes equal remesh()") {
     CAPTURE(name);
     checkStreamMatchesRemesh(bakedScene(name));
   }
+  CHECK(gpu().validationMessages() == 0);
+}
+
+TEST_CASE("257 x 257: stream and render survive the device id layout") {
+  // Above 256 pixels a row, the renderer's device-side vertex ids (renderer.cpp idXBits) use a
+  // row stride of 512, not n, and swizzle x by row parity and octant: the read-back conversion
+  // and the vertex shader's decoding both get exercised beyond the 128-slot swizzle. A tilted,
+  // crinkled sheet with mixed diagonals, creased along every triangle edge so that octants
+  // other than 0 carry vertices; any decoding slip moves vertices and shows in stream or image.
+  const int n = 257;
+  const GeometryImage image = facetedImage(
+      n,
+      [&](int x, int y) {
+        const float u = float(x) / float(n - 1), v = float(y) / float(n - 1);
+        return glm::vec3(u, v, 0.3f * u + 0.02f * float((x * 5 + y * 3) % 7) / 7.0f);
+      },
+      [](int x, int y) { return (x + 2 * y) % 3 == 0; });
+  checkStreamMatchesRemesh(image);
+  const RemeshResult cpu = remesh(image);
+  const vk::Camera camera = vk::frame(image.bounds);
+  const vk::Image a = gpu().renderGeometryImage(image, camera, small(vk::Shading::Normals));
+  const vk::Image b = gpu().renderMesh(cpu.mesh, camera, small(vk::Shading::Normals));
+  CHECK(vk::compareImages(a, b).psnr >= 45.0);
   CHECK(gpu().validationMessages() == 0);
 }
 
@@ -222,6 +274,20 @@ TEST_CASE("image-driven render equals conventional render of the CPU remesh") {
       CHECK(drawn > a.rgba.size() / 4 / 50);
     }
   }
+  CHECK(gpu().validationMessages() == 0);
+}
+
+TEST_CASE("drawTimes: both paths, frame for frame, validation silent") {
+  const GeometryImage image = tentImage();
+  const vk::Renderer::DrawTimes t = gpu().drawTimes(image, remesh(image).mesh, vk::frame(image.bounds), small(vk::Shading::Lit), 3);
+  CHECK(t.image.gpuMs.size() == 3);
+  CHECK(t.image.wallMs.size() == 3);
+  CHECK(t.mesh.gpuMs.size() == 3);
+  CHECK(t.mesh.wallMs.size() == 3);
+  for (const auto* v : {&t.image.gpuMs, &t.image.wallMs, &t.mesh.gpuMs, &t.mesh.wallMs})
+    for (double ms : *v) CHECK((ms >= 0.0 && ms < 60000.0));
+  CHECK(t.streamGpuMs >= 0.0);
+  CHECK_THROWS_AS(gpu().drawTimes(image, remesh(image).mesh, vk::Camera{}, small(vk::Shading::Lit), 0), Error);
   CHECK(gpu().validationMessages() == 0);
 }
 

@@ -1,7 +1,14 @@
-// gim_render_bench: GPU time of the draw (timestamps) and wall time of the frame, image-driven (triangle stream + vertex pulling from
-// the geometry image) against conventional (indexed vertex buffers of remesh()), the same
-// triangles, 1024 x 1024 output. Prints a markdown table of medians.
-//   gim_render_bench [--frames F] [--warmup W] [--size S]... [--validate]
+// gim_render_bench: GPU time of the draw (timestamps) and wall time of the frame, image-driven
+// (triangle stream + vertex pulling from the geometry image) against conventional (indexed
+// vertex buffers of remesh() of the same image: the same triangles in the same order, the same
+// pipeline state and fragment shader), 1024 x 1024 output. Prints a markdown table of medians.
+//   gim_render_bench [--frames F] [--warmup W] [--size S]... [--scene wavy|openbox]... [--validate]
+// Scenes: `openbox`, the bundled open box baked at each size (sharp edges: pixels on them hold
+// several octant normals, so remesh() makes several vertices there); `wavy`, a smooth synthetic
+// height field (one normal per pixel, one vertex per pixel).
+// Frames alternate between the two paths (Renderer::drawTimes), W warm-up frames each, then F
+// measured ones each, so load from other processes drifting over time hits both paths alike.
+// The stream is built once per image, outside the frames: its compute time is its own column.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -9,8 +16,10 @@
 #include <string>
 #include <vector>
 
+#include "bake/bake.h"
 #include "core/error.h"
 #include "remesh/remesh.h"
+#include "scenes/scenes.h"
 #include "vk/renderer.h"
 
 using namespace gim;
@@ -40,6 +49,13 @@ GeometryImage wavyImage(int n) {
   return image;
 }
 
+GeometryImage sceneImage(const std::string& scene, int n) {
+  if (scene == "wavy") return wavyImage(n);
+  BakeOptions options;
+  options.resolution = n;
+  return bake(scenes::openBox(), options);
+}
+
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   const size_t m = v.size() / 2;
@@ -61,6 +77,7 @@ int main(int argc, char** argv) {
     int frames = 50, warmup = 10;
     bool validate = false;
     std::vector<int> sizes;
+    std::vector<std::string> sceneNames;
     for (int i = 1; i < argc; ++i) {
       const std::string a = argv[i];
       if ((a == "--frames" || a == "--warmup" || a == "--size") && i + 1 < argc) {
@@ -69,39 +86,43 @@ int main(int argc, char** argv) {
         if (a == "--frames") frames = v;
         else if (a == "--warmup") warmup = v;
         else sizes.push_back(v);
+      } else if (a == "--scene" && i + 1 < argc && (std::string(argv[i + 1]) == "wavy" || std::string(argv[i + 1]) == "openbox")) {
+        sceneNames.push_back(argv[++i]);
       } else if (a == "--validate") {
         validate = true;
       } else {
-        std::fprintf(stderr, "usage: gim_render_bench [--frames F] [--warmup W] [--size S]... [--validate]\n");
+        std::fprintf(stderr, "usage: gim_render_bench [--frames F] [--warmup W] [--size S]... "
+                             "[--scene wavy|openbox]... [--validate]\n");
         return a == "--help" ? 0 : 1;
       }
     }
     if (sizes.empty()) sizes = {129, 257, 1025};
+    if (sceneNames.empty()) sceneNames = {"openbox", "wavy"};
 
     vk::Renderer renderer(vk::RendererOptions{.validation = validate});
     vk::RenderOptions options;
     options.width = options.height = 1024;
-    std::printf("device: %s; output %dx%d, lit; medians over %d frames after %d warm-up\n\n",
+    std::printf("device: %s; output %dx%d, lit; medians over %d frames per path after %d warm-up, paths alternating\n\n",
                 renderer.deviceName().c_str(), options.width, options.height, frames, warmup);
-    std::printf("| image | triangles | draw, image-driven (ms) | draw, conventional (ms) | ratio "
-                "| frame, image-driven (ms) | frame, conventional (ms) | ratio |\n");
-    std::printf("|---|---:|---:|---:|---:|---:|---:|---:|\n");
-    for (int n : sizes) {
-      const GeometryImage image = wavyImage(n);
-      const RemeshResult cpu = remesh(image);
-      const vk::Camera camera = vk::frame(image.bounds);
-      auto afterWarmup = [&](std::vector<double> t) {
-        t.erase(t.begin(), t.begin() + warmup);
-        return median(t);
-      };
-      const vk::Renderer::DrawTimes a = renderer.drawTimesGeometryImage(image, camera, options, warmup + frames);
-      const vk::Renderer::DrawTimes b = renderer.drawTimesMesh(cpu.mesh, camera, options, warmup + frames);
-      const double gpuA = afterWarmup(a.gpuMs), gpuB = afterWarmup(b.gpuMs);
-      const double wallA = afterWarmup(a.wallMs), wallB = afterWarmup(b.wallMs);
-      std::printf("| %dx%d | %zu | %.3f | %.3f | %.2f | %.3f | %.3f | %.2f |\n", n, n, cpu.mesh.indices.size() / 3,
-                  gpuA, gpuB, gpuA / gpuB, wallA, wallB, wallA / wallB);
-      std::fflush(stdout);
-    }
+    std::printf("| scene | image | triangles | vertices | stream build, once (ms) | draw, image-driven (ms) "
+                "| draw, conventional (ms) | ratio | frame, image-driven (ms) | frame, conventional (ms) | ratio |\n");
+    std::printf("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+    for (const std::string& sceneName : sceneNames)
+      for (int n : sizes) {
+        const GeometryImage image = sceneImage(sceneName, n);
+        const RemeshResult cpu = remesh(image);
+        const vk::Camera camera = vk::frame(image.bounds);
+        const vk::Renderer::DrawTimes t = renderer.drawTimes(image, cpu.mesh, camera, options, warmup + frames);
+        auto measured = [&](const std::vector<double>& v) {
+          return median(std::vector<double>(v.begin() + warmup, v.end()));
+        };
+        const double gpuA = measured(t.image.gpuMs), gpuB = measured(t.mesh.gpuMs);
+        const double wallA = measured(t.image.wallMs), wallB = measured(t.mesh.wallMs);
+        std::printf("| %s | %dx%d | %zu | %zu | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f |\n", sceneName.c_str(), n, n,
+                    cpu.mesh.indices.size() / 3, cpu.mesh.positions.size(), t.streamGpuMs, gpuA, gpuB, gpuA / gpuB, wallA,
+                    wallB, wallA / wallB);
+        std::fflush(stdout);
+      }
     if (validate && renderer.validationMessages() != 0) {
       std::fprintf(stderr, "gim_render_bench: %u validation messages\n", renderer.validationMessages());
       return 1;

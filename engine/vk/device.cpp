@@ -178,6 +178,8 @@ void createDevice(Device& device, const DeviceOptions& options) {
     VkPhysicalDeviceFeatures available;
     vkGetPhysicalDeviceFeatures(device.physical, &available);
     device.fillModeNonSolid = available.fillModeNonSolid;
+    // 0xFFFFFFFF is the primitive restart index, never a vertex, even with restart off.
+    device.maxIndexValue = available.fullDrawIndexUint32 ? 0xFFFFFFFEu : device.properties.limits.maxDrawIndexedIndexValue;
     {
       uint32_t familyCount = 0;
       vkGetPhysicalDeviceQueueFamilyProperties(device.physical, &familyCount, nullptr);
@@ -195,6 +197,7 @@ void createDevice(Device& device, const DeviceOptions& options) {
 
     VkPhysicalDeviceFeatures features{};
     features.fillModeNonSolid = available.fillModeNonSolid;
+    features.fullDrawIndexUint32 = available.fullDrawIndexUint32;
     VkDeviceCreateInfo deviceInfo{};
     deviceInfo.sType = VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO;
     deviceInfo.queueCreateInfoCount = 1;

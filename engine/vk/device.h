@@ -34,6 +34,7 @@ struct Device {
   VkPhysicalDeviceMemoryProperties memory{};
   bool fillModeNonSolid = false;
   uint32_t timestampValidBits = 0;
+  uint32_t maxIndexValue = 0;  // largest index value of an indexed draw (fullDrawIndexUint32 enabled where offered)
   std::unique_ptr<ValidationLog> log;
 };
 

@@ -26,19 +26,21 @@ struct Push {
   glm::vec4 light;
   uint32_t n = 0;
   uint32_t mode = 0;
+  uint32_t idXBits = 0;
 };
 constexpr uint32_t kModeWire = 3;  // shaders/gim_bindings.glsl kModeWire
 constexpr float kAmbient = 0.2f;
 
 constexpr VkFormat kColorFormat = VK_FORMAT_R8G8B8A8_UNORM;
 constexpr VkFormat kDepthFormat = VK_FORMAT_D32_SFLOAT;
+constexpr uint32_t kBindings = 8;  // 3 images, then the buffers of shaders/stream.glsl
 constexpr VkShaderStageFlags kAllStages = VK_SHADER_STAGE_COMPUTE_BIT | VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT;
 
 // The geometry image on the device, with the triangle stream computed from it.
 struct ImageScene {
   uint32_t n = 0;
   Texture position, normal, flags;
-  Buffer quadInfo, rowInfo, stream, indirect;
+  Buffer quadInfo, rowInfo, stream, indirect, firstOctant;
   size_t maxTriangles = 0;
 };
 
@@ -61,6 +63,37 @@ void checkImage(const GeometryImage& image) {
   if (image.position.size() != pixels || image.normal.size() != pixels * conv::kOctants || image.flags.size() != pixels)
     throw Error(ErrorKind::InvalidArgument, "geometry image " + std::to_string(image.n) + "x" + std::to_string(image.n) +
                                                 ": position, normal or flags array has the wrong size");
+}
+
+// The vertex ids of the index buffer (shaders/gim_bindings.glsl deviceId, mirrored here):
+//   id = y << (xBits + kOctantBits) | octant << xBits | (x ^ ((y & 1) << 7) ^ (octant << 4)),
+// with 2^xBits >= max(n, 256), not the (pixel << kOctantBits) | octant of gim_conventions.h
+// (triangleStream() converts back). Why: lavapipe's vertex reuse (Mesa's draw module) is a
+// cache slotted by id mod 256. With octant bits at the bottom only 32 slots would be left for
+// pixels, too few to keep a row of vertices until the next quad row; with a plain row stride
+// near 0 mod 256 (n = 257, 1025: 2^k + 1) two corners of one quad, (x, y + 1) and (x + 1, y)
+// or (x, y), would share a slot. The low 8 bits are x swizzled by row parity (rows y and y + 1
+// take opposite halves of the cache) and by octant (a pixel's octants take distinct slots).
+// Decoding is shifts and masks, no division in the vertex shader.
+uint32_t idXBits(uint32_t n) {
+  uint32_t bits = 8;
+  while ((1u << bits) < n) ++bits;
+  return bits;
+}
+
+uint32_t fromDeviceId(uint32_t id, uint32_t n) {
+  const uint32_t xBits = idXBits(n);
+  const uint32_t x = conv::deviceIdX(id, xBits), y = conv::deviceIdY(id, xBits);
+  return ((y * n + x) << conv::kOctantBits) | conv::deviceIdOctant(id, xBits);
+}
+
+// Vertex ids are index values of the indexed draw: the largest must fit.
+void checkIndexRange(const GeometryImage& image, const Device& device) {
+  const uint64_t maxId = (uint64_t(image.n) << (idXBits(uint32_t(image.n)) + conv::kOctantBits)) - 1;
+  if (maxId > device.maxIndexValue)
+    throw Error(ErrorKind::Resource, "geometry image " + std::to_string(image.n) + "x" + std::to_string(image.n) +
+                                         " needs vertex index " + std::to_string(maxId) + ", above this device's limit " +
+                                         std::to_string(device.maxIndexValue));
 }
 
 void checkOptions(const RenderOptions& options) {
@@ -103,7 +136,8 @@ struct Renderer::Impl {
   void createLayouts();
   void createRenderPass();
 
-  void uploadImage(ImageScene& scene, const GeometryImage& image);
+  // With `queries`, timestamps 0 and 1 of it bracket the compute pass.
+  void uploadImage(ImageScene& scene, const GeometryImage& image, VkQueryPool queries = VK_NULL_HANDLE);
   void destroyScene(ImageScene& scene);
   void uploadMesh(MeshScene& scene, const RenderMesh& mesh);
   void destroyScene(MeshScene& scene);
@@ -117,8 +151,21 @@ struct Renderer::Impl {
   Image readback(VkCommandBuffer cmd, const Target& target);
   Image finishReadback(const Target& target);
 
-  DrawTimes drawTimes(const Camera& camera, const RenderOptions& options, int frames, uint32_t n,
-                                VkPipeline fill, VkPipeline wire, const std::function<void(VkCommandBuffer)>& draw);
+  void drawImage(VkCommandBuffer cmd, const ImageScene& scene) const;
+  void drawMesh(VkCommandBuffer cmd, const MeshScene& scene) const;
+  void checkTimestamps(int frames) const;
+  VkQueryPool createTimestamps(uint32_t count) const;
+  // Timestamp pairs (2i, 2i + 1) of `queries` as milliseconds, waiting for them.
+  std::vector<double> intervalsMs(VkQueryPool queries, uint32_t intervals) const;
+  // What recordPass draws for one path.
+  struct Pass {
+    uint32_t n = 0;
+    VkPipeline fill = VK_NULL_HANDLE, wire = VK_NULL_HANDLE;
+    std::function<void(VkCommandBuffer)> draw;
+  };
+  // 2 * frames frames, alternating passes[0], passes[1], ...; times of passes[i] go to out i.
+  void drawTimes(const Camera& camera, const RenderOptions& options, int frames, const Pass (&passes)[2],
+                 PathTimes* image, PathTimes* mesh);
 };
 
 Renderer::Impl::Impl(const RendererOptions& options) {
@@ -174,9 +221,9 @@ void Renderer::Impl::createLayouts() {
   samplerInfo.addressModeU = samplerInfo.addressModeV = samplerInfo.addressModeW = VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE;
   VK_CHECK(vkCreateSampler(device.device, &samplerInfo, nullptr, &sampler));
 
-  // shaders/gim_bindings.glsl and shaders/stream.glsl: 3 images, 4 storage buffers.
-  VkDescriptorSetLayoutBinding bindings[7]{};
-  for (uint32_t i = 0; i < 7; ++i) {
+  // shaders/gim_bindings.glsl and shaders/stream.glsl: 3 images, 5 storage buffers.
+  VkDescriptorSetLayoutBinding bindings[kBindings]{};
+  for (uint32_t i = 0; i < kBindings; ++i) {
     bindings[i].binding = i;
     bindings[i].descriptorType = i < 3 ? VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER : VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
     bindings[i].descriptorCount = 1;
@@ -184,7 +231,7 @@ void Renderer::Impl::createLayouts() {
   }
   VkDescriptorSetLayoutCreateInfo setInfo{};
   setInfo.sType = VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO;
-  setInfo.bindingCount = 7;
+  setInfo.bindingCount = kBindings;
   setInfo.pBindings = bindings;
   VK_CHECK(vkCreateDescriptorSetLayout(device.device, &setInfo, nullptr, &setLayout));
 
@@ -197,7 +244,7 @@ void Renderer::Impl::createLayouts() {
   layoutInfo.pPushConstantRanges = &range;
   VK_CHECK(vkCreatePipelineLayout(device.device, &layoutInfo, nullptr, &layout));
 
-  VkDescriptorPoolSize sizes[2] = {{VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 3}, {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 4}};
+  VkDescriptorPoolSize sizes[2] = {{VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 3}, {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, kBindings - 3}};
   VkDescriptorPoolCreateInfo poolInfo{};
   poolInfo.sType = VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO;
   poolInfo.maxSets = 1;
@@ -369,8 +416,9 @@ VkPipeline Renderer::Impl::createGraphics(Shader vertex, bool meshInput, bool wi
   return pipeline;
 }
 
-void Renderer::Impl::uploadImage(ImageScene& scene, const GeometryImage& image) {
+void Renderer::Impl::uploadImage(ImageScene& scene, const GeometryImage& image, VkQueryPool queries) {
   checkImage(image);
+  checkIndexRange(image, device);
   const uint32_t n = uint32_t(image.n);
   const size_t pixels = image.pixels();
   scene = ImageScene{};
@@ -385,9 +433,11 @@ void Renderer::Impl::uploadImage(ImageScene& scene, const GeometryImage& image) 
     const VkBufferUsageFlags storage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
     createBuffer(scene.quadInfo, device, size_t(n - 1) * (n - 1) * 4, storage, false);
     createBuffer(scene.rowInfo, device, size_t(n - 1) * 4, storage, false);
-    createBuffer(scene.stream, device, scene.maxTriangles * 3 * 4, storage | VK_BUFFER_USAGE_TRANSFER_SRC_BIT, false);
-    createBuffer(scene.indirect, device, sizeof(VkDrawIndirectCommand),
+    createBuffer(scene.stream, device, scene.maxTriangles * 3 * 4,
+                 storage | VK_BUFFER_USAGE_INDEX_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT, false);
+    createBuffer(scene.indirect, device, sizeof(VkDrawIndexedIndirectCommand),
                  storage | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT, false);
+    createBuffer(scene.firstOctant, device, pixels * 4, storage, false);
 
     // Staging: positions (RGBA32F), normals layer by layer (RGBA32F), flags (R32_UINT).
     const size_t positionBytes = pixels * 16, normalBytes = pixels * 16 * conv::kOctants, flagBytes = pixels * 4;
@@ -411,12 +461,13 @@ void Renderer::Impl::uploadImage(ImageScene& scene, const GeometryImage& image) 
         {sampler, scene.position.view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL},
         {sampler, scene.normal.view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL},
         {sampler, scene.flags.view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL}};
-    VkDescriptorBufferInfo buffers[4] = {{scene.quadInfo.buffer, 0, VK_WHOLE_SIZE},
-                                         {scene.rowInfo.buffer, 0, VK_WHOLE_SIZE},
-                                         {scene.stream.buffer, 0, VK_WHOLE_SIZE},
-                                         {scene.indirect.buffer, 0, VK_WHOLE_SIZE}};
-    VkWriteDescriptorSet writes[7]{};
-    for (uint32_t i = 0; i < 7; ++i) {
+    VkDescriptorBufferInfo buffers[kBindings - 3] = {{scene.quadInfo.buffer, 0, VK_WHOLE_SIZE},
+                                                     {scene.rowInfo.buffer, 0, VK_WHOLE_SIZE},
+                                                     {scene.stream.buffer, 0, VK_WHOLE_SIZE},
+                                                     {scene.indirect.buffer, 0, VK_WHOLE_SIZE},
+                                                     {scene.firstOctant.buffer, 0, VK_WHOLE_SIZE}};
+    VkWriteDescriptorSet writes[kBindings]{};
+    for (uint32_t i = 0; i < kBindings; ++i) {
       writes[i] = {};
       writes[i].sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET;
       writes[i].dstSet = set;
@@ -426,7 +477,7 @@ void Renderer::Impl::uploadImage(ImageScene& scene, const GeometryImage& image) 
       if (i < 3) writes[i].pImageInfo = &images[i];
       else writes[i].pBufferInfo = &buffers[i - 3];
     }
-    vkUpdateDescriptorSets(device.device, 7, writes, 0, nullptr);
+    vkUpdateDescriptorSets(device.device, kBindings, writes, 0, nullptr);
 
     beginCommands(commands, device.device);
     VkCommandBuffer cmd = commands.cmd;
@@ -460,13 +511,18 @@ void Renderer::Impl::uploadImage(ImageScene& scene, const GeometryImage& image) 
     // The triangle stream: count, scan rows, scan over rows (+ indirect command), emit.
     Push push{};
     push.n = n;
+    push.idXBits = idXBits(n);
     vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, layout, 0, 1, &set, 0, nullptr);
     vkCmdPushConstants(cmd, layout, kAllStages, 0, sizeof(Push), &push);
-    const uint32_t quadGroups = (n - 1 + 7) / 8;
+    const uint32_t quadGroups = (n - 1 + 7) / 8, pixelGroups = (n + 7) / 8;
     const VkPipelineStageFlags compute = VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT;
     const VkAccessFlags rw = VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT;
+    if (queries) {
+      vkCmdResetQueryPool(cmd, queries, 0, 2);
+      vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, queries, 0);
+    }
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, streamCount);
-    vkCmdDispatch(cmd, quadGroups, quadGroups, 1);
+    vkCmdDispatch(cmd, pixelGroups, pixelGroups, 1);
     memoryBarrier(cmd, VK_ACCESS_SHADER_WRITE_BIT, rw, compute, compute);
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, streamRows);
     vkCmdDispatch(cmd, (n - 1 + 63) / 64, 1, 1);
@@ -476,9 +532,10 @@ void Renderer::Impl::uploadImage(ImageScene& scene, const GeometryImage& image) 
     memoryBarrier(cmd, VK_ACCESS_SHADER_WRITE_BIT, rw, compute, compute);
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, streamEmit);
     vkCmdDispatch(cmd, quadGroups, quadGroups, 1);
+    if (queries) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, queries, 1);
     memoryBarrier(cmd, VK_ACCESS_SHADER_WRITE_BIT,
-                  VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_INDIRECT_COMMAND_READ_BIT | VK_ACCESS_TRANSFER_READ_BIT, compute,
-                  VK_PIPELINE_STAGE_VERTEX_SHADER_BIT | VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT);
+                  VK_ACCESS_INDEX_READ_BIT | VK_ACCESS_INDIRECT_COMMAND_READ_BIT | VK_ACCESS_TRANSFER_READ_BIT, compute,
+                  VK_PIPELINE_STAGE_VERTEX_INPUT_BIT | VK_PIPELINE_STAGE_DRAW_INDIRECT_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT);
     submitAndWait(commands, device);
     destroyBuffer(staging, device.device);
   } catch (...) {
@@ -497,6 +554,7 @@ void Renderer::Impl::destroyScene(ImageScene& scene) {
   destroyBuffer(scene.rowInfo, d);
   destroyBuffer(scene.stream, d);
   destroyBuffer(scene.indirect, d);
+  destroyBuffer(scene.firstOctant, d);
 }
 
 void Renderer::Impl::uploadMesh(MeshScene& scene, const RenderMesh& mesh) {
@@ -599,6 +657,7 @@ void Renderer::Impl::recordPass(VkCommandBuffer cmd, const Target& target, const
   glm::vec3 up = glm::cross(right, forward);
   push.light = glm::vec4(glm::normalize(-forward + 0.6f * up - 0.4f * right), kAmbient);
   push.n = n;
+  push.idXBits = n ? idXBits(n) : 0;
   push.mode = shadingMode(options.shading);
 
   if (queries) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, queries, query);
@@ -613,6 +672,20 @@ void Renderer::Impl::recordPass(VkCommandBuffer cmd, const Target& target, const
   }
   if (queries) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, queries, query + 1);
   vkCmdEndRenderPass(cmd);
+}
+
+void Renderer::Impl::drawImage(VkCommandBuffer cmd, const ImageScene& scene) const {
+  vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout, 0, 1, &set, 0, nullptr);
+  vkCmdBindIndexBuffer(cmd, scene.stream.buffer, 0, VK_INDEX_TYPE_UINT32);
+  vkCmdDrawIndexedIndirect(cmd, scene.indirect.buffer, 0, 1, sizeof(VkDrawIndexedIndirectCommand));
+}
+
+void Renderer::Impl::drawMesh(VkCommandBuffer cmd, const MeshScene& scene) const {
+  VkBuffer buffers[2] = {scene.positions.buffer, scene.normals.buffer};
+  VkDeviceSize offsets[2] = {0, 0};
+  vkCmdBindVertexBuffers(cmd, 0, 2, buffers, offsets);
+  vkCmdBindIndexBuffer(cmd, scene.indices.buffer, 0, VK_INDEX_TYPE_UINT32);
+  vkCmdDrawIndexed(cmd, scene.indexCount, 1, 0, 0, 0);
 }
 
 Image Renderer::Impl::readback(VkCommandBuffer cmd, const Target& target) {
@@ -635,39 +708,56 @@ Image Renderer::Impl::finishReadback(const Target& target) {
   return image;
 }
 
-Renderer::DrawTimes Renderer::Impl::drawTimes(const Camera& camera, const RenderOptions& options, int frames,
-                                              uint32_t n, VkPipeline fill, VkPipeline wire,
-                                              const std::function<void(VkCommandBuffer)>& draw) {
+void Renderer::Impl::checkTimestamps(int frames) const {
   if (frames < 1 || frames > 100000) throw Error(ErrorKind::InvalidArgument, "frame count " + std::to_string(frames) + " out of range");
   if (device.timestampValidBits == 0 || device.properties.limits.timestampComputeAndGraphics == VK_FALSE)
     throw Error(ErrorKind::Vulkan, std::string(device.properties.deviceName) + " has no timestamp queries");
+}
+
+VkQueryPool Renderer::Impl::createTimestamps(uint32_t count) const {
+  VkQueryPoolCreateInfo info{};
+  info.sType = VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO;
+  info.queryType = VK_QUERY_TYPE_TIMESTAMP;
+  info.queryCount = count;
+  VkQueryPool queries = VK_NULL_HANDLE;
+  VK_CHECK(vkCreateQueryPool(device.device, &info, nullptr, &queries));
+  return queries;
+}
+
+std::vector<double> Renderer::Impl::intervalsMs(VkQueryPool queries, uint32_t intervals) const {
+  std::vector<uint64_t> stamps(size_t(intervals) * 2);
+  VK_CHECK(vkGetQueryPoolResults(device.device, queries, 0, intervals * 2, stamps.size() * 8, stamps.data(), 8,
+                                 VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT));
+  const uint64_t mask = device.timestampValidBits >= 64 ? ~0ull : (1ull << device.timestampValidBits) - 1;
+  std::vector<double> ms;
+  for (uint32_t i = 0; i < intervals; ++i) {
+    const uint64_t ticks = (stamps[size_t(i) * 2 + 1] - stamps[size_t(i) * 2]) & mask;
+    ms.push_back(double(ticks) * double(device.properties.limits.timestampPeriod) * 1e-6);
+  }
+  return ms;
+}
+
+void Renderer::Impl::drawTimes(const Camera& camera, const RenderOptions& options, int frames, const Pass (&passes)[2],
+                               PathTimes* image, PathTimes* mesh) {
   Target target;
   createTarget(target, uint32_t(options.width), uint32_t(options.height));
   VkQueryPool queries = VK_NULL_HANDLE;
-  DrawTimes times;
+  PathTimes* out[2] = {image, mesh};
   try {
-    VkQueryPoolCreateInfo info{};
-    info.sType = VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO;
-    info.queryType = VK_QUERY_TYPE_TIMESTAMP;
-    info.queryCount = uint32_t(frames) * 2;
-    VK_CHECK(vkCreateQueryPool(device.device, &info, nullptr, &queries));
+    const uint32_t total = uint32_t(frames) * 2;
+    queries = createTimestamps(total * 2);
     // One submit per frame keeps each command buffer short and lets frames run back to back.
-    for (int f = 0; f < frames; ++f) {
+    for (uint32_t f = 0; f < total; ++f) {
+      const Pass& pass = passes[f % 2];
       const auto start = std::chrono::steady_clock::now();
       beginCommands(commands, device.device);
-      vkCmdResetQueryPool(commands.cmd, queries, uint32_t(f) * 2, 2);
-      recordPass(commands.cmd, target, camera, options, n, fill, wire, draw, queries, uint32_t(f) * 2);
+      vkCmdResetQueryPool(commands.cmd, queries, f * 2, 2);
+      recordPass(commands.cmd, target, camera, options, pass.n, pass.fill, pass.wire, pass.draw, queries, f * 2);
       submitAndWait(commands, device);
-      times.wallMs.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+      out[f % 2]->wallMs.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
     }
-    std::vector<uint64_t> stamps(size_t(frames) * 2);
-    VK_CHECK(vkGetQueryPoolResults(device.device, queries, 0, uint32_t(frames) * 2, stamps.size() * 8, stamps.data(), 8,
-                                   VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT));
-    const uint64_t mask = device.timestampValidBits >= 64 ? ~0ull : (1ull << device.timestampValidBits) - 1;
-    for (int f = 0; f < frames; ++f) {
-      uint64_t ticks = (stamps[size_t(f) * 2 + 1] - stamps[size_t(f) * 2]) & mask;
-      times.gpuMs.push_back(double(ticks) * double(device.properties.limits.timestampPeriod) * 1e-6);
-    }
+    const std::vector<double> gpu = intervalsMs(queries, total);
+    for (uint32_t f = 0; f < total; ++f) out[f % 2]->gpuMs.push_back(gpu[f]);
   } catch (...) {
     if (queries) vkDestroyQueryPool(device.device, queries, nullptr);
     destroyTarget(target);
@@ -675,7 +765,6 @@ Renderer::DrawTimes Renderer::Impl::drawTimes(const Camera& camera, const Render
   }
   vkDestroyQueryPool(device.device, queries, nullptr);
   destroyTarget(target);
-  return times;
 }
 
 Renderer::Renderer(const RendererOptions& options) : impl_(std::make_unique<Impl>(options)) {}
@@ -703,10 +792,7 @@ Image Renderer::renderGeometryImage(const GeometryImage& image, const Camera& ca
   try {
     r.createTarget(target, uint32_t(options.width), uint32_t(options.height));
     beginCommands(r.commands, r.device.device);
-    auto draw = [&](VkCommandBuffer cmd) {
-      vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, r.layout, 0, 1, &r.set, 0, nullptr);
-      vkCmdDrawIndirect(cmd, scene.indirect.buffer, 0, 1, sizeof(VkDrawIndirectCommand));
-    };
+    auto draw = [&](VkCommandBuffer cmd) { r.drawImage(cmd, scene); };
     r.recordPass(r.commands.cmd, target, camera, options, scene.n, r.imageFill, r.imageWire, draw);
     Image result = r.readback(r.commands.cmd, target);
     r.destroyTarget(target);
@@ -729,13 +815,7 @@ Image Renderer::renderMesh(const RenderMesh& mesh, const Camera& camera, const R
   try {
     r.createTarget(target, uint32_t(options.width), uint32_t(options.height));
     beginCommands(r.commands, r.device.device);
-    auto draw = [&](VkCommandBuffer cmd) {
-      VkBuffer buffers[2] = {scene.positions.buffer, scene.normals.buffer};
-      VkDeviceSize offsets[2] = {0, 0};
-      vkCmdBindVertexBuffers(cmd, 0, 2, buffers, offsets);
-      vkCmdBindIndexBuffer(cmd, scene.indices.buffer, 0, VK_INDEX_TYPE_UINT32);
-      vkCmdDrawIndexed(cmd, scene.indexCount, 1, 0, 0, 0);
-    };
+    auto draw = [&](VkCommandBuffer cmd) { r.drawMesh(cmd, scene); };
     r.recordPass(r.commands.cmd, target, camera, options, 0, r.meshFill, r.meshWire, draw);
     Image result = r.readback(r.commands.cmd, target);
     r.destroyTarget(target);
@@ -754,20 +834,22 @@ std::vector<uint32_t> Renderer::triangleStream(const GeometryImage& image) {
   r.uploadImage(scene, image);
   Buffer readback;
   try {
-    createBuffer(readback, r.device, scene.stream.size + sizeof(VkDrawIndirectCommand), VK_BUFFER_USAGE_TRANSFER_DST_BIT, true);
+    const VkDeviceSize commandBytes = sizeof(VkDrawIndexedIndirectCommand);
+    createBuffer(readback, r.device, scene.stream.size + commandBytes, VK_BUFFER_USAGE_TRANSFER_DST_BIT, true);
     beginCommands(r.commands, r.device.device);
-    VkBufferCopy regions[2] = {{0, 0, sizeof(VkDrawIndirectCommand)}, {0, sizeof(VkDrawIndirectCommand), scene.stream.size}};
+    VkBufferCopy regions[2] = {{0, 0, commandBytes}, {0, commandBytes, scene.stream.size}};
     vkCmdCopyBuffer(r.commands.cmd, scene.indirect.buffer, readback.buffer, 1, &regions[0]);
     vkCmdCopyBuffer(r.commands.cmd, scene.stream.buffer, readback.buffer, 1, &regions[1]);
     memoryBarrier(r.commands.cmd, VK_ACCESS_TRANSFER_WRITE_BIT, VK_ACCESS_HOST_READ_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT,
                   VK_PIPELINE_STAGE_HOST_BIT);
     submitAndWait(r.commands, r.device);
-    VkDrawIndirectCommand command;
+    VkDrawIndexedIndirectCommand command;
     std::memcpy(&command, readback.data, sizeof(command));
-    if (command.vertexCount > scene.maxTriangles * 3)
-      throw Error(ErrorKind::Vulkan, "triangle stream overflow (" + std::to_string(command.vertexCount) + " vertices)");
-    std::vector<uint32_t> stream(command.vertexCount);
+    if (command.indexCount > scene.maxTriangles * 3)
+      throw Error(ErrorKind::Vulkan, "triangle stream overflow (" + std::to_string(command.indexCount) + " indices)");
+    std::vector<uint32_t> stream(command.indexCount);
     if (!stream.empty()) std::memcpy(stream.data(), static_cast<const char*>(readback.data) + sizeof(command), stream.size() * 4);
+    for (uint32_t& id : stream) id = fromDeviceId(id, scene.n);
     destroyBuffer(readback, r.device.device);
     r.destroyScene(scene);
     return stream;
@@ -778,47 +860,35 @@ std::vector<uint32_t> Renderer::triangleStream(const GeometryImage& image) {
   }
 }
 
-Renderer::DrawTimes Renderer::drawTimesGeometryImage(const GeometryImage& image, const Camera& camera,
-                                                     const RenderOptions& options, int frames) {
+Renderer::DrawTimes Renderer::drawTimes(const GeometryImage& image, const RenderMesh& mesh, const Camera& camera,
+                                        const RenderOptions& options, int frames) {
   checkOptions(options);
   checkWire(options, impl_->imageWire);
-  Impl& r = *impl_;
-  ImageScene scene;
-  r.uploadImage(scene, image);
-  try {
-    auto draw = [&](VkCommandBuffer cmd) {
-      vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, r.layout, 0, 1, &r.set, 0, nullptr);
-      vkCmdDrawIndirect(cmd, scene.indirect.buffer, 0, 1, sizeof(VkDrawIndirectCommand));
-    };
-    DrawTimes times = r.drawTimes(camera, options, frames, scene.n, r.imageFill, r.imageWire, draw);
-    r.destroyScene(scene);
-    return times;
-  } catch (...) {
-    r.destroyScene(scene);
-    throw;
-  }
-}
-
-Renderer::DrawTimes Renderer::drawTimesMesh(const RenderMesh& mesh, const Camera& camera, const RenderOptions& options,
-                                            int frames) {
-  checkOptions(options);
   checkWire(options, impl_->meshWire);
   Impl& r = *impl_;
-  MeshScene scene;
-  r.uploadMesh(scene, mesh);
+  r.checkTimestamps(frames);
+  ImageScene imageScene;
+  MeshScene meshScene;
+  VkQueryPool queries = VK_NULL_HANDLE;
   try {
-    auto draw = [&](VkCommandBuffer cmd) {
-      VkBuffer buffers[2] = {scene.positions.buffer, scene.normals.buffer};
-      VkDeviceSize offsets[2] = {0, 0};
-      vkCmdBindVertexBuffers(cmd, 0, 2, buffers, offsets);
-      vkCmdBindIndexBuffer(cmd, scene.indices.buffer, 0, VK_INDEX_TYPE_UINT32);
-      vkCmdDrawIndexed(cmd, scene.indexCount, 1, 0, 0, 0);
-    };
-    DrawTimes times = r.drawTimes(camera, options, frames, 0, r.meshFill, r.meshWire, draw);
-    r.destroyScene(scene);
+    r.uploadMesh(meshScene, mesh);
+    queries = r.createTimestamps(2);
+    r.uploadImage(imageScene, image, queries);
+    DrawTimes times;
+    times.streamGpuMs = r.intervalsMs(queries, 1)[0];
+    vkDestroyQueryPool(r.device.device, queries, nullptr);
+    queries = VK_NULL_HANDLE;
+    const Impl::Pass passes[2] = {
+        {imageScene.n, r.imageFill, r.imageWire, [&](VkCommandBuffer cmd) { r.drawImage(cmd, imageScene); }},
+        {0, r.meshFill, r.meshWire, [&](VkCommandBuffer cmd) { r.drawMesh(cmd, meshScene); }}};
+    r.drawTimes(camera, options, frames, passes, &times.image, &times.mesh);
+    r.destroyScene(imageScene);
+    r.destroyScene(meshScene);
     return times;
   } catch (...) {
-    r.destroyScene(scene);
+    if (queries) vkDestroyQueryPool(r.device.device, queries, nullptr);
+    r.destroyScene(imageScene);
+    r.destroyScene(meshScene);
     throw;
   }
 }

@@ -1,12 +1,16 @@
 #pragma once
 // Headless Vulkan renderer for geometry images (paper §3.3 on the GPU) and ordinary meshes.
 //
-// Image-driven path: a compute pass reads the flags and position images and writes the triangle
-// stream, 3 vertex ids per triangle, id = (pixel << kOctantBits) | octant (gim_conventions.h),
-// in quad order (row-major over quads, t0 then t1) with degenerate triangles (two corners at
-// bit-identical positions) left out: the order of remesh(). A prefix sum (per row, then over
-// rows) keeps that order; the same pass writes the VkDrawIndirectCommand. The vertex shader
-// fetches position and octant normal from the images by id; there are no vertex buffers.
+// Image-driven path: a compute pass reads the flags, position and normal images and writes the
+// triangle stream, 3 vertex ids per triangle, id = (pixel << kOctantBits) | octant
+// (gim_conventions.h), in quad order (row-major over quads, t0 then t1) with degenerate
+// triangles (two corners at bit-identical positions) left out: the order of remesh(). The
+// octant is the first of its pixel with a bit-identical normal, so each id is remesh()'s
+// vertexOctantId of the corner's vertex. A prefix sum (per row, then over rows) keeps the
+// order; the same pass writes the VkDrawIndexedIndirectCommand. The stream is the index buffer
+// of that draw (vertex reuse as for remesh()'s mesh; on the device the ids are laid out for
+// lavapipe's vertex cache, see renderer.cpp idXBits); the vertex shader fetches position and
+// octant normal from the images by gl_VertexIndex; there are no vertex buffers.
 // Conventional path: a RenderMesh from vertex and index buffers, same pipeline state and
 // fragment shader.
 //
@@ -72,19 +76,26 @@ public:
   Image renderMesh(const RenderMesh& mesh, const Camera& camera, const RenderOptions& options);
 
   // Runs only the compute pass and reads the stream back: 3 ids per kept triangle, in the order
-  // documented above.
+  // documented above. Throws gim::Error(Resource) where the largest id exceeds the device's
+  // index range (not on lavapipe or any device with fullDrawIndexUint32).
   std::vector<uint32_t> triangleStream(const GeometryImage& image);
 
-  // Per frame, for benchmarks: the GPU time of the draw calls (timestamp queries around them;
-  // the stream is computed once before) and the wall time of the whole frame (one submit of a
-  // render pass, waited for). A CPU device such as lavapipe may rasterize after the second
-  // timestamp, so the wall time is the one to compare there.
-  struct DrawTimes {
+  // For benchmarks: draws `image` image-driven and `mesh` conventionally, `frames` frames each,
+  // alternating frame by frame (image-driven first) so that load from other processes hits
+  // both paths alike. Per frame: the GPU time of the draw calls (timestamp queries around
+  // them) and the wall time of the whole frame (recording, one submit of a render pass, waited
+  // for). A CPU device such as lavapipe may rasterize after the second timestamp, so the wall
+  // time is the one to compare there. The stream is computed once before the frames;
+  // streamGpuMs is that compute pass.
+  struct PathTimes {
     std::vector<double> gpuMs, wallMs;
   };
-  DrawTimes drawTimesGeometryImage(const GeometryImage& image, const Camera& camera, const RenderOptions& options,
-                                   int frames);
-  DrawTimes drawTimesMesh(const RenderMesh& mesh, const Camera& camera, const RenderOptions& options, int frames);
+  struct DrawTimes {
+    PathTimes image, mesh;
+    double streamGpuMs = 0.0;
+  };
+  DrawTimes drawTimes(const GeometryImage& image, const RenderMesh& mesh, const Camera& camera,
+                      const RenderOptions& options, int frames);
 
   std::string deviceName() const;
   uint32_t validationMessages() const;  // warnings and errors so far (0 without validation)
