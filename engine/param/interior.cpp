@@ -254,7 +254,10 @@ public:
   // weight[h] for each half-edge h leaving an interior vertex; scale[v] per vertex: the s above
   // (all 1 for the plain mean-value weights). Writes the interior uv; when `warm`, the interior
   // uv already there are the starting guess.
-  void solve(const std::vector<double>& weight, const std::vector<double>& scale, std::vector<Vec2>& uv, bool warm) {
+  // `direct`: sparse LU instead of the preconditioned iteration (the retry for a badly scaled
+  // system whose iterative solution round-off flipped).
+  void solve(const std::vector<double>& weight, const std::vector<double>& scale, std::vector<Vec2>& uv, bool warm,
+             bool direct = false) {
     if (interior_.empty()) return;
     double* values = matrix_.valuePtr();
     double* sym = symmetric_.valuePtr();
@@ -288,7 +291,11 @@ public:
     const Eigen::MatrixX2d guess = x;
     bool solved = false;
     int iterations = 0;
-    if (factored_ && !refactorNext_) {
+    if (direct) {
+      directSolve(x);
+      solved = true;
+    }
+    if (!solved && factored_ && !refactorNext_) {
       for (uint32_t r = 0; r < interior_.size(); ++r) colScale_[r] = rowScale_[r] / factorScale_[r];
       solved = iterativeSolve(warm, false, x, iterations);
       refactorNext_ = iterations > kReuseIterations / 2;
@@ -448,8 +455,18 @@ void param_detail::solveInterior(Parameterization& result, const ParamOptions& o
     for (uint32_t h = 0; h < mesh.numHalfedges(); ++h)
       if (weight[h] != 0) weight[h] /= sigma[mesh.toVertex(Halfedge(h)).idx];
     for (size_t v = 0; v < scale.size(); ++v) scale[v] *= sigma[v];
+    const std::vector<Vec2> previous = current;
     system.solve(weight, scale, current, true);
     result.iterations = it;
+    // On a badly scaled system (stretch in the millions, as where a cut or split leaves
+    // needle triangles) the iterative solution can flip a triangle or lose the improvement by
+    // round-off: retry that step with a direct solve before giving up.
+    // (The retry after a lost improvement only where sparse LU is cheap.)
+    const bool flipped = countFlipped(mesh, current) != 0;
+    if (flipped || (system.numUnknowns() < 100000 && !(l2Stretch(mesh, current) < result.stretchFinal))) {
+      current = previous;
+      system.solve(weight, scale, current, true, true);
+    }
     if (countFlipped(mesh, current) != 0) break;
     const double stretch = l2Stretch(mesh, current);
     if (!(stretch < result.stretchFinal)) break;
