@@ -36,13 +36,17 @@ assert r["sharpRecall"] >= 0.9, r
 assert r["openEdges"] > 0, r  # an open box keeps its border
 PY
 
+# The README's default scene: the paper's square torus, watertight after the round trip.
+"$gim" bake "$src/scenes/square_torus.obj" -o "$tmp/torus.gim.exr" --resolution 33 --quiet && "$gim" remesh "$tmp/torus.gim.exr" -o "$tmp/torus.obj" >/dev/null && ok || bad "bake + remesh the square torus"
+"$gim" eval "$src/scenes/square_torus.obj" "$tmp/torus.obj" --json --samples 5000 | grep -q '"openEdges": 0,' && ok || bad "the square torus reconstructs watertight"
+
 # Determinism: same input and options, same bytes.
 "$gim" bake "$src/scenes/open_box.obj" -o "$tmp/box2.gim.exr" --resolution 33 --quiet && cmp -s "$tmp/box.gim.exr" "$tmp/box2.gim.exr" && ok || bad "bake is not byte-identical"
 "$gim" bake "$src/scenes/open_box.obj" -o "$tmp/plain.gim.exr" --resolution 33 --no-snap --quiet && ok || bad "bake --no-snap"
 "$gim" info "$tmp/plain.gim.exr" --json | grep -q '"snapped": false' && ok || bad "no-snap is recorded"
 
 # Generated scenes.
-for s in figure4 open-box flat-grid; do
+for s in figure4 open-box flat-grid square-torus pipe-hole holed-slab; do
   "$gim" scene $s -o "$tmp/$s.obj" >/dev/null && ok || bad "scene $s"
 done
 

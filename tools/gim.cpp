@@ -18,6 +18,7 @@
 #include "io/io.h"
 #include "remesh/remesh.h"
 #include "scenes/scenes.h"
+#include "scenes/solids.h"
 #if GIM_HAVE_VULKAN
 #include "cli/render.h"
 #endif
@@ -31,11 +32,11 @@ constexpr const char* kUsage =
     "usage: gim <command> [options]\n"
     "\n"
     "commands:\n"
-    "  bake IN -o OUT.gim.exr   bake a disk-shaped mesh (.obj .off .ply .gltf .glb) into a geometry image\n"
+    "  bake IN -o OUT.gim.exr   bake a mesh (.obj .off .ply .gltf .glb) into a geometry image\n"
     "  remesh IN.gim.exr -o OUT reconstruct a mesh (.obj or .glb) from a geometry image\n"
     "  info FILE                describe a geometry image or a mesh\n"
     "  eval ORIGINAL RECON      distances, normal error and sharp-edge recall of a reconstruction\n"
-    "  scene NAME -o OUT        write a generated scene (figure4, open-box, flat-grid)\n"
+    "  scene NAME -o OUT        write a generated scene (figure4, open-box, square-torus, ...)\n"
 #if GIM_HAVE_VULKAN
     "  render IN -o OUT.png     render a geometry image or a mesh with Vulkan (headless)\n"
 #endif
@@ -97,13 +98,14 @@ struct JsonObject {
 
 constexpr const char* kBakeUsage =
     "gim bake IN -o OUT.gim.exr [--resolution N] [--sharp-angle DEG] [--no-snap] [--sharp-edges FILE] "
-    "[--sharp-from-normals] [--stretch-iterations K] [--quiet]";
+    "[--sharp-from-normals] [--stretch-iterations K] [--cut-augmentations K] [--quiet]";
 
 int runBake(int argc, char** argv) {
-  Args args(argc, argv, {"output", "resolution", "sharp-angle", "sharp-edges", "stretch-iterations"});
+  Args args(argc, argv, {"output", "resolution", "sharp-angle", "sharp-edges", "stretch-iterations", "cut-augmentations"});
   if (args.flag("help")) {
     std::printf("%s\n\n"
-                "Bakes a mesh that is a topological disk (one boundary loop) into a geometry image whose\n"
+                "Bakes a mesh (one connected component, closed or open, any genus: it is cut to a disk\n"
+                "first) into a geometry image whose\n"
                 "sampling grid is snapped to the mesh's corners and sharp edges (paper section 3).\n"
                 "  --resolution N         N x N samples, N >= 3 (default 129)\n"
                 "  --sharp-angle DEG      dihedral angle above which an edge is sharp (default 30)\n"
@@ -111,6 +113,7 @@ int runBake(int argc, char** argv) {
                 "  --sharp-edges FILE     extra sharp edges: one 'a b' vertex-index pair per line\n"
                 "  --sharp-from-normals   also mark the edges where the input split its normals (OBJ vn, glTF)\n"
                 "  --stretch-iterations K stretch-minimization rounds after the Floater map (default 10)\n"
+                "  --cut-augmentations K  cut meshes: at most K stretch-lowering cut extensions (default 3)\n"
                 "  --quiet                no report\n",
                 kBakeUsage);
     return 0;
@@ -121,6 +124,8 @@ int runBake(int argc, char** argv) {
   options.sharpAngleDeg = args.real("sharp-angle", 30.0);
   options.snap = !args.flag("no-snap");
   options.param.stretchIterations = args.integer("stretch-iterations", options.param.stretchIterations);
+  options.cutAugmentations = args.integer("cut-augmentations", options.cutAugmentations);
+  if (options.cutAugmentations < 0) throw Error(ErrorKind::InvalidArgument, "--cut-augmentations must be >= 0");
   const std::string edgesFile = args.str("sharp-edges");
   const bool fromNormals = args.flag("sharp-from-normals");
   const std::string output = args.str("output");
@@ -165,6 +170,9 @@ int runBake(int argc, char** argv) {
     if (report.cutEdges > 0)
       std::printf("cut: %zu edges in %zu paths, seam length %.6g (each path's two sides get equal grid spacings)\n",
                   report.cutEdges, report.cutPaths, report.seamLength);
+    if (report.cutEdges > 0)
+      std::printf("cut augmentation: %zu paths added, L2 stretch %.4f -> %.4f\n", report.augmentations,
+                  report.stretchBeforeAugment, report.stretchFinal);
     else
       std::printf("cut: none (the mesh is a disk)\n");
     std::printf("parameterization: L2 stretch %.4f (Floater) -> %.4f, %zu flipped triangles\n",
@@ -298,7 +306,7 @@ int runInfo(int argc, char** argv) {
       std::printf("%s: mesh with %zu vertices, %zu faces, %zu edges\n", path.c_str(), mesh.numVertices(),
                   mesh.numFaces(), mesh.numEdges());
       std::printf("topology: %zu component(s), %zu boundary loop(s), Euler characteristic %ld, genus %ld%s\n", comps,
-                  loops, chi, genus, comps == 1 && loops == 1 && chi == 1 ? " (a disk: gim bake takes it)" : "");
+                  loops, chi, genus, comps == 1 && loops == 1 && chi == 1 ? " (a disk: gim bake needs no cut)" : "");
       std::printf("features (> %g deg): %zu sharp edges, %zu corners, %zu sharp segments\n", angle, f.numSharpEdges,
                   f.corners.size(), f.segments.size());
       std::printf("bounds (%g, %g, %g) - (%g, %g, %g)\n", b[0].x, b[0].y, b[0].z, b[1].x, b[1].y, b[1].z);
@@ -364,7 +372,8 @@ int runEval(int argc, char** argv) {
 
 // ---------------------------------------------------------------------------------------------
 
-constexpr const char* kSceneUsage = "gim scene figure4|open-box|flat-grid -o OUT.obj|OUT.glb|... [--subdivision K]";
+constexpr const char* kSceneUsage =
+    "gim scene figure4|open-box|flat-grid|square-torus|pipe-hole|holed-slab -o OUT.obj|OUT.glb [--subdivision K]";
 
 int runScene(int argc, char** argv) {
   Args args(argc, argv, {"output", "subdivision"});
@@ -372,7 +381,11 @@ int runScene(int argc, char** argv) {
     std::printf("%s\n\nWrites a scene generated in code:\n"
                 "  figure4    the paper's Figure 4 height field: 1 corner, 4 sharp segments (a disk)\n"
                 "  open-box   the unit cube without its bottom face: 4 corners, 8 sharp segments (a disk)\n"
-                "  flat-grid  a flat square grid, no sharp edge (a disk)\n",
+                "  flat-grid  a flat square grid, no sharp edge (a disk)\n"
+                "  square-torus  the paper's cube with a cylindrical through-hole: genus 1, 8 corners,\n"
+                "             14 sharp segments (--subdivision: segments around the hole, default 32)\n"
+                "  pipe-hole  the paper's cube with a boss and two drilled holes (default 32 segments)\n"
+                "  holed-slab a slab with K square through-holes: genus K (default 3)\n",
                 kSceneUsage);
     return 0;
   }
@@ -386,7 +399,12 @@ int runScene(int argc, char** argv) {
   if (name == "figure4") mesh = scenes::figure4Patch(sub ? sub : 1);
   else if (name == "open-box") mesh = scenes::openBox(sub ? sub : 4);
   else if (name == "flat-grid") mesh = scenes::flatGrid(sub ? sub : 8);
-  else throw Error(ErrorKind::InvalidArgument, "unknown scene '" + name + "' (figure4, open-box, flat-grid)");
+  else if (name == "square-torus") mesh = scenes::squareTorus(sub ? sub : 32);
+  else if (name == "pipe-hole") mesh = scenes::pipeHole(sub ? sub : 32);
+  else if (name == "holed-slab") mesh = scenes::holedSlab(sub ? sub : 3);
+  else
+    throw Error(ErrorKind::InvalidArgument,
+                "unknown scene '" + name + "' (figure4, open-box, flat-grid, square-torus, pipe-hole, holed-slab)");
   writeMesh(output, toRenderMesh(mesh));
   std::printf("wrote %s: %zu vertices, %zu faces\n", output.c_str(), mesh.numVertices(), mesh.numFaces());
   return 0;
