@@ -195,7 +195,7 @@ TEST_CASE("obj: a cube split per face welds to 8 vertices; its normal seams are 
   }
   for (int f = 0; f < 6; ++f) {
     obj += "f";
-    for (int k = 0; k < 4; ++k) obj += " " + std::to_string(4 * f + k + 1) + "//" + std::to_string(f + 1);
+    for (int k = 0; k < 4; ++k) obj.append(" ").append(std::to_string(4 * f + k + 1)).append("//").append(std::to_string(f + 1));
     obj += "\n";
   }
   const std::string path = tmp.write("split.obj", obj);
