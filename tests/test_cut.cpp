@@ -541,3 +541,65 @@ TEST_CASE("cut: sample models") {
                  << s.sharpOnCut << " sharp edges and " << s.cornersOnCut << " corners on the cut");
   }
 }
+
+TEST_CASE("cut augmentation: a slit from an off-cut vertex to the cut keeps a disk") {
+  // Square torus: the cut is two loops meeting at one node. The augmenting path is a tree branch
+  // hanging off the cut, so the cut mesh stays one disk (Euler characteristic 1), the cycle rank
+  // stays 2, the start becomes a valence-1 node and the junction a node of valence >= 3.
+  const SurfaceMesh m = scenes::squareTorus(16);
+  const Features f = detectFeatures(m);
+  const CutGraph before = computeCut(m, f);
+  std::vector<uint32_t> valence(m.numVertices(), 0);
+  for (uint32_t e = 0; e < m.numEdges(); ++e)
+    if (before.onCut[e])
+      for (int i = 0; i < 2; ++i) ++valence[m.toVertex(m.halfedge(Edge(e), i)).idx];
+  // The off-cut vertex farthest (in 3D) from every cut vertex: a path of several edges.
+  Vertex from;
+  double best = -1;
+  for (uint32_t v = 0; v < m.numVertices(); ++v) {
+    if (valence[v]) continue;
+    double nearest = 1e300;
+    for (uint32_t w = 0; w < m.numVertices(); ++w)
+      if (valence[w]) nearest = std::min(nearest, glm::distance(m.position(Vertex(v)), m.position(Vertex(w))));
+    if (nearest > best) best = nearest, from = Vertex(v);
+  }
+  REQUIRE(from.valid());
+
+  CutGraph g = before;
+  REQUIRE(augmentCut(m, f, g, from));
+  std::vector<uint32_t> after(m.numVertices(), 0);
+  size_t added = 0;
+  for (uint32_t e = 0; e < m.numEdges(); ++e) {
+    CHECK(g.onCut[e] >= before.onCut[e]);  // nothing removed
+    if (!g.onCut[e]) continue;
+    added += !before.onCut[e];
+    for (int i = 0; i < 2; ++i) ++after[m.toVertex(m.halfedge(Edge(e), i)).idx];
+  }
+  CHECK(added >= 2);
+  CHECK(after[from.idx] == 1);
+  // The added edges form one simple path: every new vertex but `from` has valence 2, and exactly
+  // one old cut vertex gained one edge (the junction).
+  size_t junctions = 0;
+  for (uint32_t v = 0; v < m.numVertices(); ++v) {
+    if (valence[v] == 0 && after[v] > 0 && v != from.idx) CHECK(after[v] == 2);
+    if (valence[v] > 0 && after[v] != valence[v]) {
+      ++junctions;
+      CHECK(after[v] == valence[v] + 1);
+    }
+  }
+  CHECK(junctions == 1);
+  CHECK(std::find(g.nodes.begin(), g.nodes.end(), from) != g.nodes.end());
+  CHECK(g.paths.size() == before.paths.size() + 2);  // the branch, and the old path split at the junction
+  const CutStats s = checkCut(m, f, g, cutAlong(m, g));
+  CHECK(s.cycleRank() == 2);
+  CHECK(cutTopology(m, g.onCut).isDisk());
+
+  // Deterministic; a vertex already on the cut is refused and leaves the cut as it was.
+  CutGraph again = before;
+  REQUIRE(augmentCut(m, f, again, from));
+  CHECK(again.onCut == g.onCut);
+  CutGraph same = g;
+  CHECK_FALSE(augmentCut(m, f, same, from));
+  CHECK(same.onCut == g.onCut);
+  CHECK_THROWS_AS(augmentCut(m, f, same, Vertex(uint32_t(m.numVertices()))), Error);
+}

@@ -1,6 +1,8 @@
 #include "bake/bake.h"
 
+#include <algorithm>
 #include <chrono>
+#include <limits>
 #include <unistd.h>
 
 #include "core/error.h"
@@ -63,6 +65,48 @@ bool isDisk(const SurfaceMesh& mesh) {
   return mesh.numComponents() == 1 && mesh.boundaryLoops().size() == 1 && mesh.eulerCharacteristic() == 1;
 }
 
+// The input vertex off the cut whose incident triangles stretch most (area-weighted L2 stretch of
+// the disk's parameterization, Sander et al. 2001); invalid when every vertex is on the cut.
+Vertex worstStretchVertex(const SurfaceMesh& input, const CutGraph& graph, const SeamLayout& layout,
+                          const Parameterization& param) {
+  const SurfaceMesh& disk = param.mesh;
+  std::vector<double> sum(input.numVertices(), 0.0), area(input.numVertices(), 0.0);
+  for (uint32_t f = 0; f < disk.numFaces(); ++f) {
+    const auto v = disk.vertices(Face(f));
+    const Vec3 q0 = disk.position(v[0]), q1 = disk.position(v[1]), q2 = disk.position(v[2]);
+    const Vec2 p0 = param.uv[v[0].idx], p1 = param.uv[v[1].idx], p2 = param.uv[v[2].idx];
+    const double a2 = (p1.x - p0.x) * (p2.y - p0.y) - (p2.x - p0.x) * (p1.y - p0.y);  // twice the uv area
+    const double a3 = disk.faceArea(Face(f));
+    double l2sq = std::numeric_limits<double>::max();
+    if (a2 > 0) {
+      const Vec3 ss = (q0 * (p1.y - p2.y) + q1 * (p2.y - p0.y) + q2 * (p0.y - p1.y)) / a2;
+      const Vec3 st = (q0 * (p2.x - p1.x) + q1 * (p0.x - p2.x) + q2 * (p1.x - p0.x)) / a2;
+      l2sq = 0.5 * (glm::dot(ss, ss) + glm::dot(st, st));
+    }
+    for (Vertex w : v) {
+      const uint32_t o = layout.original[w.idx];
+      if (o == kInvalid) continue;
+      sum[o] = std::min(std::numeric_limits<double>::max(), sum[o] + a3 * l2sq);
+      area[o] += a3;
+    }
+  }
+  std::vector<uint8_t> onCut(input.numVertices(), 0);
+  for (uint32_t e = 0; e < input.numEdges(); ++e)
+    if (graph.onCut[e] || input.isBoundary(Edge(e)))
+      for (int i = 0; i < 2; ++i) onCut[input.toVertex(input.halfedge(Edge(e), i)).idx] = 1;
+  Vertex worst;
+  double worstStretch = -1;
+  for (uint32_t o = 0; o < input.numVertices(); ++o) {
+    if (onCut[o] || !(area[o] > 0)) continue;
+    const double s = sum[o] / area[o];
+    if (s > worstStretch) {
+      worstStretch = s;
+      worst = Vertex(o);
+    }
+  }
+  return worst;
+}
+
 // Cut -> seamless square boundary -> interior parameterization -> snapping with mates ->
 // sampling with the seam post-process.
 GeometryImage bakeCut(const SurfaceMesh& input, const BakeOptions& options, BakeReport& report, Stopwatch& watch) {
@@ -73,23 +117,46 @@ GeometryImage bakeCut(const SurfaceMesh& input, const BakeOptions& options, Bake
   report.sharpEdges = inputFeatures.numSharpEdges;
   report.corners = inputFeatures.corners.size();
   report.segments = inputFeatures.segments.size();
-  const CutGraph graph = computeCut(input, inputFeatures);
-  const CutMesh cut = cutAlong(input, graph);
+  CutGraph graph = computeCut(input, inputFeatures);
+  watch.lap("cut");
+
+  SeamLayout layout = layoutSeams(input, inputFeatures, cutAlong(input, graph), options.resolution);
+  Parameterization param = parameterizeWithBoundary(layout.disk, layout.boundaryUv, options.param);
+  watch.lap("parameterize");
+
+  report.stretchBeforeAugment = param.stretchFinal;
+  // Gu et al. 2002: while it lowers the stretch, extend the cut from its worst-stretched vertex.
+  report.augmentations = 0;
+  for (int k = 0; k < options.cutAugmentations; ++k) {
+    const Vertex worst = worstStretchVertex(input, graph, layout, param);
+    if (!worst.valid()) break;
+    CutGraph trial = graph;
+    if (!augmentCut(input, inputFeatures, trial, worst)) break;
+    SeamLayout trialLayout;
+    try {
+      trialLayout = layoutSeams(input, inputFeatures, cutAlong(input, trial), options.resolution);
+    } catch (const Error&) {
+      break;  // too many segments for the border at this resolution
+    }
+    Parameterization trialParam = parameterizeWithBoundary(trialLayout.disk, trialLayout.boundaryUv, options.param);
+    if (!(trialParam.stretchFinal < param.stretchFinal) || countFlipped(trialParam.mesh, trialParam.uv) != 0) break;
+    graph = std::move(trial);
+    layout = std::move(trialLayout);
+    param = std::move(trialParam);
+    ++report.augmentations;
+  }
+  watch.lap("augment");
+
   report.cutPaths = 0;
   for (const auto& path : graph.paths)
     if (!path.empty() && !input.isBoundary(path.front())) ++report.cutPaths;
-  watch.lap("cut");
-
-  SeamLayout layout = layoutSeams(input, inputFeatures, cut, options.resolution);
   report.cutEdges = layout.cutEdges;
   report.seamLength = layout.seamLength;
   report.splitEdges = layout.cornerSplits + layout.sideSplits;
-  Parameterization param = parameterizeWithBoundary(layout.disk, layout.boundaryUv, options.param);
   const SurfaceMesh& mesh = param.mesh;
   report.stretchFloater = param.stretchFloater;
   report.stretchFinal = param.stretchFinal;
   report.flipped = countFlipped(mesh, param.uv);
-  watch.lap("parameterize");
 
   // The input's sharp edges carry over (edges on the cut become border edges, never sharp).
   FeatureOptions diskOptions;
@@ -103,6 +170,8 @@ GeometryImage bakeCut(const SurfaceMesh& input, const BakeOptions& options, Bake
                                        : regularGrid(options.resolution);
   report.snap = grid.stats;
   finishSeams(input, layout, grid, seams);
+  report.seams = seams;
+  report.seams.vertexNormal.clear();
   watch.lap("snap");
 
   GeometryImage image = sampleGeometryImage(mesh, features, param.uv, grid, options.snap, &report.sample, &seams);

@@ -23,6 +23,7 @@ struct BakeOptions {
   bool snap = true;                   // false: the Gu et al. 2002 baseline (regular grid, one normal)
   std::vector<std::pair<uint32_t, uint32_t>> userEdges;  // extra sharp edges (vertex indices)
   ParamOptions param;
+  int cutAugmentations = 3;           // cut meshes: at most this many Gu et al. cut extensions (0: none)
   std::string source;                 // recorded in the file's metadata
 };
 
@@ -37,6 +38,9 @@ struct BakeReport {
   size_t splitEdges = 0;              // edges split for the square boundary
   size_t cutEdges = 0;                // input edges cut open (0 for a disk)
   size_t cutPaths = 0;                // cut paths (each with two sides on the border)
+  size_t augmentations = 0;           // cut extensions kept (each lowered the stretch)
+  double stretchBeforeAugment = 0;    // L2 stretch of the initial cut's parameterization
+  SeamInfo seams;                     // cut meshes: the border's seams as sampled (no vertexNormal)
   double seamLength = 0;              // 3D length of the cut edges
   double stretchFloater = 0, stretchFinal = 0;
   size_t flipped = 0;                 // parameter triangles with non-positive area (must be 0)

@@ -66,6 +66,15 @@ CutTopology cutTopology(const SurfaceMesh& mesh, const std::vector<uint8_t>& onC
 // (InvalidArgument) for features of another mesh or negative / non-finite costs.
 CutGraph computeCut(const SurfaceMesh& mesh, const Features& features, const CutOptions& options = {});
 
+// Gu et al. 2002 cut augmentation: adds to `cut` the cheapest path (same edge costs as
+// computeCut) from `from` to the nearest vertex already on the cut, then retraces its nodes and
+// paths. The cut still opens the mesh into a disk (the path is a slit into it). Returns false,
+// leaving `cut` unchanged, when `from` is already on the cut or cannot reach it. Deterministic.
+// Throws gim::Error(InvalidArgument) for a cut or features of another mesh, an invalid vertex,
+// or negative / non-finite costs.
+bool augmentCut(const SurfaceMesh& mesh, const Features& features, CutGraph& cut, Vertex from,
+                const CutOptions& options = {});
+
 // Keeps face order and orientation; disk vertices are numbered in input vertex order, the wedges
 // of one vertex counter-clockwise from its first cut edge. Throws gim::Error: (InvalidArgument)
 // when cut.onCut does not match the mesh, (Topology) when the cut does not open it into a disk.

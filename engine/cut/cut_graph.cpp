@@ -6,6 +6,7 @@
 
 #include "core/error.h"
 #include "cut/cut.h"
+#include "cut/graph_detail.h"
 
 namespace gim {
 namespace {
@@ -493,6 +494,16 @@ CutGraph computeCut(const SurfaceMesh& mesh, const Features& features, const Cut
     throw Error(ErrorKind::Topology, "cut graph does not open the mesh into a disk (" +
                                          std::to_string(topo.boundaryLoops) + " boundary loops, Euler characteristic " +
                                          std::to_string(topo.euler()) + ")");
+  return cutdetail::traceCutGraph(mesh, std::move(onCut));
+}
+
+namespace cutdetail {
+
+std::vector<double> cutEdgeWeights(const SurfaceMesh& mesh, const Features& features, const CutOptions& options) {
+  return edgeWeights(mesh, features, options);
+}
+
+CutGraph traceCutGraph(const SurfaceMesh& mesh, std::vector<uint8_t> onCut) {
   Trace trace = tracePaths(mesh, onCut, std::vector<uint8_t>(mesh.numVertices(), 0));
   CutGraph graph;
   graph.onCut = std::move(onCut);
@@ -500,5 +511,7 @@ CutGraph computeCut(const SurfaceMesh& mesh, const Features& features, const Cut
   graph.paths = std::move(trace.paths);
   return graph;
 }
+
+}  // namespace cutdetail
 
 }  // namespace gim
