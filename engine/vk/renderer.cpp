@@ -163,6 +163,8 @@ struct Renderer::Impl {
     VkPipeline fill = VK_NULL_HANDLE, wire = VK_NULL_HANDLE;
     std::function<void(VkCommandBuffer)> draw;
   };
+  // One frame of `pass` into a new target of the options' size, read back.
+  Image render(const Camera& camera, const RenderOptions& options, const Pass& pass);
   // 2 * frames frames, alternating passes[0], passes[1], ...; times of passes[i] go to out i.
   void drawTimes(const Camera& camera, const RenderOptions& options, int frames, const Pass (&passes)[2],
                  PathTimes* image, PathTimes* mesh);
@@ -782,24 +784,34 @@ void checkWire(const RenderOptions& options, VkPipeline wire) {
 
 }  // namespace
 
+Image Renderer::Impl::render(const Camera& camera, const RenderOptions& options, const Pass& pass) {
+  Target target;
+  try {
+    createTarget(target, uint32_t(options.width), uint32_t(options.height));
+    beginCommands(commands, device.device);
+    recordPass(commands.cmd, target, camera, options, pass.n, pass.fill, pass.wire, pass.draw);
+    Image result = readback(commands.cmd, target);
+    destroyTarget(target);
+    return result;
+  } catch (...) {
+    destroyTarget(target);
+    throw;
+  }
+}
+
 Image Renderer::renderGeometryImage(const GeometryImage& image, const Camera& camera, const RenderOptions& options) {
   checkOptions(options);
   checkWire(options, impl_->imageWire);
   Impl& r = *impl_;
   ImageScene scene;
   r.uploadImage(scene, image);
-  Target target;
   try {
-    r.createTarget(target, uint32_t(options.width), uint32_t(options.height));
-    beginCommands(r.commands, r.device.device);
-    auto draw = [&](VkCommandBuffer cmd) { r.drawImage(cmd, scene); };
-    r.recordPass(r.commands.cmd, target, camera, options, scene.n, r.imageFill, r.imageWire, draw);
-    Image result = r.readback(r.commands.cmd, target);
-    r.destroyTarget(target);
+    Image result = r.render(camera, options, {scene.n, r.imageFill, r.imageWire, [&](VkCommandBuffer cmd) {
+                                                r.drawImage(cmd, scene);
+                                              }});
     r.destroyScene(scene);
     return result;
   } catch (...) {
-    r.destroyTarget(target);
     r.destroyScene(scene);
     throw;
   }
@@ -811,18 +823,13 @@ Image Renderer::renderMesh(const RenderMesh& mesh, const Camera& camera, const R
   Impl& r = *impl_;
   MeshScene scene;
   r.uploadMesh(scene, mesh);
-  Target target;
   try {
-    r.createTarget(target, uint32_t(options.width), uint32_t(options.height));
-    beginCommands(r.commands, r.device.device);
-    auto draw = [&](VkCommandBuffer cmd) { r.drawMesh(cmd, scene); };
-    r.recordPass(r.commands.cmd, target, camera, options, 0, r.meshFill, r.meshWire, draw);
-    Image result = r.readback(r.commands.cmd, target);
-    r.destroyTarget(target);
+    Image result = r.render(camera, options, {0, r.meshFill, r.meshWire, [&](VkCommandBuffer cmd) {
+                                                r.drawMesh(cmd, scene);
+                                              }});
     r.destroyScene(scene);
     return result;
   } catch (...) {
-    r.destroyTarget(target);
     r.destroyScene(scene);
     throw;
   }
