@@ -97,5 +97,7 @@ int runRender(int argc, char** argv) {
   if (validate && renderer.validationMessages() != 0)
     throw Error(ErrorKind::Vulkan, std::to_string(renderer.validationMessages()) + " Vulkan validation messages (see above)");
   vk::writePng(output, rendered);
+  std::printf("wrote %s: %dx%d, %s path on %s\n", output.c_str(), rendered.width, rendered.height,
+              isImage ? "image-driven" : "conventional", renderer.deviceName().c_str());
   return 0;
 }
