@@ -18,12 +18,6 @@ using namespace gim;
 
 namespace {
 
-SurfaceMesh tetrahedron() {
-  std::vector<Vec3> p = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
-  std::vector<Triangle> t = {{0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 2, 3}};
-  return SurfaceMesh::build(p, t, "<tetrahedron>");
-}
-
 // The cube [0, s]^3 made of unit quads, each split in two.
 SurfaceMesh cube(int s) {
   std::vector<Vec3> points;
@@ -366,7 +360,7 @@ TEST_CASE("solids: invalid tessellation parameters") {
 TEST_CASE("cut: tetrahedron gets a two-edge cut") {
   // Every pair of vertices is an edge, so the far-apart path is one edge; a lone cut edge cannot
   // be opened, so it is extended by one edge: the disk has 4 + 1 vertices, 6 + 2 edges.
-  const SurfaceMesh m = tetrahedron();
+  const SurfaceMesh m = scenes::tetrahedron();
   CutGraph g;
   const CutStats s = cutAndCheck(m, &g);
   CHECK(s.cutEdges == 2);
@@ -495,7 +489,7 @@ TEST_CASE("cut: errors") {
     CHECK(std::string(e.what()) == "mesh has 2 connected components; multi-chart baking is not supported yet");
   }
 
-  const SurfaceMesh tet = tetrahedron();
+  const SurfaceMesh tet = scenes::tetrahedron();
   CHECK_THROWS_AS(computeCut(tet, detectFeatures(cube(1))), Error);  // features of another mesh
   CutOptions bad;
   bad.sharpEdgeCost = -1;

@@ -20,12 +20,6 @@ using namespace gim;
 
 namespace {
 
-SurfaceMesh tetrahedron() {
-  std::vector<Vec3> p = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
-  std::vector<Triangle> t = {{0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 2, 3}};
-  return SurfaceMesh::build(p, t, "<tetrahedron>");
-}
-
 // The layout bake() makes for `mesh` at resolution n (same features and cut).
 SeamLayout layoutOf(const SurfaceMesh& mesh, int n) {
   const Features f = detectFeatures(mesh);
@@ -80,7 +74,7 @@ TEST_CASE("seam layout: tetrahedron cut along the two-edge path 0-1-2, by hand")
   // Tricky: both square corners (1,0) and (0,1) fall inside a cut path, on its two sides, at the
   // same 3D point, so both sides are split there and the two new vertices must be bit-identical.
   // Path 0-1-2 has lengths 1 and sqrt 2; n = 3 gives 8 spacings, 4 per side of the path.
-  const SurfaceMesh mesh = tetrahedron();
+  const SurfaceMesh mesh = scenes::tetrahedron();
   CutGraph graph;
   graph.onCut.assign(mesh.numEdges(), 0);
   graph.onCut[SurfaceMesh::edge(mesh.findHalfedge(Vertex(0), Vertex(1))).idx] = 1;
@@ -166,7 +160,7 @@ TEST_CASE("seam layout: errors") {
   const Features f = detectFeatures(torus);
   const CutMesh cut = cutAlong(torus, computeCut(torus, f));
   CHECK_THROWS_AS(layoutSeams(torus, f, cut, 2), Error);
-  CHECK_THROWS_AS(layoutSeams(tetrahedron(), detectFeatures(tetrahedron()), cut, 17), Error);
+  CHECK_THROWS_AS(layoutSeams(scenes::tetrahedron(), detectFeatures(scenes::tetrahedron()), cut, 17), Error);
   // Genus 3 at n = 3: 8 border spacings for at least 12 path sides.
   const SurfaceMesh slab = scenes::holedSlab(3);
   try {

@@ -107,16 +107,22 @@ Vertex worstStretchVertex(const SurfaceMesh& input, const CutGraph& graph, const
   return worst;
 }
 
-// Cut -> seamless square boundary -> interior parameterization -> snapping with mates ->
-// sampling with the seam post-process.
-GeometryImage bakeCut(const SurfaceMesh& input, const BakeOptions& options, BakeReport& report, Stopwatch& watch) {
+// The sharp features of `mesh` with the bake's options, counted in the report.
+Features findFeatures(const SurfaceMesh& mesh, const BakeOptions& options, BakeReport& report) {
   FeatureOptions fo;
   fo.sharpAngleDeg = options.sharpAngleDeg;
   fo.userEdges = options.userEdges;
-  const Features inputFeatures = detectFeatures(input, fo);
-  report.sharpEdges = inputFeatures.numSharpEdges;
-  report.corners = inputFeatures.corners.size();
-  report.segments = inputFeatures.segments.size();
+  Features features = detectFeatures(mesh, fo);
+  report.sharpEdges = features.numSharpEdges;
+  report.corners = features.corners.size();
+  report.segments = features.segments.size();
+  return features;
+}
+
+// Cut -> seamless square boundary -> interior parameterization -> snapping with mates ->
+// sampling with the seam post-process.
+GeometryImage bakeCut(const SurfaceMesh& input, const BakeOptions& options, BakeReport& report, Stopwatch& watch) {
+  const Features inputFeatures = findFeatures(input, options, report);
   CutGraph graph = computeCut(input, inputFeatures);
   watch.lap("cut");
 
@@ -207,13 +213,7 @@ GeometryImage bake(const SurfaceMesh& input, const BakeOptions& options, BakeRep
   report.flipped = countFlipped(mesh, param.uv);
   watch.lap("parameterize");
 
-  FeatureOptions fo;
-  fo.sharpAngleDeg = options.sharpAngleDeg;
-  fo.userEdges = options.userEdges;
-  const Features features = detectFeatures(mesh, fo);
-  report.sharpEdges = features.numSharpEdges;
-  report.corners = features.corners.size();
-  report.segments = features.segments.size();
+  const Features features = findFeatures(mesh, options, report);
   watch.lap("features");
 
   const SampleGrid grid =

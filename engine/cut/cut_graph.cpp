@@ -253,6 +253,16 @@ Trace tracePaths(const SurfaceMesh& mesh, const std::vector<uint8_t>& onCut, con
     const Edge e = SurfaceMesh::edge(h);
     return onCut[e.idx] && !visited[e.idx] && (!mesh.isBoundary(e) || mesh.isBoundary(h));
   };
+  // The first cut edge around v (counter-clockwise from halfedge(v)) not walked yet.
+  auto nextUnvisited = [&](Vertex v) {
+    const Halfedge start = mesh.halfedge(v);
+    Halfedge g = start;
+    do {
+      if (isCutEdge(onCut, g) && !visited[SurfaceMesh::edge(g).idx]) return g;
+      g = mesh.nextAroundVertex(g);
+    } while (g != start);
+    return Halfedge();
+  };
   auto walk = [&](Halfedge h) {
     std::vector<Halfedge> path;
     while (true) {
@@ -260,12 +270,7 @@ Trace tracePaths(const SurfaceMesh& mesh, const std::vector<uint8_t>& onCut, con
       visited[SurfaceMesh::edge(h).idx] = 1;
       const Vertex v = mesh.toVertex(h);
       if (isNode[v.idx]) break;
-      const Halfedge start = mesh.halfedge(v);
-      Halfedge g = start, next;
-      do {
-        if (isCutEdge(onCut, g) && !visited[SurfaceMesh::edge(g).idx]) next = g;
-        g = mesh.nextAroundVertex(g);
-      } while (g != start && !next.valid());
+      const Halfedge next = nextUnvisited(v);
       if (!next.valid()) break;
       h = next;
     }
@@ -291,12 +296,7 @@ Trace tracePaths(const SurfaceMesh& mesh, const std::vector<uint8_t>& onCut, con
       marked.push_back(SurfaceMesh::edge(h).idx);
       const Vertex v = mesh.toVertex(h);
       lowest = std::min(lowest, v);
-      const Halfedge start = mesh.halfedge(v);
-      Halfedge g = start, next;
-      do {
-        if (isCutEdge(onCut, g) && !visited[SurfaceMesh::edge(g).idx]) next = g;
-        g = mesh.nextAroundVertex(g);
-      } while (g != start && !next.valid());
+      const Halfedge next = nextUnvisited(v);
       if (!next.valid()) break;
       h = next;
     }

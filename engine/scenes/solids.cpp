@@ -321,4 +321,10 @@ SurfaceMesh holedSlab(int holes) {
   return b.build("<holed slab>");
 }
 
+SurfaceMesh tetrahedron() {
+  std::vector<Vec3> p = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+  std::vector<Triangle> t = {{0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 2, 3}};
+  return SurfaceMesh::build(p, t, "<tetrahedron>");
+}
+
 }  // namespace gim::scenes

@@ -8,6 +8,10 @@
 
 namespace gim::scenes {
 
+// The unit corner tetrahedron (0,0,0), (1,0,0), (0,1,0), (0,0,1): faces {0,2,1}, {0,1,3},
+// {0,3,2}, {1,2,3} in that order. The smallest closed mesh (genus 0).
+SurfaceMesh tetrahedron();
+
 // The paper's square torus: the cube [-1,1]^3 minus a round through-hole of radius 0.5 along z.
 // Genus 1; 8 corners (the cube's vertices); 14 sharp segments: 12 cube edges and the 2 hole rims
 // (closed loops). Each cube edge has ceil(segments / 4) mesh edges.
