@@ -3,6 +3,7 @@
 #include "core/error.h"
 #include "gim_conventions.h"
 #include "remesh/remesh.h"
+#include "sample/sample.h"
 #include "scenes/scenes.h"
 #include "snap/snap.h"
 

@@ -73,15 +73,9 @@ bool finite(const glm::vec3& v) { return std::isfinite(v.x) && std::isfinite(v.y
 // The checks shared by writer and reader: the first problem found, or nothing.
 std::optional<std::string> checkArrays(const GeometryImage& image) {
   const int n = image.n;
-  if (n < 2) return "resolution " + std::to_string(n) + " is below 2";
+  if (std::string problem = sizeProblem(image, true); !problem.empty()) return problem;
   const size_t pixels = image.pixels();
-  if (image.position.size() != pixels || image.uv.size() != pixels || image.flags.size() != pixels ||
-      image.feature.size() != pixels || image.normal.size() != pixels * conv::kOctants)
-    return std::string("array sizes do not match the resolution");
-  if (!finite(image.bounds[0]) || !finite(image.bounds[1]))
-    return std::string("bounding box is not finite");
-  for (int i = 0; i < 3; ++i)
-    if (image.bounds[0][i] > image.bounds[1][i]) return std::string("bounding box minimum exceeds maximum");
+  if (!isValid(image.bounds)) return std::string("bounding box is not finite or its minimum exceeds its maximum");
   if (!std::isfinite(image.sharpAngleDeg)) return std::string("sharp angle is not finite");
   for (size_t p = 0; p < pixels; ++p) {
     if (!finite(image.position[p])) return pixelName(p, n) + ": position is not finite";

@@ -4,7 +4,7 @@
 // bytes); the reader checks everything and throws gim::Error(Format) naming the file and problem.
 #include <string>
 
-#include "sample/sample.h"
+#include "gimage/gimage.h"
 
 namespace gim {
 

@@ -10,6 +10,7 @@
 #include <utility>
 #include <vector>
 
+#include "gimage/gimage.h"
 #include "mesh/mesh.h"
 
 namespace gim {
@@ -31,13 +32,6 @@ struct ReadInfo {
 // Reads by extension (.obj .off .ply .gltf .glb, case-insensitive).
 SurfaceMesh readMesh(const std::string& path, const ReadOptions& options = {}, ReadInfo* info = nullptr);
 
-// A mesh with one normal per triangle corner, for writers (a normal per corner lets a sharp
-// reconstruction keep its creases).
-struct RenderMesh {
-  std::vector<glm::vec3> positions;
-  std::vector<glm::vec3> normals;       // same size as positions
-  std::vector<uint32_t> indices;        // triangles, counter-clockwise
-};
 
 // Reads any supported file as a plain triangle soup without welding or validation (for
 // evaluating reconstructions, which may legitimately contain degenerate triangles). Normals are

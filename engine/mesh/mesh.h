@@ -19,12 +19,13 @@
 
 #include <glm/glm.hpp>
 
+#include "core/invalid.h"
+
 namespace gim {
 
 using Vec2 = glm::dvec2;
 using Vec3 = glm::dvec3;
 
-inline constexpr uint32_t kInvalid = 0xffffffffu;
 
 template <class Tag>
 struct Handle {

@@ -18,14 +18,9 @@ bool sameBits(const glm::vec3& a, const glm::vec3& b) {
 
 void checkImage(const GeometryImage& image) {
   const auto fail = [](const std::string& what) { throw Error(ErrorKind::InvalidArgument, "remesh: " + what); };
-  if (image.n < 2) fail("image size " + std::to_string(image.n) + " is below 2");
-  const size_t np = image.pixels();
-  if (np > (size_t(1) << (32 - conv::kOctantBits)))
+  if (const std::string problem = sizeProblem(image); !problem.empty()) fail(problem);
+  if (image.pixels() > (size_t(1) << (32 - conv::kOctantBits)))
     fail("image of " + std::to_string(image.n) + " x " + std::to_string(image.n) + " pixels is too large");
-  if (image.position.size() != np || image.normal.size() != np * conv::kOctants || image.flags.size() != np)
-    fail("image arrays have " + std::to_string(image.position.size()) + " positions, " +
-         std::to_string(image.normal.size()) + " normals, " + std::to_string(image.flags.size()) +
-         " flags for n = " + std::to_string(image.n));
 }
 
 }  // namespace

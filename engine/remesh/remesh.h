@@ -8,8 +8,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "io/io.h"
-#include "sample/sample.h"
+#include "gimage/gimage.h"
 
 namespace gim {
 

@@ -446,11 +446,6 @@ void checkInputs(const SurfaceMesh& mesh, const Features& features, const std::v
 
 }  // namespace
 
-bool GeometryImage::diagonalBD(int x, int y) const {
-  if (x < 0 || y < 0 || x >= n || y >= n) return false;
-  return (flags[size_t(y) * size_t(n) + size_t(x)] & conv::kFlagDiagonalBD) != 0;
-}
-
 GeometryImage sampleGeometryImage(const SurfaceMesh& mesh, const Features& features, const std::vector<Vec2>& uv,
                                   const SampleGrid& grid, bool sharpNormals, SampleStats* stats,
                                   const SeamInfo* seam) {
@@ -579,12 +574,7 @@ GeometryImage sampleGeometryImage(const SurfaceMesh& mesh, const Features& featu
     }
   }
 
-  glm::vec3 lo(std::numeric_limits<float>::infinity()), hi(-std::numeric_limits<float>::infinity());
-  for (const glm::vec3& q : img.position) {
-    lo = glm::min(lo, q);
-    hi = glm::max(hi, q);
-  }
-  img.bounds = {lo, hi};
+  img.updateBounds();
   if (stats) *stats = st;
   return img;
 }

@@ -57,12 +57,9 @@ struct Target {
 };
 
 void checkImage(const GeometryImage& image) {
-  size_t pixels = size_t(image.n) * size_t(std::max(image.n, 0));
-  if (image.n < 2) throw Error(ErrorKind::InvalidArgument, "geometry image is " + std::to_string(image.n) + "x" + std::to_string(image.n) + " (needs at least 2x2)");
+  if (const std::string problem = sizeProblem(image); !problem.empty())
+    throw Error(ErrorKind::InvalidArgument, "geometry image: " + problem);
   if (image.n > 8193) throw Error(ErrorKind::Resource, "geometry image " + std::to_string(image.n) + "x" + std::to_string(image.n) + " is too large to render");
-  if (image.position.size() != pixels || image.normal.size() != pixels * conv::kOctants || image.flags.size() != pixels)
-    throw Error(ErrorKind::InvalidArgument, "geometry image " + std::to_string(image.n) + "x" + std::to_string(image.n) +
-                                                ": position, normal or flags array has the wrong size");
 }
 
 // The vertex ids of the index buffer (shaders/gim_bindings.glsl deviceId, mirrored here):

@@ -25,8 +25,7 @@
 
 #include <glm/glm.hpp>
 
-#include "io/io.h"
-#include "sample/sample.h"
+#include "gimage/gimage.h"
 
 namespace gim::vk {
 
