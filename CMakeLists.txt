@@ -81,6 +81,11 @@ gim_module(format   DEPS gim_gimage OpenImageIO::OpenImageIO)
 gim_module(remesh   DEPS gim_gimage)
 gim_module(eval     DEPS gim_features gim_io)
 gim_module(bake     DEPS gim_sample gim_param gim_features gim_cut gim_seam)
+# Scenes (issue: glTF scenes). Each line is enabled by whoever creates its folder.
+# gim_module(repair   DEPS gim_mesh)                     # CGAL polygon-soup repair, components
+# gim_module(attrib   DEPS gim_param gim_eval gim_gimage) # base-colour attribute images
+# gim_module(export   DEPS gim_remesh gim_io OpenImageIO::OpenImageIO)  # scene -> glTF 2.0
+# gim_module(scenebake DEPS gim_bake gim_repair gim_attrib gim_io)      # input scene -> Scene
 
 add_library(gim_engine INTERFACE)
 target_link_libraries(gim_engine INTERFACE gim_gimage gim_scenes gim_io gim_features gim_param gim_snap gim_sample gim_format gim_remesh gim_eval gim_cut gim_seam gim_bake)

@@ -5,7 +5,7 @@ packages=(
   build-essential cmake pkg-config
   libglm-dev libeigen3-dev libtinygltf-dev libopenimageio-dev openimageio-tools doctest-dev
   libvulkan-dev mesa-vulkan-drivers vulkan-validationlayers glslang-tools
-  libmeshoptimizer-dev libsuitesparse-dev libcgal-dev clang
+  libmeshoptimizer-dev libsuitesparse-dev libcgal-dev clang nlohmann-json3-dev
 )
 # Node.js runs the Khronos glTF validator; a Node.js that brings its own npm (NodeSource) is kept.
 command -v npm >/dev/null 2>&1 || packages+=(nodejs npm)
