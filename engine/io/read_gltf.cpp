@@ -1,7 +1,17 @@
-// glTF 2.0 (.gltf with embedded or external buffers, .glb) through tinygltf. The scene graph is
-// flattened: every triangle primitive of every node of the default scene is transformed to world
-// space and appended. Images are never decoded (textures cannot fail a load).
+// glTF 2.0 (.gltf with embedded or external buffers, .glb) through tinygltf, read into an
+// InputScene: meshes of triangle primitives in local space (strips and fans converted, points and
+// lines skipped with a note), nodes with their transforms, materials with KHR_texture_transform,
+// decoded textures. parseGltf (readMesh) flattens it: every primitive of every instance in world
+// space; it never decodes images, so textures cannot fail a mesh load.
+// File access is confined: external buffers and images must be regular files inside the model's
+// folder (or below it), at most kMaxExternalBytes each; anything else is an error naming the uri.
+#include <sys/stat.h>
+
 #include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <set>
 #include <string>
 
 #include <glm/gtc/matrix_inverse.hpp>
@@ -16,8 +26,81 @@ namespace gim::io {
 
 namespace {
 
-bool ignoreImage(tinygltf::Image*, const int, std::string*, std::string*, int, int, const unsigned char*, int, void*) {
+// Keeps the encoded bytes; decodeImage() decodes them on demand with its own messages.
+bool keepImageBytes(tinygltf::Image* image, const int, std::string*, std::string*, int, int, const unsigned char* bytes,
+                    int size, void*) {
+  image->image.assign(bytes, bytes + size);
+  image->as_is = true;
   return true;
+}
+
+constexpr uint64_t kMaxExternalBytes = uint64_t(2) << 30;  // 2 GiB per external file
+
+// The folder external files must stay in, and the first access problem (tinygltf reports its
+// own, less precise, message).
+struct Confinement {
+  std::filesystem::path root;
+  std::string problem;
+};
+
+// Resolves `path` (already joined to the base folder by tinygltf) and checks it is a regular file
+// inside the root; on failure records why.
+bool confined(const std::string& path, Confinement& c, std::filesystem::path* resolved = nullptr) {
+  std::error_code ec;
+  const std::filesystem::path p = std::filesystem::weakly_canonical(std::filesystem::path(path), ec);
+  if (ec) {
+    c.problem = "'" + path + "' cannot be resolved";
+    return false;
+  }
+  const auto [rootEnd, pEnd] = std::mismatch(c.root.begin(), c.root.end(), p.begin(), p.end());
+  if (rootEnd != c.root.end()) {
+    c.problem = "'" + path + "' is outside the model's folder";
+    return false;
+  }
+  struct stat st {};
+  if (::stat(p.c_str(), &st) != 0) {
+    c.problem = "'" + path + "' not found";
+    return false;
+  }
+  if (!S_ISREG(st.st_mode)) {
+    c.problem = "'" + path + "' is not a regular file";
+    return false;
+  }
+  if (uint64_t(st.st_size) > kMaxExternalBytes) {
+    c.problem = "'" + path + "' is larger than 2 GiB";
+    return false;
+  }
+  if (resolved) *resolved = p;
+  return true;
+}
+
+bool fsFileExists(const std::string& path, void* user) {
+  Confinement probe = *static_cast<Confinement*>(user);
+  return confined(path, probe);
+}
+
+std::string fsExpand(const std::string& path, void*) { return path; }
+
+bool fsRead(std::vector<unsigned char>* out, std::string* err, const std::string& path, void* user) {
+  Confinement& c = *static_cast<Confinement*>(user);
+  std::filesystem::path p;
+  if (!confined(path, c, &p)) {
+    if (err) *err += c.problem + "\n";
+    return false;
+  }
+  std::ifstream f(p, std::ios::binary);
+  out->assign(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
+  if (!f.good() && !f.eof()) {
+    c.problem = "'" + path + "' read error";
+    if (err) *err += c.problem + "\n";
+    return false;
+  }
+  return true;
+}
+
+bool fsWrite(std::string* err, const std::string&, const std::vector<unsigned char>&, void*) {
+  if (err) *err += "writing is not allowed while reading\n";
+  return false;
 }
 
 std::string firstLine(const std::string& s) {
@@ -56,10 +139,17 @@ struct AccessorView {
   }
 };
 
+
+// Extensions whose meaning this reader keeps (KHR_mesh_quantization only widens accessor types,
+// which AccessorView reads anyway); a file that requires any other is refused.
+const std::set<std::string> kSupportedRequired = {"KHR_texture_transform", "KHR_mesh_quantization",
+                                                  "KHR_materials_emissive_strength"};
+
 struct GltfReader {
   const std::string& source;
   const tinygltf::Model& model;
-  Soup soup;
+  bool decodeImages = false;
+  InputScene scene;
 
   [[noreturn]] void error(ErrorKind kind, const std::string& what) const { fail(kind, source, what); }
 
@@ -79,7 +169,12 @@ struct GltfReader {
     if (componentSize <= 0 || componentType(a.componentType) == 0 || v.components <= 0)
       error(ErrorKind::Parse, where + ": unsupported component type " + std::to_string(a.componentType));
     const size_t elementSize = size_t(componentSize) * size_t(v.components);
-    if (a.bufferView < 0) return v;
+    if (a.bufferView < 0) {
+      // All zeros: glTF allows it, but no real file needs more elements than its bytes could hold.
+      if (v.count > 16 * model.accessors.size() + (uint64_t(1) << 24))
+        error(ErrorKind::Parse, where + ": " + std::to_string(v.count) + " elements without a buffer view");
+      return v;
+    }
     if (size_t(a.bufferView) >= model.bufferViews.size())
       error(ErrorKind::Parse, where + ": buffer view " + std::to_string(a.bufferView) + " does not exist");
     const tinygltf::BufferView& bv = model.bufferViews[size_t(a.bufferView)];
@@ -110,47 +205,63 @@ struct GltfReader {
     return 0;
   }
 
-  void addPrimitive(int meshIndex, int primIndex, int nodeIndex, const glm::dmat4& m) {
-    const tinygltf::Primitive& prim = model.meshes[size_t(meshIndex)].primitives[size_t(primIndex)];
+  // A per-vertex attribute with the same count as POSITION; `types` lists accepted element types.
+  AccessorView attribute(const tinygltf::Primitive& prim, const char* name, std::initializer_list<int> types,
+                         size_t count, const std::string& label) const {
+    const auto it = prim.attributes.find(name);
+    if (it == prim.attributes.end()) return {};
+    int type = *types.begin();
+    if (it->second >= 0 && size_t(it->second) < model.accessors.size())
+      for (int t : types)
+        if (model.accessors[size_t(it->second)].type == t) type = t;
+    AccessorView v = view(it->second, type, label + " " + name);
+    if (v.count != count)
+      error(ErrorKind::Parse, label + ": " + name + " count " + std::to_string(v.count) + " differs from POSITION count " +
+                                  std::to_string(count));
+    return v;
+  }
+
+  void readPrimitive(int meshIndex, int primIndex, InputMesh& out) {
+    const tinygltf::Mesh& mesh = model.meshes[size_t(meshIndex)];
+    const tinygltf::Primitive& prim = mesh.primitives[size_t(primIndex)];
     const int mode = prim.mode < 0 ? TINYGLTF_MODE_TRIANGLES : prim.mode;
-    if (mode != TINYGLTF_MODE_TRIANGLES && mode != TINYGLTF_MODE_TRIANGLE_STRIP && mode != TINYGLTF_MODE_TRIANGLE_FAN)
-      return;  // points and lines have no surface
-    const std::string label = "mesh " + std::to_string(meshIndex) + " primitive " + std::to_string(primIndex) +
-                              " (node " + std::to_string(nodeIndex) + ")";
+    const std::string label = "mesh " + std::to_string(meshIndex) + " primitive " + std::to_string(primIndex);
+    if (mode != TINYGLTF_MODE_TRIANGLES && mode != TINYGLTF_MODE_TRIANGLE_STRIP && mode != TINYGLTF_MODE_TRIANGLE_FAN) {
+      const char* kind = mode == TINYGLTF_MODE_POINTS ? "points" : "lines";
+      scene.notes.push_back(label + ": " + kind + " skipped (no surface)");
+      return;
+    }
     const auto pos = prim.attributes.find("POSITION");
     if (pos == prim.attributes.end()) error(ErrorKind::Parse, label + ": no POSITION attribute");
     const AccessorView positions = view(pos->second, TINYGLTF_TYPE_VEC3, label + " POSITION");
-    const bool identity = m == glm::dmat4(1.0);
-    const uint32_t base = uint32_t(soup.points.size());
-    if (positions.count > 0xffffffffull - base) error(ErrorKind::Resource, label + ": too many vertices");
-    for (size_t i = 0; i < positions.count; ++i) {
-      Vec3 p(positions.component(i, 0), positions.component(i, 1), positions.component(i, 2));
-      if (!identity) p = Vec3(m * glm::dvec4(p, 1.0));
-      if (!isFinite(p))
-        error(ErrorKind::NonFinite, label + ": vertex " + std::to_string(i) + ": non-finite position");
-      soup.points.push_back(p);
-    }
+    if (positions.count > 0xfffffffeull) error(ErrorKind::Resource, label + ": too many vertices");
 
-    uint32_t normalBase = kInvalid;
-    const auto nrm = prim.attributes.find("NORMAL");
-    if (nrm != prim.attributes.end()) {
-      const AccessorView normals = view(nrm->second, TINYGLTF_TYPE_VEC3, label + " NORMAL");
-      if (normals.count != positions.count)
-        error(ErrorKind::Parse, label + ": NORMAL count " + std::to_string(normals.count) + " differs from POSITION count " +
-                                    std::to_string(positions.count));
-      // Padding keeps normal k of the whole soup at the same index as vertex k.
-      if (soup.normals.size() < base) soup.normals.resize(base, glm::vec3(0));
-      normalBase = uint32_t(soup.normals.size());
-      const glm::dmat3 nm = glm::inverseTranspose(glm::dmat3(m));
-      for (size_t i = 0; i < normals.count; ++i) {
-        glm::dvec3 n(normals.component(i, 0), normals.component(i, 1), normals.component(i, 2));
-        if (!identity) {
-          n = nm * n;
-          const double len = glm::length(n);
-          if (len > 0) n /= len;
-        }
-        soup.normals.emplace_back(n);
-      }
+    InputPrimitive p;
+    p.label = label + (mesh.name.empty() ? std::string() : " '" + mesh.name + "'");
+    p.material = prim.material;
+    if (p.material >= int(model.materials.size()))
+      error(ErrorKind::Parse, label + ": material " + std::to_string(p.material) + " does not exist");
+    p.points.resize(positions.count);
+    for (size_t i = 0; i < positions.count; ++i) {
+      const Vec3 q(positions.component(i, 0), positions.component(i, 1), positions.component(i, 2));
+      if (!isFinite(q)) error(ErrorKind::NonFinite, label + ": vertex " + std::to_string(i) + ": non-finite position");
+      if (constexpr double fmax = std::numeric_limits<float>::max(); std::abs(q.x) > fmax || std::abs(q.y) > fmax || std::abs(q.z) > fmax)
+        error(ErrorKind::NonFinite, label + ": vertex " + std::to_string(i) + ": position beyond float range");
+      p.points[i] = q;
+    }
+    if (const AccessorView v = attribute(prim, "NORMAL", {TINYGLTF_TYPE_VEC3}, positions.count, label); v.count) {
+      p.normals.resize(v.count);
+      for (size_t i = 0; i < v.count; ++i) p.normals[i] = glm::vec3(v.component(i, 0), v.component(i, 1), v.component(i, 2));
+    }
+    if (const AccessorView v = attribute(prim, "TEXCOORD_0", {TINYGLTF_TYPE_VEC2}, positions.count, label); v.count) {
+      p.texcoords.resize(v.count);
+      for (size_t i = 0; i < v.count; ++i) p.texcoords[i] = glm::vec2(v.component(i, 0), v.component(i, 1));
+    }
+    if (const AccessorView v = attribute(prim, "COLOR_0", {TINYGLTF_TYPE_VEC4, TINYGLTF_TYPE_VEC3}, positions.count, label);
+        v.count) {
+      p.colors.resize(v.count);
+      for (size_t i = 0; i < v.count; ++i)
+        p.colors[i] = glm::vec4(v.component(i, 0), v.component(i, 1), v.component(i, 2), v.components == 4 ? v.component(i, 3) : 1.0);
     }
 
     std::vector<uint32_t> indices;
@@ -173,47 +284,161 @@ struct GltfReader {
       for (size_t i = 0; i < positions.count; ++i) indices[i] = uint32_t(i);
     }
 
-    std::vector<Triangle> tris;
     if (mode == TINYGLTF_MODE_TRIANGLES) {
       if (indices.size() % 3 != 0)
         error(ErrorKind::Parse, label + ": " + std::to_string(indices.size()) + " indices is not a multiple of 3");
-      for (size_t i = 0; i + 2 < indices.size(); i += 3) tris.push_back({indices[i], indices[i + 1], indices[i + 2]});
+      for (size_t i = 0; i + 2 < indices.size(); i += 3) p.triangles.push_back({indices[i], indices[i + 1], indices[i + 2]});
     } else {
       // Strips and fans use repeated indices as restarts; those degenerate triangles are dropped.
       for (size_t i = 0; i + 2 < indices.size(); ++i) {
         Triangle t = mode == TINYGLTF_MODE_TRIANGLE_FAN ? Triangle{indices[i + 1], indices[i + 2], indices[0]}
                      : i % 2 == 0 ? Triangle{indices[i], indices[i + 1], indices[i + 2]}
                                   : Triangle{indices[i + 1], indices[i], indices[i + 2]};
-        if (t[0] != t[1] && t[1] != t[2] && t[0] != t[2]) tris.push_back(t);
+        if (t[0] != t[1] && t[1] != t[2] && t[0] != t[2]) p.triangles.push_back(t);
       }
     }
+    out.primitives.push_back(std::move(p));
+  }
 
-    const bool flip = glm::determinant(glm::dmat3(m)) < 0;
-    soup.groups.push_back({uint32_t(soup.triangles.size()), label});
-    soup.rawFaces += tris.size();
-    for (Triangle t : tris) {
-      if (flip) std::swap(t[1], t[2]);
-      for (uint32_t& i : t) i += base;
-      soup.triangles.push_back(t);
-      for (uint32_t i : t) soup.cornerNormals.push_back(normalBase == kInvalid ? kInvalid : normalBase + (i - base));
+  static void readNodeTransform(const tinygltf::Node& n, Node& out) {
+    if (n.matrix.size() == 16) {
+      out.hasMatrix = true;
+      out.matrix = glm::make_mat4(n.matrix.data());
+    }
+    if (n.translation.size() == 3) out.translation = glm::dvec3(n.translation[0], n.translation[1], n.translation[2]);
+    if (n.rotation.size() == 4) out.rotation = glm::dquat(n.rotation[3], n.rotation[0], n.rotation[1], n.rotation[2]);
+    if (n.scale.size() == 3) out.scale = glm::dvec3(n.scale[0], n.scale[1], n.scale[2]);
+  }
+
+  TextureRef textureRef(const tinygltf::TextureInfo& info, const std::string& where) {
+    TextureRef ref;
+    if (info.index < 0) return ref;
+    if (size_t(info.index) >= model.textures.size())
+      error(ErrorKind::Parse, where + ": texture " + std::to_string(info.index) + " does not exist");
+    ref.texture = info.index;
+    ref.texCoord = info.texCoord;
+    const auto ext = info.extensions.find("KHR_texture_transform");
+    if (ext != info.extensions.end() && ext->second.IsObject()) {
+      const tinygltf::Value& t = ext->second;
+      auto vec2 = [&](const char* key, glm::vec2 fallback) {
+        if (!t.Has(key)) return fallback;
+        const tinygltf::Value& a = t.Get(key);
+        if (!a.IsArray() || a.ArrayLen() != 2 || !a.Get(0).IsNumber() || !a.Get(1).IsNumber())
+          error(ErrorKind::Parse, where + ": KHR_texture_transform " + key + " is not two numbers");
+        return glm::vec2(a.Get(0).GetNumberAsDouble(), a.Get(1).GetNumberAsDouble());
+      };
+      ref.offset = vec2("offset", ref.offset);
+      ref.scale = vec2("scale", ref.scale);
+      if (t.Has("rotation") && t.Get("rotation").IsNumber()) ref.rotation = float(t.Get("rotation").GetNumberAsDouble());
+      if (t.Has("texCoord") && t.Get("texCoord").IsInt()) ref.texCoord = t.Get("texCoord").GetNumberAsInt();
+    }
+    if (ref.texCoord != 0) {
+      scene.notes.push_back(where + ": base colour uses TEXCOORD_" + std::to_string(ref.texCoord) +
+                            ", which is not read: texture ignored");
+      ref.texture = -1;
+    }
+    return ref;
+  }
+
+  void readMaterials() {
+    for (size_t i = 0; i < model.materials.size(); ++i) {
+      const tinygltf::Material& m = model.materials[i];
+      const std::string where = "material " + std::to_string(i);
+      InputMaterial out;
+      out.factors.name = m.name;
+      const auto& pbr = m.pbrMetallicRoughness;
+      if (pbr.baseColorFactor.size() == 4)
+        out.factors.baseColorFactor = glm::vec4(pbr.baseColorFactor[0], pbr.baseColorFactor[1], pbr.baseColorFactor[2], pbr.baseColorFactor[3]);
+      out.factors.metallicFactor = float(pbr.metallicFactor);
+      out.factors.roughnessFactor = float(pbr.roughnessFactor);
+      if (m.emissiveFactor.size() == 3)
+        out.factors.emissiveFactor = glm::vec3(m.emissiveFactor[0], m.emissiveFactor[1], m.emissiveFactor[2]);
+      out.factors.alphaMode = m.alphaMode == "MASK" ? AlphaMode::Mask : m.alphaMode == "BLEND" ? AlphaMode::Blend : AlphaMode::Opaque;
+      out.factors.alphaCutoff = float(m.alphaCutoff);
+      out.factors.doubleSided = m.doubleSided;
+      out.baseColorTexture = textureRef(pbr.baseColorTexture, where);
+      scene.materials.push_back(out);
     }
   }
 
-  static glm::dmat4 localTransform(const tinygltf::Node& n) {
-    if (n.matrix.size() == 16) return glm::make_mat4(n.matrix.data());
-    glm::dmat4 m(1.0);
-    if (n.translation.size() == 3) m = glm::translate(m, glm::dvec3(n.translation[0], n.translation[1], n.translation[2]));
-    if (n.rotation.size() == 4) m *= glm::mat4_cast(glm::dquat(n.rotation[3], n.rotation[0], n.rotation[1], n.rotation[2]));
-    if (n.scale.size() == 3) m = glm::scale(m, glm::dvec3(n.scale[0], n.scale[1], n.scale[2]));
-    return m;
+  void decodeTexture(size_t i) {
+    const tinygltf::Texture& t = model.textures[i];
+    InputTexture out;
+    const std::string where = "texture " + std::to_string(i);
+    if (t.sampler >= 0) {
+      if (size_t(t.sampler) >= model.samplers.size())
+        error(ErrorKind::Parse, where + ": sampler " + std::to_string(t.sampler) + " does not exist");
+      const tinygltf::Sampler& s = model.samplers[size_t(t.sampler)];
+      out.wrapS = s.wrapS;
+      out.wrapT = s.wrapT;
+      if (s.magFilter == kFilterNearest) out.magFilter = kFilterNearest;
+    }
+    if (t.source < 0) {
+      scene.notes.push_back(where + ": no image source (KHR_texture_basisu / webp are not read): texture ignored");
+      scene.textures.push_back(out);
+      return;
+    }
+    if (size_t(t.source) >= model.images.size())
+      error(ErrorKind::Parse, where + ": image " + std::to_string(t.source) + " does not exist");
+    const tinygltf::Image& img = model.images[size_t(t.source)];
+    const std::string imageName = "image " + std::to_string(t.source) +
+                                  (img.uri.empty() || img.uri.rfind("data:", 0) == 0 ? std::string() : " '" + img.uri + "'");
+    out.name = imageName;
+    std::vector<unsigned char> bytes = img.image;
+    if (bytes.empty() && img.bufferView >= 0) {
+      if (size_t(img.bufferView) >= model.bufferViews.size())
+        error(ErrorKind::Parse, imageName + ": buffer view " + std::to_string(img.bufferView) + " does not exist");
+      const tinygltf::BufferView& bv = model.bufferViews[size_t(img.bufferView)];
+      if (bv.buffer < 0 || size_t(bv.buffer) >= model.buffers.size())
+        error(ErrorKind::Parse, imageName + ": buffer " + std::to_string(bv.buffer) + " does not exist");
+      const auto& buf = model.buffers[size_t(bv.buffer)].data;
+      if (bv.byteOffset > buf.size() || bv.byteLength > buf.size() - bv.byteOffset)
+        error(ErrorKind::Parse, imageName + ": buffer view runs past the end of its buffer");
+      bytes.assign(buf.begin() + long(bv.byteOffset), buf.begin() + long(bv.byteOffset + bv.byteLength));
+    }
+    if (bytes.empty()) error(ErrorKind::Parse, imageName + ": no image data");
+    tinygltf::Image decoded;
+    std::string err, warn;
+    if (!tinygltf::LoadImageData(&decoded, t.source, &err, &warn, 4, 4, bytes.data(), int(bytes.size()), nullptr) ||
+        decoded.width <= 0 || decoded.height <= 0)
+      error(ErrorKind::Parse, imageName + ": not a decodable image (PNG, JPEG, BMP, GIF)");
+    if (decoded.bits != 8 || decoded.component != 4) {
+      // 16-bit images come back as 16-bit RGBA: keep the high bytes.
+      if (decoded.bits != 16 || decoded.component != 4) error(ErrorKind::Parse, imageName + ": unsupported pixel layout");
+      std::vector<unsigned char> eight(decoded.image.size() / 2);
+      for (size_t k = 0; k < eight.size(); ++k) eight[k] = decoded.image[2 * k + 1];
+      decoded.image = std::move(eight);
+    }
+    out.image.width = decoded.width;
+    out.image.height = decoded.height;
+    out.image.rgba = std::move(decoded.image);
+    scene.textures.push_back(std::move(out));
   }
 
-  void run() {
+  void run(int sceneChoice) {
+    for (const std::string& ext : model.extensionsRequired)
+      if (!kSupportedRequired.count(ext))
+        error(ErrorKind::Parse, "requires the unsupported extension " + ext +
+                                    (ext == "KHR_draco_mesh_compression" ? " (decompress it first, e.g. gltfpack or gltf-transform)" : ""));
+    scene.source = source;
+    scene.upAxis = 1;
+    for (size_t m = 0; m < model.meshes.size(); ++m) {
+      InputMesh mesh;
+      mesh.name = model.meshes[m].name;
+      for (size_t p = 0; p < model.meshes[m].primitives.size(); ++p) readPrimitive(int(m), int(p), mesh);
+      scene.meshes.push_back(std::move(mesh));
+    }
+    readMaterials();
+    if (decodeImages)
+      for (size_t t = 0; t < model.textures.size(); ++t) decodeTexture(t);
+
+    // The scene's roots; only nodes reachable from them are kept (renumbered in depth-first order).
     std::vector<int> roots;
-    const int sceneIndex = model.defaultScene >= 0 ? model.defaultScene : model.scenes.empty() ? -1 : 0;
+    const int sceneIndex = sceneChoice >= 0 ? sceneChoice : model.defaultScene >= 0 ? model.defaultScene : model.scenes.empty() ? -1 : 0;
     if (sceneIndex >= 0) {
       if (size_t(sceneIndex) >= model.scenes.size())
-        error(ErrorKind::Parse, "scene " + std::to_string(sceneIndex) + " does not exist");
+        error(ErrorKind::Parse, "scene " + std::to_string(sceneIndex) + " does not exist (the file has " +
+                                    std::to_string(model.scenes.size()) + ")");
       roots = model.scenes[size_t(sceneIndex)].nodes;
     } else {
       std::vector<uint8_t> isChild(model.nodes.size(), 0);
@@ -226,8 +451,8 @@ struct GltfReader {
     // Depth-first in file order, with an explicit stack (a malformed file may nest deeply or
     // contain a cycle; glTF allows a node only one parent).
     std::vector<uint8_t> visited(model.nodes.size(), 0);
-    std::vector<std::pair<int, glm::dmat4>> stack;
-    for (auto it = roots.rbegin(); it != roots.rend(); ++it) stack.emplace_back(*it, glm::dmat4(1.0));
+    std::vector<std::pair<int, int>> stack;  // file node, parent (our numbering)
+    for (auto it = roots.rbegin(); it != roots.rend(); ++it) stack.emplace_back(*it, -1);
     while (!stack.empty()) {
       const auto [index, parent] = stack.back();
       stack.pop_back();
@@ -236,21 +461,26 @@ struct GltfReader {
       if (visited[size_t(index)]) error(ErrorKind::Parse, "node " + std::to_string(index) + " is reached twice (cycle or shared child)");
       visited[size_t(index)] = 1;
       const tinygltf::Node& node = model.nodes[size_t(index)];
-      const glm::dmat4 m = parent * localTransform(node);
+      Node out;
+      out.name = node.name.empty() ? "node " + std::to_string(index) : node.name;
+      out.parent = parent;
+      readNodeTransform(node, out);
       if (node.mesh >= 0) {
         if (size_t(node.mesh) >= model.meshes.size())
           error(ErrorKind::Parse, "node " + std::to_string(index) + ": mesh " + std::to_string(node.mesh) + " does not exist");
-        for (size_t p = 0; p < model.meshes[size_t(node.mesh)].primitives.size(); ++p) addPrimitive(node.mesh, int(p), index, m);
+        out.mesh = node.mesh;
       }
-      for (auto it = node.children.rbegin(); it != node.children.rend(); ++it) stack.emplace_back(*it, m);
+      const uint32_t self = uint32_t(scene.nodes.size());
+      if (parent < 0) scene.roots.push_back(self);
+      else scene.nodes[size_t(parent)].children.push_back(self);
+      scene.nodes.push_back(std::move(out));
+      for (auto it = node.children.rbegin(); it != node.children.rend(); ++it) stack.emplace_back(*it, int(self));
     }
-    if (soup.normals.empty()) soup.cornerNormals.clear();
   }
 };
 
-}  // namespace
-
-Soup parseGltf(const std::string& source, const std::string& bytes, bool binary, const std::string& baseDir) {
+void loadModel(const std::string& source, const std::string& bytes, bool binary, const std::string& baseDir,
+               tinygltf::Model& model) {
   if (binary) {
     if (bytes.size() < 12 || bytes.compare(0, 4, "glTF") != 0) fail(ErrorKind::Parse, source, "not a binary glTF file (bad magic)");
     if (readU32(bytes, 4) != 2) fail(ErrorKind::Parse, source, "unsupported GLB version " + std::to_string(readU32(bytes, 4)));
@@ -260,17 +490,77 @@ Soup parseGltf(const std::string& source, const std::string& bytes, bool binary,
   }
   if (bytes.size() > 0xffffffffull) fail(ErrorKind::Resource, source, "glTF files of 4 GiB or more are not supported");
   tinygltf::TinyGLTF loader;
-  loader.SetImageLoader(ignoreImage, nullptr);
-  tinygltf::Model model;
+  loader.SetImageLoader(keepImageBytes, nullptr);
+  std::error_code ec;
+  Confinement confinement{std::filesystem::weakly_canonical(baseDir.empty() ? std::filesystem::path(".") : std::filesystem::path(baseDir), ec), {}};
+  loader.SetFsCallbacks({fsFileExists, fsExpand, fsRead, fsWrite, &confinement});
   std::string err, warn;
   const bool ok = binary ? loader.LoadBinaryFromMemory(&model, &err, &warn, reinterpret_cast<const unsigned char*>(bytes.data()),
                                                        unsigned(bytes.size()), baseDir)
                          : loader.LoadASCIIFromString(&model, &err, &warn, bytes.data(), unsigned(bytes.size()), baseDir);
-  if (!ok) fail(ErrorKind::Parse, source, firstLine(err));
-  GltfReader reader{source, model, {}};
-  reader.soup.source = source;
-  reader.run();
-  return std::move(reader.soup);
+  if (!ok) {
+    if (!confinement.problem.empty()) fail(ErrorKind::Io, source, "external file " + confinement.problem);
+    fail(ErrorKind::Parse, source, firstLine(err));
+  }
+}
+
+}  // namespace
+
+InputScene parseGltfScene(const std::string& source, const std::string& bytes, bool binary, const std::string& baseDir,
+                          int sceneIndex, bool decodeImages) {
+  tinygltf::Model model;
+  loadModel(source, bytes, binary, baseDir, model);
+  GltfReader reader{source, model, decodeImages, {}};
+  reader.run(sceneIndex);
+  return std::move(reader.scene);
+}
+
+// readMesh's view: every primitive of every instance in world space, one soup.
+Soup parseGltf(const std::string& source, const std::string& bytes, bool binary, const std::string& baseDir) {
+  const InputScene scene = parseGltfScene(source, bytes, binary, baseDir, -1, false);
+  Soup soup;
+  soup.source = source;
+  const std::vector<glm::dmat4> world = scene.worldTransforms();
+  for (size_t n = 0; n < scene.nodes.size(); ++n) {
+    const Node& node = scene.nodes[n];
+    if (node.mesh < 0) continue;
+    const glm::dmat4& m = world[n];
+    const bool identity = m == glm::dmat4(1.0);
+    const glm::dmat3 nm = glm::inverseTranspose(glm::dmat3(m));
+    const bool flip = glm::determinant(glm::dmat3(m)) < 0;
+    const InputMesh& mesh = scene.meshes[size_t(node.mesh)];
+    for (const InputPrimitive& p : mesh.primitives) {
+      const uint32_t base = uint32_t(soup.points.size());
+      if (p.points.size() > 0xffffffffull - base) fail(ErrorKind::Resource, source, p.label + ": too many vertices");
+      for (const Vec3& q : p.points) soup.points.push_back(identity ? q : Vec3(m * glm::dvec4(q, 1.0)));
+      uint32_t normalBase = kInvalid;
+      if (!p.normals.empty()) {
+        // Padding keeps normal k of the whole soup at the same index as vertex k.
+        if (soup.normals.size() < base) soup.normals.resize(base, glm::vec3(0));
+        normalBase = uint32_t(soup.normals.size());
+        for (const glm::vec3& q : p.normals) {
+          glm::dvec3 d(q);
+          if (!identity) {
+            d = nm * d;
+            const double len = glm::length(d);
+            if (len > 0) d /= len;
+          }
+          soup.normals.emplace_back(d);
+        }
+      }
+      const std::string label = p.label.substr(0, p.label.find(" '")) + " (node " + std::to_string(n) + ")";
+      soup.groups.push_back({uint32_t(soup.triangles.size()), label});
+      soup.rawFaces += p.triangles.size();
+      for (Triangle t : p.triangles) {
+        if (flip) std::swap(t[1], t[2]);
+        for (uint32_t& i : t) i += base;
+        soup.triangles.push_back(t);
+        for (uint32_t i : t) soup.cornerNormals.push_back(normalBase == kInvalid ? kInvalid : normalBase + (i - base));
+      }
+    }
+  }
+  if (soup.normals.empty()) soup.cornerNormals.clear();
+  return soup;
 }
 
 }  // namespace gim::io

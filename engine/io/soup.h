@@ -11,6 +11,7 @@
 #include <glm/glm.hpp>
 
 #include "core/error.h"
+#include "io/input_scene.h"
 #include "io/io.h"
 
 namespace gim::io {
@@ -53,6 +54,9 @@ Soup parseOff(const std::string& source, std::string_view text);
 Soup parsePly(const std::string& source, std::string_view bytes);
 // `binary`: .glb container; `baseDir` resolves external buffers.
 Soup parseGltf(const std::string& source, const std::string& bytes, bool binary, const std::string& baseDir);
+// The whole scene; `sceneIndex` -1 for the file's default; images decoded when `decodeImages`.
+InputScene parseGltfScene(const std::string& source, const std::string& bytes, bool binary, const std::string& baseDir,
+                          int sceneIndex, bool decodeImages);
 
 // Encoders for the writers; `mesh` has been checked (sizes, index range, finite values).
 std::string encodeObj(const RenderMesh& mesh);
