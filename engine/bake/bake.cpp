@@ -121,7 +121,8 @@ Features findFeatures(const SurfaceMesh& mesh, const BakeOptions& options, BakeR
 
 // Cut -> seamless square boundary -> interior parameterization -> snapping with mates ->
 // sampling with the seam post-process.
-GeometryImage bakeCut(const SurfaceMesh& input, const BakeOptions& options, BakeReport& report, Stopwatch& watch) {
+GeometryImage bakeCut(const SurfaceMesh& input, const BakeOptions& options, BakeReport& report, Stopwatch& watch,
+                      Parameterization* paramOut) {
   const Features inputFeatures = findFeatures(input, options, report);
   CutGraph graph = computeCut(input, inputFeatures);
   watch.lap("cut");
@@ -184,18 +185,19 @@ GeometryImage bakeCut(const SurfaceMesh& input, const BakeOptions& options, Bake
   watch.lap("sample");
   report.vertices = mesh.numVertices();
   report.faces = mesh.numFaces();
+  if (paramOut) *paramOut = std::move(param);
   return image;
 }
 
 }  // namespace
 
 GeometryImage bake(const SurfaceMesh& input, const BakeOptions& options, BakeReport* reportOut,
-                   const std::function<void(const StageTime&)>& progress) {
+                   const std::function<void(const StageTime&)>& progress, Parameterization* paramOut) {
   checkResolution(options.resolution);
   BakeReport report;
   Stopwatch watch(report, progress);
   if (!isDisk(input)) {
-    GeometryImage image = bakeCut(input, options, report, watch);
+    GeometryImage image = bakeCut(input, options, report, watch, paramOut);
     image.sharpAngleDeg = options.sharpAngleDeg;
     image.snapped = options.snap;
     image.source = options.source;
@@ -230,6 +232,7 @@ GeometryImage bake(const SurfaceMesh& input, const BakeOptions& options, BakeRep
   report.vertices = mesh.numVertices();
   report.faces = mesh.numFaces();
   if (reportOut) *reportOut = std::move(report);
+  if (paramOut) *paramOut = std::move(param);
   return image;
 }
 

@@ -58,8 +58,11 @@ size_t estimateBakeBytes(int n);
 void checkResolution(int n);
 
 // Runs every stage. `progress`, when set, is called after each stage with its name and time.
+// `param`, when set, receives the parameterization the image was sampled from (the disk mesh:
+// the input cut open and with some edges split, geometry unchanged; its uv): what attribute
+// images are sampled with (engine/attrib).
 // Throws gim::Error(Topology) for a mesh of several connected components.
 GeometryImage bake(const SurfaceMesh& mesh, const BakeOptions& options, BakeReport* report = nullptr,
-                   const std::function<void(const StageTime&)>& progress = {});
+                   const std::function<void(const StageTime&)>& progress = {}, Parameterization* param = nullptr);
 
 }  // namespace gim
