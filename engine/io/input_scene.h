@@ -31,7 +31,7 @@ struct TextureRef {
   int texCoord = 0;      // only TEXCOORD_0 is read; a reference to another set is reported and ignored
   glm::vec2 offset{0.0f}, scale{1.0f};
   float rotation = 0.0f;
-  glm::vec2 transform(glm::vec2 uv) const;
+  glm::vec2 transform(glm::vec2 uv) const;  // defined in engine/attrib/texture.cpp (with its conventions)
 };
 
 struct InputMaterial {

@@ -9,14 +9,6 @@
 
 namespace gim {
 
-glm::vec2 TextureRef::transform(glm::vec2 uv) const {
-  // KHR_texture_transform: T * R * S, with R rotating counter-clockwise in uv (glTF's matrix
-  // [cos sin; -sin cos] applied to column vectors).
-  const float c = std::cos(rotation), s = std::sin(rotation);
-  const glm::vec2 scaled = uv * scale;
-  return glm::vec2(c * scaled.x + s * scaled.y, -s * scaled.x + c * scaled.y) + offset;
-}
-
 std::vector<glm::dmat4> InputScene::worldTransforms() const {
   std::vector<glm::dmat4> out(nodes.size(), glm::dmat4(1.0));
   // Nodes are stored parents first (readers number them depth-first).
