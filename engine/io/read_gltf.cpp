@@ -41,43 +41,50 @@ constexpr uint64_t kMaxExternalBytes = uint64_t(2) << 30;  // 2 GiB per external
 struct Confinement {
   std::filesystem::path root;
   std::string problem;
+  bool problemOutside = false;
 };
 
 // Resolves `path` (already joined to the base folder by tinygltf) and checks it is a regular file
 // inside the root; on failure records why.
+// tinygltf may probe several candidate paths: a problem inside the folder (missing, not a regular
+// file, too large) is more telling than a probe outside it, so it wins.
+void record(Confinement& c, const std::string& problem, bool outside) {
+  if (c.problem.empty() || (!outside && c.problemOutside)) {
+    c.problem = problem;
+    c.problemOutside = outside;
+  }
+}
+
 bool confined(const std::string& path, Confinement& c, std::filesystem::path* resolved = nullptr) {
   std::error_code ec;
   const std::filesystem::path p = std::filesystem::weakly_canonical(std::filesystem::path(path), ec);
   if (ec) {
-    c.problem = "'" + path + "' cannot be resolved";
+    record(c, "'" + path + "' cannot be resolved", false);
     return false;
   }
   const auto [rootEnd, pEnd] = std::mismatch(c.root.begin(), c.root.end(), p.begin(), p.end());
   if (rootEnd != c.root.end()) {
-    c.problem = "'" + path + "' is outside the model's folder";
+    record(c, "'" + path + "' is outside the model's folder", true);
     return false;
   }
   struct stat st {};
   if (::stat(p.c_str(), &st) != 0) {
-    c.problem = "'" + path + "' not found";
+    record(c, "'" + path + "' not found", false);
     return false;
   }
   if (!S_ISREG(st.st_mode)) {
-    c.problem = "'" + path + "' is not a regular file";
+    record(c, "'" + path + "' is not a regular file", false);
     return false;
   }
   if (uint64_t(st.st_size) > kMaxExternalBytes) {
-    c.problem = "'" + path + "' is larger than 2 GiB";
+    record(c, "'" + path + "' is larger than 2 GiB", false);
     return false;
   }
   if (resolved) *resolved = p;
   return true;
 }
 
-bool fsFileExists(const std::string& path, void* user) {
-  Confinement probe = *static_cast<Confinement*>(user);
-  return confined(path, probe);
-}
+bool fsFileExists(const std::string& path, void* user) { return confined(path, *static_cast<Confinement*>(user)); }
 
 std::string fsExpand(const std::string& path, void*) { return path; }
 
@@ -91,7 +98,7 @@ bool fsRead(std::vector<unsigned char>* out, std::string* err, const std::string
   std::ifstream f(p, std::ios::binary);
   out->assign(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
   if (!f.good() && !f.eof()) {
-    c.problem = "'" + path + "' read error";
+    record(c, "'" + path + "' read error", false);
     if (err) *err += c.problem + "\n";
     return false;
   }
@@ -396,10 +403,13 @@ struct GltfReader {
         error(ErrorKind::Parse, imageName + ": buffer view runs past the end of its buffer");
       bytes.assign(buf.begin() + long(bv.byteOffset), buf.begin() + long(bv.byteOffset + bv.byteLength));
     }
-    if (bytes.empty()) error(ErrorKind::Parse, imageName + ": no image data");
+    if (bytes.empty()) {
+      if (!img.uri.empty() && img.uri.rfind("data:", 0) != 0) error(ErrorKind::Io, imageName + ": file not found or unreadable");
+      error(ErrorKind::Parse, imageName + ": no image data");
+    }
     tinygltf::Image decoded;
     std::string err, warn;
-    if (!tinygltf::LoadImageData(&decoded, t.source, &err, &warn, 4, 4, bytes.data(), int(bytes.size()), nullptr) ||
+    if (!tinygltf::LoadImageData(&decoded, t.source, &err, &warn, 0, 0, bytes.data(), int(bytes.size()), nullptr) ||
         decoded.width <= 0 || decoded.height <= 0)
       error(ErrorKind::Parse, imageName + ": not a decodable image (PNG, JPEG, BMP, GIF)");
     if (decoded.bits != 8 || decoded.component != 4) {
@@ -492,7 +502,8 @@ void loadModel(const std::string& source, const std::string& bytes, bool binary,
   tinygltf::TinyGLTF loader;
   loader.SetImageLoader(keepImageBytes, nullptr);
   std::error_code ec;
-  Confinement confinement{std::filesystem::weakly_canonical(baseDir.empty() ? std::filesystem::path(".") : std::filesystem::path(baseDir), ec), {}};
+  Confinement confinement;
+  confinement.root = std::filesystem::weakly_canonical(baseDir.empty() ? std::filesystem::path(".") : std::filesystem::path(baseDir), ec);
   loader.SetFsCallbacks({fsFileExists, fsExpand, fsRead, fsWrite, &confinement});
   std::string err, warn;
   const bool ok = binary ? loader.LoadBinaryFromMemory(&model, &err, &warn, reinterpret_cast<const unsigned char*>(bytes.data()),

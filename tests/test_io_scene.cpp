@@ -1,0 +1,239 @@
+// readScene: glTF files as scenes (hierarchy, instancing, materials, texture transform, decoded
+// textures, confined external files, unsupported required extensions) and OBJ as a scene of one.
+#include <doctest/doctest.h>
+
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+
+#include <unistd.h>
+
+#include "core/error.h"
+#include "io/input_scene.h"
+
+using namespace gim;
+
+namespace {
+
+struct TempDir {
+  std::filesystem::path dir;
+  TempDir() {
+    static int counter = 0;
+    dir = std::filesystem::temp_directory_path() / ("gim_test_io_scene_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
+    std::filesystem::create_directories(dir);
+  }
+  ~TempDir() {
+    std::error_code ec;
+    std::filesystem::remove_all(dir, ec);
+  }
+  std::string write(const std::string& name, const std::string& bytes) const {
+    const auto p = dir / name;
+    std::filesystem::create_directories(p.parent_path());
+    std::ofstream(p, std::ios::binary) << bytes;
+    return p.string();
+  }
+};
+
+std::string base64(const std::string& in) {
+  static const char* t = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  size_t i = 0;
+  for (; i + 2 < in.size(); i += 3) {
+    const uint32_t v = uint32_t(uint8_t(in[i])) << 16 | uint32_t(uint8_t(in[i + 1])) << 8 | uint8_t(in[i + 2]);
+    for (int k = 3; k >= 0; --k) out += t[v >> (6 * k) & 63];
+  }
+  if (i + 1 == in.size()) {
+    const uint32_t v = uint32_t(uint8_t(in[i])) << 16;
+    out += t[v >> 18 & 63], out += t[v >> 12 & 63], out += "==";
+  } else if (i + 2 == in.size()) {
+    const uint32_t v = uint32_t(uint8_t(in[i])) << 16 | uint32_t(uint8_t(in[i + 1])) << 8;
+    out += t[v >> 18 & 63], out += t[v >> 12 & 63], out += t[v >> 6 & 63], out += '=';
+  }
+  return out;
+}
+
+// One triangle: positions (3 x vec3), uv (3 x vec2), indices (3 x u16 + pad).
+std::string triangleBuffer() {
+  std::string b;
+  auto put = [&](auto v) { b.append(reinterpret_cast<const char*>(&v), sizeof v); };
+  for (float v : {0.f, 0.f, 0.f, 1.f, 0.f, 0.f, 0.f, 1.f, 0.f}) put(v);
+  for (float v : {0.f, 0.f, 1.f, 0.f, 0.f, 1.f}) put(v);
+  for (uint16_t i : {uint16_t(0), uint16_t(1), uint16_t(2), uint16_t(0)}) put(i);
+  return b;  // 36 + 24 + 8 = 68 bytes
+}
+
+// A 1x1 PNG (RGBA 10 20 30 255), made by hand: signature, IHDR, IDAT (zlib stored), IEND.
+std::string onePixelPng() {
+  auto crc32 = [](const std::string& s) {
+    uint32_t c = 0xffffffffu;
+    for (unsigned char ch : s) {
+      c ^= ch;
+      for (int k = 0; k < 8; ++k) c = c & 1 ? 0xedb88320u ^ (c >> 1) : c >> 1;
+    }
+    return c ^ 0xffffffffu;
+  };
+  auto be32 = [](uint32_t v) {
+    std::string s(4, '\0');
+    for (int k = 0; k < 4; ++k) s[size_t(k)] = char(v >> (24 - 8 * k));
+    return s;
+  };
+  auto chunk = [&](const std::string& type, const std::string& data) {
+    return be32(uint32_t(data.size())) + type + data + be32(crc32(type + data));
+  };
+  const std::string raw = std::string("\0", 1) + "\x0a\x14\x1e\xff";  // filter 0, one RGBA pixel
+  uint32_t a = 1, b = 0;
+  for (unsigned char ch : raw) a = (a + ch) % 65521, b = (b + a) % 65521;
+  std::string z = "\x78\x01";
+  z += '\x01';                                         // final stored block
+  z += char(raw.size()), z += '\0', z += char(~raw.size()), z += '\xff';
+  z += raw + be32(b << 16 | a);
+  const std::string ihdr = be32(1) + be32(1) + std::string("\x08\x06\x00\x00\x00", 5);
+  return std::string("\x89PNG\r\n\x1a\n", 8) + chunk("IHDR", ihdr) + chunk("IDAT", z) + chunk("IEND", "");
+}
+
+std::string gltfWith(const std::string& extra, const std::string& bufferUri) {
+  return R"({"asset":{"version":"2.0"},"scene":0,"scenes":[{"nodes":[0]}],
+  "nodes":[{"name":"root","children":[1,2,3]},
+           {"name":"a","mesh":0,"translation":[1,0,0]},
+           {"name":"b","mesh":0,"scale":[-1,1,1]},
+           {"name":"c","mesh":0,"rotation":[0,0,0.7071067811865476,0.7071067811865476]}],
+  "meshes":[{"name":"tri","primitives":[{"attributes":{"POSITION":0,"TEXCOORD_0":1},"indices":2,"material":0},
+                                        {"attributes":{"POSITION":0},"mode":1}]}],
+  "materials":[{"name":"m","pbrMetallicRoughness":{"baseColorFactor":[0.5,0.25,1,1],"metallicFactor":0.1,"roughnessFactor":0.7,
+               "baseColorTexture":{"index":0,"extensions":{"KHR_texture_transform":{"offset":[0.5,0],"scale":[2,2]}}}},
+               "emissiveFactor":[0.1,0.2,0.3],"alphaMode":"MASK","alphaCutoff":0.25,"doubleSided":true}],
+  "textures":[{"source":0,"sampler":0}],
+  "samplers":[{"magFilter":9728,"wrapS":33071,"wrapT":33648}],
+  "accessors":[{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3","min":[0,0,0],"max":[1,1,0]},
+               {"bufferView":1,"componentType":5126,"count":3,"type":"VEC2"},
+               {"bufferView":2,"componentType":5123,"count":3,"type":"SCALAR"}],
+  "bufferViews":[{"buffer":0,"byteOffset":0,"byteLength":36},{"buffer":0,"byteOffset":36,"byteLength":24},
+                 {"buffer":0,"byteOffset":60,"byteLength":6}],
+  "buffers":[{"byteLength":68,"uri":")" + bufferUri + R"("}])" + extra + "}";
+}
+
+void replaceOnce(std::string& s, const std::string& from, const std::string& to) {
+  const size_t at = s.find(from);
+  REQUIRE(at != std::string::npos);
+  s.replace(at, from.size(), to);
+}
+
+void expectError(const std::string& path, ErrorKind kind, std::initializer_list<const char*> fragments) {
+  try {
+    readScene(path);
+    FAIL("no error for " << path);
+  } catch (const Error& e) {
+    const std::string what = e.what();
+    CAPTURE(what);
+    CHECK(e.kind() == kind);
+    CHECK(what.rfind(path, 0) == 0);
+    CHECK(what.find('\n') == std::string::npos);
+    for (const char* f : fragments) CHECK(what.find(f) != std::string::npos);
+  }
+}
+
+}  // namespace
+
+TEST_CASE("glTF scene: hierarchy, a mesh instanced three times, materials, texture transform, lines skipped") {
+  TempDir tmp;
+  tmp.write("buf.bin", triangleBuffer());
+  tmp.write("tex.png", onePixelPng());
+  const std::string path = tmp.write("scene.gltf", gltfWith(R"(,"images":[{"uri":"tex.png"}])", "buf.bin"));
+  const InputScene s = readScene(path);
+  CHECK(s.upAxis == 1);
+  REQUIRE(s.nodes.size() == 4);
+  CHECK(s.roots == std::vector<uint32_t>{0});
+  CHECK(s.nodes[0].children == std::vector<uint32_t>{1, 2, 3});
+  CHECK(s.nodes[2].name == "b");
+  CHECK(s.nodes[2].parent == 0);
+  CHECK(s.nodes[2].scale == glm::dvec3(-1, 1, 1));
+  CHECK(s.nodes[1].translation == glm::dvec3(1, 0, 0));
+  CHECK(s.nodes[3].rotation.z == doctest::Approx(0.7071067811865476));
+  int instances = 0;
+  for (const Node& n : s.nodes) instances += n.mesh == 0;
+  CHECK(instances == 3);
+  REQUIRE(s.meshes.size() == 1);
+  CHECK(s.meshes[0].name == "tri");
+  REQUIRE(s.meshes[0].primitives.size() == 1);  // the lines primitive is skipped ...
+  REQUIRE(s.notes.size() == 1);                  // ... with a note
+  CHECK(s.notes[0].find("lines skipped") != std::string::npos);
+  const InputPrimitive& p = s.meshes[0].primitives[0];
+  CHECK(p.triangles == std::vector<Triangle>{{0, 1, 2}});
+  CHECK(p.texcoords[1] == glm::vec2(1, 0));
+  CHECK(p.material == 0);
+  REQUIRE(s.materials.size() == 1);
+  const InputMaterial& m = s.materials[0];
+  CHECK(m.factors.name == "m");
+  CHECK(m.factors.baseColorFactor == glm::vec4(0.5f, 0.25f, 1, 1));
+  CHECK(m.factors.metallicFactor == doctest::Approx(0.1));
+  CHECK(m.factors.alphaMode == AlphaMode::Mask);
+  CHECK(m.factors.alphaCutoff == doctest::Approx(0.25));
+  CHECK(m.factors.doubleSided);
+  CHECK(m.factors.emissiveFactor.z == doctest::Approx(0.3));
+  CHECK(m.baseColorTexture.texture == 0);
+  CHECK(m.baseColorTexture.offset == glm::vec2(0.5f, 0));
+  CHECK(m.baseColorTexture.scale == glm::vec2(2, 2));
+  REQUIRE(s.textures.size() == 1);
+  CHECK(s.textures[0].wrapS == kWrapClamp);
+  CHECK(s.textures[0].wrapT == kWrapMirror);
+  CHECK(s.textures[0].magFilter == kFilterNearest);
+  REQUIRE(s.textures[0].image.width == 1);
+  CHECK(s.textures[0].image.rgba == std::vector<uint8_t>{10, 20, 30, 255});
+  // World transforms: the rotated instance maps x to y.
+  const auto world = s.worldTransforms();
+  const glm::dvec4 q = world[3] * glm::dvec4(1, 0, 0, 1);
+  CHECK(q.x == doctest::Approx(0).epsilon(1e-9));
+  CHECK(q.y == doctest::Approx(1));
+}
+
+TEST_CASE("glTF scene: errors name the file and the element, one line") {
+  TempDir tmp;
+  const std::string buf = "data:application/octet-stream;base64," + base64(triangleBuffer());
+  tmp.write("tex.png", onePixelPng());
+  // A required extension this reader does not implement.
+  expectError(tmp.write("draco.gltf", gltfWith(R"(,"extensionsUsed":["KHR_draco_mesh_compression"],"extensionsRequired":["KHR_draco_mesh_compression"])", buf)),
+              ErrorKind::Parse, {"KHR_draco_mesh_compression"});
+  // A missing external buffer; a buffer outside the model's folder; a folder as a buffer.
+  expectError(tmp.write("missing.gltf", gltfWith("", "nothere.bin")), ErrorKind::Io, {"nothere.bin"});
+  tmp.write("outside.bin", triangleBuffer());
+  expectError(tmp.write("sub/escape.gltf", gltfWith("", "../outside.bin")), ErrorKind::Io, {"outside the model's folder"});
+  expectError(tmp.write("dot.gltf", gltfWith("", ".")), ErrorKind::Io, {"not a regular file"});
+  // A texture that is not an image; a missing texture file.
+  tmp.write("fake.png", "this is not a png");
+  expectError(tmp.write("fake.gltf", gltfWith(R"(,"images":[{"uri":"fake.png"}])", buf)), ErrorKind::Parse, {"image 0", "fake.png"});
+  expectError(tmp.write("notex.gltf", gltfWith(R"(,"images":[{"uri":"gone.png"}])", buf)), ErrorKind::Io, {"gone.png"});
+  // An accessor past the end of its buffer view.
+  std::string past = gltfWith(R"(,"images":[{"uri":"tex.png"}])", buf);
+  replaceOnce(past, R"("count":3,"type":"VEC3")", R"("count":9,"type":"VEC3")");
+  expectError(tmp.write("past.gltf", past), ErrorKind::Parse, {"accessor 0", "past the end"});
+  // A POSITION accessor without a buffer view claiming 4294967295 elements.
+  std::string huge = gltfWith(R"(,"images":[{"uri":"tex.png"}])", buf);
+  replaceOnce(huge, R"({"bufferView":0,"componentType":5126,"count":3,)", R"({"componentType":5126,"count":4294967295,)");
+  expectError(tmp.write("huge.gltf", huge), ErrorKind::Parse, {"accessor 0", "without a buffer view"});
+  // A scene index the file does not have.
+  try {
+    readScene(tmp.write("ok.gltf", gltfWith(R"(,"images":[{"uri":"tex.png"}])", buf)), {5});
+    FAIL("no error");
+  } catch (const Error& e) {
+    CHECK(std::string(e.what()).find("scene 5 does not exist") != std::string::npos);
+  }
+}
+
+TEST_CASE("OBJ as a scene: one node, one mesh, per-corner normals kept as split points") {
+  TempDir tmp;
+  // Two triangles sharing an edge, with different normals on each side: 6 points.
+  const std::string path = tmp.write("fold.obj",
+                                     "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 1\n"
+                                     "vn 0 0 1\nvn 0 0.7071 0.7071\n"
+                                     "f 1//1 2//1 3//1\nf 2//2 4//2 3//2\n");
+  const InputScene s = readScene(path);
+  CHECK(s.upAxis == 2);
+  REQUIRE(s.nodes.size() == 1);
+  CHECK(s.nodes[0].mesh == 0);
+  REQUIRE(s.meshes.size() == 1);
+  const InputPrimitive& p = s.meshes[0].primitives[0];
+  CHECK(p.points.size() == 6);
+  CHECK(p.normals.size() == 6);
+  CHECK(p.triangles.size() == 2);
+  CHECK(s.meshes[0].name == "fold");
+}
