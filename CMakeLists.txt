@@ -82,7 +82,10 @@ gim_module(remesh   DEPS gim_gimage)
 gim_module(eval     DEPS gim_features gim_io)
 gim_module(bake     DEPS gim_sample gim_param gim_features gim_cut gim_seam)
 # Scenes (issue: glTF scenes). Each line is enabled by whoever creates its folder.
-# gim_module(repair   DEPS gim_mesh)                     # CGAL polygon-soup repair, components
+gim_module(repair   DEPS gim_mesh)                       # polygon-soup repair, components
+# CGAL 5.5 (header-only): the oracle of tests/test_repair.cpp (engine/repair/repair.h says why
+# the module itself does not use it).
+find_package(CGAL REQUIRED)
 # gim_module(attrib   DEPS gim_param gim_eval gim_gimage) # base-colour attribute images
 # gim_module(export   DEPS gim_remesh gim_io OpenImageIO::OpenImageIO)  # scene -> glTF 2.0
 # gim_module(scenebake DEPS gim_bake gim_repair gim_attrib gim_io)      # input scene -> Scene
