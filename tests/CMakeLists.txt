@@ -16,7 +16,7 @@ function(gim_test name)
 endfunction()
 
 gim_test(mesh     DEPS gim_mesh)
-gim_test(io       DEPS gim_io)
+gim_test(io       DEPS gim_io gim_features)
 gim_test(features DEPS gim_features)
 gim_test(param    DEPS gim_param gim_scenes)
 gim_test(scenes   DEPS gim_scenes gim_features)

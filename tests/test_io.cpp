@@ -2,16 +2,20 @@
 
 #include <bit>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <numbers>
 #include <set>
 #include <sstream>
 
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include "core/error.h"
+#include "features/features.h"
 #include "io/io.h"
 
 using namespace gim;
@@ -558,4 +562,210 @@ TEST_CASE("shared data: glTF samples, fandisk, and a non-manifold STL conversion
     CHECK_MESSAGE(m.rfind(block + ": ", 0) == 0, m);
     CHECK_MESSAGE(m.find("non-manifold") != std::string::npos, m);
   }
+}
+
+// ---- Hostile input (issue 10 §3): each case below is a finding of the sanitizer run ----
+
+TEST_CASE("obj: the most negative index is out of range, not a negation overflow") {
+  TempDir tmp;
+  const std::string tri = "v 0 0 0\nv 1 0 0\nv 0 1 0\n";
+  // -LLONG_MIN overflows; Release blamed "vertex index 4" for this face.
+  expectReadError(tmp.write("llmin.obj", tri + "f -9223372036854775808 2 3\n"), ErrorKind::IndexOutOfRange,
+                  {"line 4: vertex index -9223372036854775808 out of range (3 defined so far)"});
+  expectReadError(tmp.write("llmin_vn.obj", tri + "vn 0 0 1\nf 1//-9223372036854775808 2//1 3//1\n"),
+                  ErrorKind::IndexOutOfRange, {"line 5: normal index -9223372036854775808 out of range (1 defined so far)"});
+  // The largest positive index that still fits, and the first one that does not.
+  expectReadError(tmp.write("big.obj", tri + "f 1 2 4294967295\n"), ErrorKind::IndexOutOfRange,
+                  {"line 4: vertex index 4294967295 out of range (3 vertices)"});
+  expectReadError(tmp.write("bigger.obj", tri + "f 1 2 4294967296\n"), ErrorKind::IndexOutOfRange,
+                  {"line 4: vertex index 4294967296 out of range"});
+  // Relative indices at the edge of what is defined.
+  CHECK(readMesh(tmp.write("rel.obj", tri + "f -3 -2 -1\n")).numFaces() == 1);
+}
+
+TEST_CASE("readers take regular files only: FIFOs, devices and directories fail at once") {
+  TempDir tmp;
+  const std::string fifo = tmp.path("pipe.obj");
+  REQUIRE(::mkfifo(fifo.c_str(), 0600) == 0);
+  // Without the check the read blocks forever (no writer ever opens the FIFO).
+  expectReadError(fifo, ErrorKind::Io, {"is not a regular file"});
+  expectError([&] { readTriangleSoup(fifo); }, ErrorKind::Io, fifo, {"is not a regular file"});
+  // /dev/zero behind a symbolic link: read without end before.
+  const std::string zero = tmp.path("zero.off");
+  fs::create_symlink("/dev/zero", zero);
+  expectReadError(zero, ErrorKind::Io, {"is not a regular file"});
+  fs::create_directories(tmp.path("folder.ply"));
+  expectReadError(tmp.path("folder.ply"), ErrorKind::Io, {"is a directory, not a file"});
+  // A sparse file one byte over the 4 GiB limit: refused from its size, nothing is read.
+  const std::string huge = tmp.path("huge.obj");
+  std::ofstream(huge).close();
+  fs::resize_file(huge, (uint64_t(4) << 30) + 1);
+  expectReadError(huge, ErrorKind::Io, {"is larger than the 4 GiB limit"});
+
+  // The --sharp-edges file: the same checks.
+  expectError([&] { readEdgeList(fifo); }, ErrorKind::Io, fifo, {"is not a regular file"});
+  expectError([&] { readEdgeList(zero); }, ErrorKind::Io, zero, {"is not a regular file"});
+  expectError([&] { readEdgeList(tmp.path("folder.ply")); }, ErrorKind::Io, tmp.path("folder.ply"), {"is a directory, not a file"});
+  expectError([&] { readEdgeList(huge); }, ErrorKind::Io, huge, {"is larger than the 4 GiB limit"});
+  expectError([&] { readEdgeList(tmp.path("missing.txt")); }, ErrorKind::Io, tmp.path("missing.txt"), {"cannot open edge list"});
+  CHECK(readEdgeList(tmp.write("edges.txt", "# a b\n1 2\n\n3 4 # last, no newline")) ==
+        std::vector<std::pair<uint32_t, uint32_t>>{{1, 2}, {3, 4}});
+}
+
+TEST_CASE("counts the file cannot hold are refused before anything is reserved") {
+  TempDir tmp;
+  // 19 bytes that reserved 48 GiB of vertices.
+  expectReadError(tmp.write("huge.off", "OFF\n2147483648 1 0"), ErrorKind::Io,
+                  {"truncated file: line 2: vertex or face count exceeds file size (2147483648 vertices and 1 faces"});
+  expectReadError(tmp.write("faces.off", "OFF\n3 99999999999 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"), ErrorKind::Io,
+                  {"count exceeds file size"});
+  // The smallest possible records, without a final newline, fit exactly.
+  CHECK(readMesh(tmp.write("tight.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2")).numFaces() == 1);
+
+  const std::string header = "ply\nformat ascii 1.0\nelement vertex 4000000000\nproperty float x\nproperty float y\n"
+                             "property float z\nend_header\n0 0 0\n";
+  expectReadError(tmp.write("huge.ply", header), ErrorKind::Io,
+                  {"truncated file: header: element 'vertex' count 4000000000 exceeds file size (6 bytes of data)"});
+  // Binary: exact element sizes. Three floats per vertex, a uchar count per face: 3 vertices
+  // and one face of 3 uint indices are 36 + 13 bytes; one vertex more does not fit.
+  auto binary = [](int vertices) {
+    Bytes b{false, "ply\nformat binary_little_endian 1.0\nelement vertex " + std::to_string(vertices) +
+                       "\nproperty float x\nproperty float y\nproperty float z\nelement face 1\n"
+                       "property list uchar uint vertex_indices\nend_header\n"};
+    for (const float v : {0.f, 0.f, 0.f, 1.f, 0.f, 0.f, 0.f, 1.f, 0.f}) b.put(v);
+    b.put(uint8_t(3));
+    for (uint32_t i = 0; i < 3; ++i) b.put(i);
+    return b.s;
+  };
+  CHECK(readMesh(tmp.write("exact.ply", binary(3))).numFaces() == 1);
+  // 4 * 12 + 1 = 49 bytes needed at least, 49 there: passes the count check; the fourth vertex
+  // takes the face's first 12 bytes and the face's count is the last byte, 0.
+  expectReadError(tmp.write("four.ply", binary(4)), ErrorKind::Parse, {"face 0 has 0 vertices (at least 3 needed)"});
+  expectReadError(tmp.write("five.ply", binary(5)), ErrorKind::Io,
+                  {"truncated file: header: element 'vertex' count 5 exceeds file size (49 bytes of data)"});
+  // Elements after the vertices count too.
+  std::string late = binary(3);
+  late.replace(late.find("element face 1"), 14, "element face 50");
+  expectReadError(tmp.write("late.ply", late), ErrorKind::Io, {"element 'face' count 50 exceeds file size"});
+}
+
+TEST_CASE("coordinates beyond float range are refused at read time") {
+  TempDir tmp;
+  const std::string rest = "v 0 1 0\nv 0 0 1\nf 1 2 3\n";
+  expectReadError(tmp.write("big.obj", "v 1e39 0 0\n" + rest), ErrorKind::NonFinite,
+                  {"line 1: vertex 1: coordinate beyond float range"});
+  // 1e308 used to overflow the face area and be called a degenerate face.
+  expectReadError(tmp.write("huge.obj", "v 0 0 0\nv 1e308 0 0\nv 0 1e308 0\nf 1 2 3\n"), ErrorKind::NonFinite,
+                  {"line 2: vertex 2: coordinate beyond float range"});
+  // FLT_MAX itself is a float.
+  CHECK(readMesh(tmp.write("max.obj", "v 3.4028234663852886e38 0 0\nv 0 3.4028234663852886e38 0\n"
+                                      "v 0 0 -3.4028234663852886e38\nf 1 2 3\n"))
+            .numVertices() == 3);
+  expectReadError(tmp.write("normal.obj", "vn 0 0 1e40\n"), ErrorKind::NonFinite, {"line 1: normal 1: value beyond float range"});
+  expectReadError(tmp.write("nan_normal.obj", "vn 0 nan 1\n"), ErrorKind::NonFinite, {"line 1: normal 1: non-finite value"});
+  expectReadError(tmp.write("big.off", "OFF\n3 1 0\n0 0 0\n-1e300 0 0\n0 1 0\n3 0 1 2\n"), ErrorKind::NonFinite,
+                  {"line 4: vertex 1: coordinate beyond float range"});
+  Bytes b{false, "ply\nformat binary_little_endian 1.0\nelement vertex 1\nproperty double x\nproperty double y\n"
+                 "property double z\nend_header\n"};
+  b.put(0.0);
+  b.put(1e308);
+  b.put(0.0);
+  expectReadError(tmp.write("big.ply", b.s), ErrorKind::NonFinite, {"vertex 0: coordinate beyond float range"});
+}
+
+namespace {
+
+// Twice the signed area of triangle t of `m` seen from +z.
+double doubleAreaZ(const RenderMesh& m, size_t t) {
+  const glm::vec3 a = m.positions[m.indices[3 * t]], b = m.positions[m.indices[3 * t + 1]], c = m.positions[m.indices[3 * t + 2]];
+  return double(b.x - a.x) * double(c.y - a.y) - double(b.y - a.y) * double(c.x - a.x);
+}
+
+// An OBJ of one face through `corners` (in the z = 0 plane).
+std::string polygonObj(const std::vector<glm::dvec2>& corners) {
+  std::string obj;
+  char line[96];
+  for (const glm::dvec2& p : corners) {
+    std::snprintf(line, sizeof line, "v %.17g %.17g 0\n", p.x, p.y);
+    obj += line;
+  }
+  obj += "f";
+  for (size_t i = 0; i < corners.size(); ++i) obj.append(" ").append(std::to_string(i + 1));
+  return obj + "\n";
+}
+
+}  // namespace
+
+TEST_CASE("polygons of more than 4 corners are ear-clipped, not fanned") {
+  TempDir tmp;
+  // A collinear corner next to corner 0: the fan's first triangle (1 2 3) has no area and the
+  // mesh was refused as degenerate.
+  const std::string flat = tmp.write("flat.obj", "v 0 0 0\nv 1 0 0\nv 2 0 0\nv 2 1 0\nv 0 1 0\nf 1 2 3 4 5\n");
+  const SurfaceMesh pentagon = readMesh(flat);
+  CHECK(pentagon.numFaces() == 3);
+  for (uint32_t f = 0; f < 3; ++f) CHECK(glm::dot(pentagon.faceNormal(Face(f)), Vec3(0, 0, 1)) == doctest::Approx(1.0));
+
+  // A star of 2000 corners (radius 1 and 0.5 in turn): the fan from corner 0 covers the star's
+  // outside with triangles of both orientations. Ear clipping: n - 2 triangles, every one
+  // counter-clockwise, whose areas add up to the star's (so none overlap).
+  const size_t n = 2000;
+  std::vector<glm::dvec2> star;
+  for (size_t i = 0; i < n; ++i) {
+    const double a = 2 * std::numbers::pi * double(i) / double(n), r = i % 2 ? 0.5 : 1.0;
+    star.push_back({r * std::cos(a), r * std::sin(a)});
+  }
+  double starArea = 0;
+  for (size_t i = 0; i < n; ++i) starArea += star[i].x * star[(i + 1) % n].y - star[(i + 1) % n].x * star[i].y;
+  const std::string starPath = tmp.write("star.obj", polygonObj(star));
+  const RenderMesh soup = readTriangleSoup(starPath);
+  REQUIRE(soup.indices.size() == 3 * (n - 2));
+  double sum = 0;
+  size_t inverted = 0;
+  for (size_t t = 0; t < n - 2; ++t) {
+    const double a = doubleAreaZ(soup, t);
+    inverted += a <= 0;
+    sum += a;
+  }
+  CHECK(inverted == 0);
+  CHECK(sum == doctest::Approx(starArea).epsilon(1e-6));
+  CHECK(readMesh(starPath).boundaryLoops().size() == 1);
+
+  // A regular 1000-gon (the planar cap that failed to bake): on a circle every triangulation has
+  // the same smallest angle (180/n degrees, at each ear), so what matters is how the triangles
+  // are arranged. The fan gives corner 0 all 998 triangles; ear clipping spreads them.
+  const size_t m = 1000;
+  std::vector<glm::dvec2> circle;
+  for (size_t i = 0; i < m; ++i) circle.push_back({std::cos(2 * std::numbers::pi * double(i) / double(m)), std::sin(2 * std::numbers::pi * double(i) / double(m))});
+  const std::string circlePath = tmp.write("circle.obj", polygonObj(circle));
+  const SurfaceMesh disk = readMesh(circlePath);
+  REQUIRE(disk.numFaces() == m - 2);
+  size_t valence = 0;
+  for (uint32_t v = 0; v < disk.numVertices(); ++v) {
+    size_t faces = 0;
+    for (const Triangle& t : disk.triangles()) faces += t[0] == v || t[1] == v || t[2] == v;
+    valence = std::max(valence, faces);
+  }
+  CAPTURE(valence);
+  CHECK(valence <= m / 2);
+  for (uint32_t f = 0; f < disk.numFaces(); ++f) CHECK(disk.faceNormal(Face(f)).z > 0.999);
+
+  // Corner normals follow their corners ("f i//i": one normal per vertex survives as it is).
+  std::string withNormals = "v 0 0 0\nv 1 0 0\nv 2 0 0\nv 2 1 0\nv 0 1 0\n";
+  for (int i = 0; i < 5; ++i) withNormals += "vn 0 " + std::to_string(0.1 * i) + " 1\n";
+  withNormals += "f 1//1 2//2 3//3 4//4 5//5\n";
+  const RenderMesh normals = readTriangleSoup(tmp.write("normals.obj", withNormals));
+  REQUIRE(normals.positions.size() == 5);
+  for (size_t i = 0; i < 5; ++i) CHECK(normals.normals[i] == glm::vec3(0, float(0.1 * double(i)), 1));
+  for (size_t t = 0; t < 3; ++t) CHECK(doubleAreaZ(normals, t) > 0);
+
+  // Labels: every triangle keeps its polygon's line (OBJ) or number (OFF). Corner 5 welds onto
+  // corner 1, so the triangle on the polygon side 5-1 is degenerate.
+  expectReadError(tmp.write("weld.obj", "v 0 0 0\nv 2 0 0\nv 3 1 0\nv 1 2 0\nv 0 0 0\nv 5 5 5\nf 1 2 3 4 5\n"),
+                  ErrorKind::DegenerateFace, {"line 7"});
+  expectReadError(tmp.write("weld.off", "OFF\n5 2 0\n0 0 0\n2 0 0\n3 1 0\n1 2 0\n0 0 0\n3 0 1 2\n5 0 1 2 3 4\n"),
+                  ErrorKind::DegenerateFace, {"face 1"});
+  // A polygon that crosses itself has no ears all the way down: it keeps the fan (and the mesh
+  // check then reports what is wrong with it, as before).
+  const RenderMesh bowtie = readTriangleSoup(tmp.write("bowtie.obj", "v 0 0 0\nv 2 2 0\nv 2 0 0\nv 0 2 0\nv 1 3 0\nf 1 2 3 4 5\n"));
+  REQUIRE(bowtie.indices.size() == 9);
 }

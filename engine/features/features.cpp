@@ -1,11 +1,17 @@
 #include "features/features.h"
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
 #include <charconv>
 #include <cmath>
-#include <fstream>
+#include <cstring>
 #include <numbers>
 #include <string>
+#include <string_view>
 
 #include "core/error.h"
 
@@ -112,15 +118,51 @@ Features detectFeatures(const SurfaceMesh& mesh, const FeatureOptions& options) 
   return f;
 }
 
+namespace {
+
+// The whole of a regular file (fstat after opening: a FIFO or a device is refused without
+// blocking), at most 4 GiB. The io module's reader does the same for mesh files; this module
+// does not depend on it.
+std::string readEdgeFile(const std::string& path) {
+  auto fail = [&](const std::string& what) { return Error(ErrorKind::Io, path + ": " + what); };
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK | O_NOCTTY);
+  if (fd < 0) throw fail(std::string("cannot open edge list (") + std::strerror(errno) + ")");
+  struct Closer {
+    int fd;
+    ~Closer() { ::close(fd); }
+  } closer{fd};
+  struct stat st {};
+  if (::fstat(fd, &st) != 0) throw fail(std::string("read error (") + std::strerror(errno) + ")");
+  if (S_ISDIR(st.st_mode)) throw fail("is a directory, not a file");
+  if (!S_ISREG(st.st_mode)) throw fail("is not a regular file (a FIFO, device or socket)");
+  constexpr uint64_t kMaxBytes = uint64_t(4) << 30;
+  if (uint64_t(st.st_size) > kMaxBytes) throw fail("is larger than the 4 GiB limit of edge lists");
+  std::string bytes;
+  char buf[1 << 16];
+  for (;;) {
+    const ssize_t n = ::read(fd, buf, sizeof buf);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) throw fail(std::string("read error (") + std::strerror(errno) + ")");
+    if (n == 0) break;
+    if (bytes.size() + size_t(n) > kMaxBytes) throw fail("is larger than the 4 GiB limit of edge lists");
+    bytes.append(buf, size_t(n));
+  }
+  return bytes;
+}
+
+}  // namespace
+
 std::vector<std::pair<uint32_t, uint32_t>> readEdgeList(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw Error(ErrorKind::Io, path + ": cannot open edge list");
+  const std::string bytes = readEdgeFile(path);
   std::vector<std::pair<uint32_t, uint32_t>> edges;
-  std::string line;
   size_t lineNo = 0;
-  while (std::getline(in, line)) {
+  for (size_t at = 0; at < bytes.size();) {
     ++lineNo;
-    if (auto hash = line.find('#'); hash != std::string::npos) line.resize(hash);
+    size_t eol = bytes.find('\n', at);
+    if (eol == std::string::npos) eol = bytes.size();
+    std::string_view line(bytes.data() + at, eol - at);
+    at = eol + 1;
+    if (auto hash = line.find('#'); hash != std::string_view::npos) line = line.substr(0, hash);
     const char* p = line.data();
     const char* end = p + line.size();
     auto skipSpace = [&] {
@@ -144,7 +186,6 @@ std::vector<std::pair<uint32_t, uint32_t>> readEdgeList(const std::string& path)
     if (p != end) throw fail("expected two vertex indices, found more");
     edges.emplace_back(v[0], v[1]);
   }
-  if (in.bad()) throw Error(ErrorKind::Io, path + ": read error");
   return edges;
 }
 

@@ -3,9 +3,11 @@
 #include "io/io.h"
 
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <cctype>
 #include <cerrno>
@@ -37,18 +39,171 @@ std::string Soup::triangleLabel(uint32_t t) const {
 std::string Soup::vertexLabel(uint32_t v) const { return "vertex " + std::to_string(uint64_t(v) + (oneBasedVertices ? 1 : 0)); }
 
 std::string readFileBytes(const std::string& path) {
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) fail(ErrorKind::Io, path, "is a directory, not a file");
-  std::FILE* f = std::fopen(path.c_str(), "rb");
-  if (!f) fail(ErrorKind::Io, path, std::string("cannot open file (") + std::strerror(errno) + ")");
-  std::string bytes;
-  char buf[1 << 16];
-  size_t n;
-  while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) bytes.append(buf, n);
-  const bool bad = std::ferror(f);
-  std::fclose(f);
-  if (bad) fail(ErrorKind::Io, path, "read error");
+  // O_NONBLOCK: opening a FIFO for reading would otherwise wait for a writer.
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK | O_NOCTTY);
+  if (fd < 0) fail(ErrorKind::Io, path, std::string("cannot open file (") + std::strerror(errno) + ")");
+  struct Closer {
+    int fd;
+    ~Closer() { ::close(fd); }
+  } closer{fd};
+  struct stat st {};
+  if (::fstat(fd, &st) != 0) fail(ErrorKind::Io, path, std::string("read error (") + std::strerror(errno) + ")");
+  if (S_ISDIR(st.st_mode)) fail(ErrorKind::Io, path, "is a directory, not a file");
+  if (!S_ISREG(st.st_mode)) fail(ErrorKind::Io, path, "is not a regular file (a FIFO, device or socket)");
+  auto tooLarge = [&] { fail(ErrorKind::Io, path, "is larger than the 4 GiB limit of the mesh readers"); };
+  if (uint64_t(st.st_size) > kMaxFileBytes) tooLarge();
+  // The size is a hint: a file that grows while it is read is read up to the limit.
+  std::string bytes(size_t(st.st_size), '\0');
+  size_t done = 0;
+  for (;;) {
+    if (done == bytes.size()) {
+      if (bytes.size() > kMaxFileBytes) tooLarge();
+      bytes.resize(std::min<size_t>(size_t(kMaxFileBytes) + 1, std::max<size_t>(bytes.size() * 2, 1 << 16)));
+    }
+    const ssize_t n = ::read(fd, bytes.data() + done, bytes.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) fail(ErrorKind::Io, path, std::string("read error (") + std::strerror(errno) + ")");
+    if (n == 0) break;
+    done += size_t(n);
+  }
+  bytes.resize(done);
+  if (bytes.size() > kMaxFileBytes) tooLarge();
   return bytes;
+}
+
+namespace {
+
+// Ear clipping of one polygon (corner positions `p`) in its best-fit plane; false when the
+// polygon has no area or no ear is left before the end (not simple in that plane).
+bool earClip(const std::vector<Vec3>& p, std::vector<std::array<uint32_t, 3>>& out) {
+  const uint32_t n = uint32_t(p.size());
+  out.clear();
+  Vec3 centre(0.0);
+  for (const Vec3& q : p) centre += q;
+  centre /= double(n);
+  Vec3 normal(0.0);  // Newell: sum of (p_i - c) x (p_i+1 - c), twice the area vector
+  for (uint32_t i = 0; i < n; ++i) normal += glm::cross(p[i] - centre, p[(i + 1) % n] - centre);
+  const double length = glm::length(normal);
+  if (!(length > 0) || !std::isfinite(length)) return false;
+  normal /= length;
+  const Vec3 axis = std::abs(normal.x) < 0.6 ? Vec3(1, 0, 0) : Vec3(0, 1, 0);
+  const Vec3 u = glm::normalize(glm::cross(normal, axis)), v = glm::cross(normal, u);
+  // Counter-clockwise in (u, v), since the Newell normal is the polygon's own orientation.
+  std::vector<glm::dvec2> q(n);
+  for (uint32_t i = 0; i < n; ++i) q[i] = {glm::dot(p[i] - centre, u), glm::dot(p[i] - centre, v)};
+
+  std::vector<uint32_t> prev(n), next(n), version(n, 0);
+  std::vector<uint8_t> reflex(n), alive(n, 1);
+  for (uint32_t i = 0; i < n; ++i) {
+    prev[i] = (i + n - 1) % n;
+    next[i] = (i + 1) % n;
+  }
+  auto orient = [&](uint32_t a, uint32_t b, uint32_t c) {
+    const glm::dvec2 e = q[b] - q[a], f = q[c] - q[a];
+    return e.x * f.y - e.y * f.x;
+  };
+  // Collinear corners count as reflex: they are never ears, and they block an ear whose
+  // triangle they touch.
+  std::vector<uint32_t> reflexCorners;
+  for (uint32_t i = 0; i < n; ++i) {
+    reflex[i] = orient(prev[i], i, next[i]) <= 0;
+    if (reflex[i]) reflexCorners.push_back(i);
+  }
+  // Only a reflex corner can lie inside an ear of a simple polygon. A corner at the same place
+  // as one of the ear's (a polygon that touches itself) does not block it.
+  auto isEar = [&](uint32_t i) {
+    if (reflex[i]) return false;
+    const uint32_t a = prev[i], c = next[i];
+    for (uint32_t r : reflexCorners) {
+      if (!alive[r] || !reflex[r] || r == a || r == i || r == c) continue;
+      if (q[r] == q[a] || q[r] == q[i] || q[r] == q[c]) continue;
+      if (orient(a, i, r) >= 0 && orient(i, c, r) >= 0 && orient(c, a, r) >= 0) return false;
+    }
+    return true;
+  };
+  // cos of the ear's largest angle (in 3D), which is opposite its longest side: larger is better.
+  auto quality = [&](uint32_t i) {
+    const Vec3 a = p[prev[i]], b = p[i], c = p[next[i]];
+    double s[3] = {glm::dot(c - b, c - b), glm::dot(a - c, a - c), glm::dot(b - a, b - a)};
+    std::sort(s, s + 3);
+    const double d = std::sqrt(s[0] * s[1]);
+    return d > 0 ? (s[0] + s[1] - s[2]) / (2 * d) : -1.0;
+  };
+  struct Candidate {
+    double quality;
+    uint32_t corner, version;
+    bool operator<(const Candidate& o) const { return quality != o.quality ? quality < o.quality : corner > o.corner; }
+  };
+  std::vector<Candidate> heap;
+  for (uint32_t i = 0; i < n; ++i)
+    if (isEar(i)) heap.push_back({quality(i), i, 0});
+  std::make_heap(heap.begin(), heap.end());
+  for (uint32_t left = n; left > 3;) {
+    if (heap.empty()) return false;
+    std::pop_heap(heap.begin(), heap.end());
+    const Candidate best = heap.back();
+    heap.pop_back();
+    if (!alive[best.corner] || best.version != version[best.corner]) continue;  // stale
+    const uint32_t i = best.corner, a = prev[i], c = next[i];
+    out.push_back({a, i, c});
+    alive[i] = 0;
+    --left;
+    next[a] = c;
+    prev[c] = a;
+    for (const uint32_t j : {a, c}) {
+      ++version[j];
+      // Interior angles only shrink as ears go, so a convex corner turns reflex only where the
+      // polygon is not simple; it must then block ears again.
+      const bool wasReflex = reflex[j];
+      reflex[j] = orient(prev[j], j, next[j]) <= 0;
+      if (reflex[j] && !wasReflex) reflexCorners.push_back(j);
+      if (isEar(j)) {
+        heap.push_back({quality(j), j, version[j]});
+        std::push_heap(heap.begin(), heap.end());
+      }
+    }
+  }
+  for (uint32_t i = 0; i < n; ++i)
+    if (alive[i]) {
+      // The last triangle must not be flat or inverted either.
+      if (orient(prev[i], i, next[i]) <= 0) return false;
+      out.push_back({prev[i], i, next[i]});
+      break;
+    }
+  return true;
+}
+
+}  // namespace
+
+void triangulatePolygons(Soup& soup, const std::vector<FanPolygon>& polygons) {
+  const bool normals = soup.cornerNormals.size() == 3 * soup.triangles.size();
+  std::vector<uint32_t> corner, cornerNormal;
+  std::vector<Vec3> position;
+  std::vector<std::array<uint32_t, 3>> ears;
+  for (const FanPolygon& poly : polygons) {
+    if (poly.corners > kMaxEarClipCorners || poly.corners < 4) continue;
+    // The fan (c0, c_k, c_k+1) lists every corner: c0 and c1 in its first triangle, then c_k+1.
+    const size_t first = poly.firstTriangle, count = poly.corners - 2;
+    corner.clear();
+    cornerNormal.clear();
+    position.clear();
+    for (size_t t = 0; t < count; ++t) {
+      if (t == 0)
+        for (int k = 0; k < 2; ++k) {
+          corner.push_back(soup.triangles[first][k]);
+          if (normals) cornerNormal.push_back(soup.cornerNormals[3 * first + size_t(k)]);
+        }
+      corner.push_back(soup.triangles[first + t][2]);
+      if (normals) cornerNormal.push_back(soup.cornerNormals[3 * (first + t) + 2]);
+    }
+    for (uint32_t c : corner) position.push_back(soup.points[c]);
+    if (!earClip(position, ears)) continue;
+    for (size_t t = 0; t < count; ++t)
+      for (int k = 0; k < 3; ++k) {
+        soup.triangles[first + t][k] = corner[ears[t][k]];
+        if (normals) soup.cornerNormals[3 * (first + t) + size_t(k)] = cornerNormal[ears[t][k]];
+      }
+  }
 }
 
 }  // namespace io

@@ -2,6 +2,7 @@
 // of a vertex line (normals, colours, texture coordinates) and after a polygon's indices (face
 // colours) are skipped up to the end of the line, which avoids having to know how many values a
 // colour has.
+#include <cstdint>
 #include <string>
 
 #include "io/soup.h"
@@ -49,9 +50,19 @@ struct OffParser {
     long long nv, nf;
     next(nv, "vertex count");
     next(nf, "face count");
+    const uint32_t countLine = c.line;
     c.nextLine();  // skips the edge count, which is not needed
-    if (nv < 0 || nf < 0 || nv > 0xfffffffell || nf > 0xfffffffell)
+    if (nv < 0 || nf < 0 || nv >= (long long)kInvalid)
       error(ErrorKind::Parse, "invalid counts " + std::to_string(nv) + " vertices, " + std::to_string(nf) + " faces");
+    // A vertex takes at least 6 bytes ("0 0 0\n"), a face at least 8 ("3 0 1 2\n"), the last
+    // one maybe without its newline: counts the rest of the file cannot hold are refused before
+    // anything is reserved.
+    const uint64_t left = uint64_t(c.end - c.p);
+    const uint64_t need = uint64_t(nv) <= left && uint64_t(nf) <= left ? uint64_t(nv) * 6 + uint64_t(nf) * 8 : UINT64_MAX;
+    if (need > left + 1)
+      fail(ErrorKind::Io, source, "truncated file: line " + std::to_string(countLine) + ": vertex or face count exceeds file size (" +
+                                      std::to_string(nv) + " vertices and " + std::to_string(nf) + " faces need more than the " +
+                                      std::to_string(left) + " bytes left)");
 
     soup.points.reserve(size_t(nv));
     for (long long i = 0; i < nv; ++i) {
@@ -59,10 +70,12 @@ struct OffParser {
       const std::string what = "vertex " + std::to_string(i) + " of " + std::to_string(nv);
       for (int k = 0; k < 3; ++k) next(p[k], what);
       if (!isFinite(p)) error(ErrorKind::NonFinite, "vertex " + std::to_string(i) + ": non-finite coordinate");
+      if (!inFloatRange(p)) error(ErrorKind::NonFinite, "vertex " + std::to_string(i) + ": coordinate beyond float range");
       soup.points.push_back(p);
       c.nextLine();
     }
     std::vector<uint32_t> polygon;
+    std::vector<FanPolygon> fans;  // polygons of more than 4 corners, ear-clipped at the end
     for (long long f = 0; f < nf; ++f) {
       const std::string what = "face " + std::to_string(f) + " of " + std::to_string(nf);
       long long n;
@@ -77,6 +90,7 @@ struct OffParser {
                                                 " out of range (" + std::to_string(nv) + " vertices)");
         polygon.push_back(uint32_t(i));
       }
+      if (polygon.size() > 4) fans.push_back({soup.triangles.size(), uint32_t(polygon.size())});
       for (size_t k = 1; k + 1 < polygon.size(); ++k) {
         soup.triangles.push_back({polygon[0], polygon[k], polygon[k + 1]});
         soup.trianglePolygon.push_back(uint32_t(f));
@@ -84,6 +98,7 @@ struct OffParser {
       c.nextLine();
     }
     soup.rawFaces = size_t(nf);
+    triangulatePolygons(soup, fans);
   }
 };
 

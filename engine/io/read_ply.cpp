@@ -63,6 +63,7 @@ struct PlyParser {
   std::vector<Element> elements;
   size_t dataStart = 0;
   Soup soup;
+  std::vector<FanPolygon> fans;  // polygons of more than 4 corners, ear-clipped at the end
 
   // Data cursors: text for ASCII, a byte offset for binary.
   TextCursor text{std::string_view()};
@@ -188,7 +189,7 @@ struct PlyParser {
         if (p.name == std::string_view("xyz" + k, 1) && !p.list) axis[k] = int(i);
     }
     if (axis[0] < 0 || axis[1] < 0 || axis[2] < 0) fail(ErrorKind::Parse, source, "header: element 'vertex' lacks x, y or z");
-    soup.points.reserve(size_t(std::min<uint64_t>(e.count, bytes.size())));
+    soup.points.reserve(size_t(e.count));  // checkCounts(): each item has bytes in the file
     for (item = 0; item < e.count; ++item) {
       Vec3 p(0);
       for (size_t i = 0; i < e.properties.size(); ++i) {
@@ -199,6 +200,7 @@ struct PlyParser {
         else skipProperty(prop);
       }
       if (!isFinite(p)) fail(ErrorKind::NonFinite, source, "vertex " + std::to_string(item) + ": non-finite coordinate");
+      if (!inFloatRange(p)) fail(ErrorKind::NonFinite, source, "vertex " + std::to_string(item) + ": coordinate beyond float range");
       soup.points.push_back(p);
     }
   }
@@ -229,6 +231,7 @@ struct PlyParser {
                                                          " out of range (" + std::to_string(numVertices) + " vertices)");
           polygon.push_back(uint32_t(v));
         }
+        if (polygon.size() > 4) fans.push_back({soup.triangles.size(), uint32_t(polygon.size())});
         for (size_t k = 1; k + 1 < polygon.size(); ++k) {
           soup.triangles.push_back({polygon[0], polygon[k], polygon[k + 1]});
           soup.trianglePolygon.push_back(uint32_t(item));
@@ -253,9 +256,31 @@ struct PlyParser {
       for (const Property& p : e.properties) skipProperty(p);
   }
 
+  // The fewest bytes one item of `e` can take: binary, its scalars (a list: its count); ASCII, a
+  // digit and a separator per property (a list: its count).
+  uint64_t minItemBytes(const Element& e) const {
+    uint64_t n = 0;
+    for (const Property& p : e.properties) n += format == Format::Ascii ? 2 : uint64_t(scalarSize(p.list ? p.countType : p.type));
+    return n;
+  }
+
+  // Element counts the data cannot hold are refused before anything is reserved or looped over.
+  void checkCounts() const {
+    const uint64_t left = bytes.size() - dataStart, limit = left + (format == Format::Ascii ? 1 : 0);  // last newline
+    uint64_t need = 0;
+    for (const Element& e : elements) {
+      const uint64_t size = minItemBytes(e);
+      if (size > 0 && (e.count > (limit - need) / size))
+        fail(ErrorKind::Io, source, "truncated file: header: element '" + e.name + "' count " + std::to_string(e.count) +
+                                        " exceeds file size (" + std::to_string(left) + " bytes of data)");
+      need += e.count * size;
+    }
+  }
+
   void run() {
     bool readVertexElement = false;
     parseHeader();
+    checkCounts();
     text = TextCursor(bytes.substr(dataStart));
     text.line = uint32_t(std::count(bytes.begin(), bytes.begin() + ptrdiff_t(dataStart), '\n')) + 1;
     pos = dataStart;
@@ -280,6 +305,7 @@ struct PlyParser {
         skipElement(e);
       }
     }
+    triangulatePolygons(soup, fans);
   }
 };
 

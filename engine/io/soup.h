@@ -46,8 +46,37 @@ struct Soup {
   std::string vertexLabel(uint32_t v) const;
 };
 
-// Whole-file read; throws Error(Io) naming the path.
+// The largest file a reader accepts: 4 GiB (a mesh file of that size already needs tens of GiB
+// of memory once parsed).
+inline constexpr uint64_t kMaxFileBytes = uint64_t(4) << 30;
+
+// Whole-file read of a regular file (checked with fstat after opening, so a FIFO, a device such
+// as /dev/zero or a symbolic link to one is refused without blocking), at most kMaxFileBytes;
+// throws Error(Io) naming the path ("is a directory, not a file", "is not a regular file", "is
+// larger than the 4 GiB limit", "cannot open file (...)", "read error (...)").
 std::string readFileBytes(const std::string& path);
+
+// A polygon of more than 4 corners that a parser has stored as the fan soup.triangles[first],
+// ..., soup.triangles[first + corners - 3] (corner 0 with corners k and k + 1), with its labels
+// and, where the soup has them, its corner normals.
+struct FanPolygon {
+  size_t firstTriangle = 0;
+  uint32_t corners = 0;
+};
+// Replaces each fan by an ear-clipping triangulation in the polygon's best-fit plane (Newell
+// normal), choosing at each step the ear whose largest angle is smallest, so that no needless
+// caps (angles near 180 degrees) appear; the same n - 2 triangle slots, labels and corner normals
+// are kept. A polygon that is not simple in that plane (no ear left), has no area, or has more
+// than kMaxEarClipCorners corners keeps its fan. Every vertex index must be valid.
+inline constexpr uint32_t kMaxEarClipCorners = 20000;  // ear clipping is O(n^2) in the worst case
+void triangulatePolygons(Soup& soup, const std::vector<FanPolygon>& polygons);
+
+// Coordinates are stored as floats in geometry images: a file coordinate whose magnitude exceeds
+// the float range is refused at read time ("vertex N: coordinate beyond float range").
+inline bool inFloatRange(const Vec3& p) {
+  constexpr double m = 3.4028234663852886e38;  // FLT_MAX
+  return std::abs(p.x) <= m && std::abs(p.y) <= m && std::abs(p.z) <= m;
+}
 
 Soup parseObj(const std::string& source, std::string_view text);
 Soup parseOff(const std::string& source, std::string_view text);
