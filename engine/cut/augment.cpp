@@ -15,10 +15,7 @@ bool augmentCut(const SurfaceMesh& mesh, const Features& features, CutGraph& cut
   if (cut.onCut.size() != ne)
     throw Error(ErrorKind::InvalidArgument, "cut has " + std::to_string(cut.onCut.size()) + " edge flags, mesh has " +
                                                 std::to_string(ne) + " edges");
-  if (features.sharp.size() != ne || features.isCorner.size() != nv)
-    throw Error(ErrorKind::InvalidArgument, "features were computed for another mesh (" +
-                                                std::to_string(features.sharp.size()) + " edges, " +
-                                                std::to_string(features.isCorner.size()) + " vertices)");
+  checkFeaturesMatch(mesh, features, "augmentCut");
   if (!from.valid() || from.idx >= nv)
     throw Error(ErrorKind::InvalidArgument, "augmentation vertex " + std::to_string(from.idx) + " out of range (" +
                                                 std::to_string(nv) + " vertices)");

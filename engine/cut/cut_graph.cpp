@@ -467,13 +467,7 @@ void straighten(const SurfaceMesh& mesh, const std::vector<double>& weight, std:
 }  // namespace
 
 CutGraph computeCut(const SurfaceMesh& mesh, const Features& features, const CutOptions& options) {
-  if (features.sharp.size() != mesh.numEdges() || features.isCorner.size() != mesh.numVertices() ||
-      features.sharpValence.size() != mesh.numVertices())
-    throw Error(ErrorKind::InvalidArgument, "features were computed for another mesh (" +
-                                                std::to_string(features.sharp.size()) + " edges, " +
-                                                std::to_string(features.isCorner.size()) + " vertices; mesh has " +
-                                                std::to_string(mesh.numEdges()) + " edges, " +
-                                                std::to_string(mesh.numVertices()) + " vertices)");
+  checkFeaturesMatch(mesh, features, "computeCut");
   for (double c : {options.sharpEdgeCost, options.cornerCost})
     if (!(c >= 0.0) || !std::isfinite(c))
       throw Error(ErrorKind::InvalidArgument, "cut cost " + std::to_string(c) + " must be finite and >= 0");

@@ -2,9 +2,11 @@
 // Sharp features (paper §3.1): sharp edges, corners (vertices with more than two sharp edges)
 // and sharp segments (chains of sharp edges between corners or chain ends, or closed loops),
 // each segment with a unique id.
+#include <string>
 #include <utility>
 #include <vector>
 
+#include "core/error.h"
 #include "mesh/mesh.h"
 
 namespace gim {
@@ -37,6 +39,19 @@ struct Features {
   // A vertex that touches a sharp feature (sharp valence > 0).
   bool onFeature(Vertex v) const { return sharpValence[v.idx] > 0; }
 };
+
+// The one check every stage makes before using features with a mesh: throws
+// gim::Error(InvalidArgument) "<stage>: features were computed for another mesh (E edges, V
+// vertices; mesh has E' edges, V' vertices)" unless the per-edge and per-vertex arrays match.
+inline void checkFeaturesMatch(const SurfaceMesh& mesh, const Features& f, const std::string& stage) {
+  if (f.sharp.size() == mesh.numEdges() && f.segmentOf.size() == mesh.numEdges() && f.isCorner.size() == mesh.numVertices() &&
+      f.sharpValence.size() == mesh.numVertices())
+    return;
+  throw Error(ErrorKind::InvalidArgument, stage + ": features were computed for another mesh (" + std::to_string(f.sharp.size()) +
+                                              " edges, " + std::to_string(f.isCorner.size()) + " vertices; mesh has " +
+                                              std::to_string(mesh.numEdges()) + " edges, " +
+                                              std::to_string(mesh.numVertices()) + " vertices)");
+}
 
 // Segments are chains of sharp edges that stop at corners, at chain ends (sharp valence 1) and
 // at boundary vertices; chains with none of these are `closed` loops. Open chains are listed

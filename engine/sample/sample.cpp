@@ -438,10 +438,7 @@ void checkInputs(const SurfaceMesh& mesh, const Features& features, const std::v
     fail("grid has " + std::to_string(grid.pass.size()) + " pass entries (" + std::to_string(n2) + " expected)");
   if (uv.size() != mesh.numVertices())
     fail(std::to_string(uv.size()) + " uv for " + std::to_string(mesh.numVertices()) + " vertices");
-  if (features.sharp.size() != mesh.numEdges() || features.sharpValence.size() != mesh.numVertices() ||
-      features.isCorner.size() != mesh.numVertices())
-    fail("features do not belong to the mesh (" + std::to_string(features.sharp.size()) + " edges flagged, " +
-         std::to_string(mesh.numEdges()) + " in the mesh)");
+  checkFeaturesMatch(mesh, features, "sampleGeometryImage");
 }
 
 }  // namespace

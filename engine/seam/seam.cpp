@@ -142,8 +142,7 @@ SeamLayout layoutSeams(const SurfaceMesh& input, const Features& features, const
     if (o >= input.numVertices())
       throw Error(ErrorKind::InvalidArgument, "seam layout: cut vertex copies input vertex " + std::to_string(o) +
                                                   " of " + std::to_string(input.numVertices()));
-  if (features.sharp.size() != input.numEdges())
-    throw Error(ErrorKind::InvalidArgument, "seam layout: features belong to another mesh");
+  checkFeaturesMatch(input, features, "seam layout");
   const auto loops = disk.boundaryLoops();
   if (loops.size() != 1 || disk.eulerCharacteristic() != 1 || disk.numComponents() != 1)
     throw Error(ErrorKind::Topology, "seam layout: the cut mesh is not a disk (" + std::to_string(loops.size()) +

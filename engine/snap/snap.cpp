@@ -442,8 +442,7 @@ SampleGrid alignGrid(const SurfaceMesh& mesh, const Features& features, const st
   if (uv.size() != mesh.numVertices())
     throw Error(ErrorKind::InvalidArgument, "alignGrid: " + std::to_string(uv.size()) + " uv for " +
                                                 std::to_string(mesh.numVertices()) + " vertices");
-  if (features.sharp.size() != mesh.numEdges() || features.isCorner.size() != mesh.numVertices())
-    throw Error(ErrorKind::InvalidArgument, "alignGrid: features belong to another mesh");
+  checkFeaturesMatch(mesh, features, "alignGrid");
   if (options.pass2 && !options.pass1) throw Error(ErrorKind::InvalidArgument, "alignGrid: edge pass 2 requires pass 1");
   for (size_t v = 0; v < uv.size(); ++v)
     if (!std::isfinite(uv[v].x) || !std::isfinite(uv[v].y))
@@ -459,7 +458,8 @@ SampleGrid alignGrid(const SurfaceMesh& mesh, const Features& features, const st
 
 size_t countUncapturedCrossings(const SurfaceMesh& mesh, const Features& features, const std::vector<Vec2>& uv,
                                 const SampleGrid& grid, double tolerance) {
-  if (uv.size() != mesh.numVertices() || features.sharp.size() != mesh.numEdges() || grid.n < 2 ||
+  checkFeaturesMatch(mesh, features, "countUncapturedCrossings");
+  if (uv.size() != mesh.numVertices() || grid.n < 2 ||
       grid.uv.size() != size_t(grid.n) * size_t(grid.n))
     throw Error(ErrorKind::InvalidArgument, "countUncapturedCrossings: mismatched mesh, uv, features or grid");
   const double reach = gridReach(grid);
