@@ -7,12 +7,18 @@
 
 layout(location = 0) out vec3 worldPosition;
 layout(location = 1) out vec3 worldNormal;
+layout(location = 2) out vec2 texcoord;
 
 void main() {
   uint id = uint(gl_VertexIndex);
   uint octant = deviceIdOctant(id, pc.idXBits);
   ivec2 p = ivec2(deviceIdX(id, pc.idXBits), deviceIdY(id, pc.idXBits));
-  worldPosition = texelFetch(positionImage, p, 0).xyz;
-  worldNormal = texelFetch(normalImage, ivec3(p, int(octant)), 0).xyz;
-  gl_Position = pc.viewProj * vec4(worldPosition, 1.0);
+  worldPosition = toWorld(texelFetch(positionImage, p, 0).xyz);
+  worldNormal = normalToWorld(texelFetch(normalImage, ivec3(p, int(octant)), 0).xyz);
+  // Pixel (x, y) lies at (x, y) / (n - 1) of the chart's domain; the base colour image covers
+  // the domain with texel centres at i / (size - 1) (gimage/scene.h Rgba8Image).
+  vec2 domain = vec2(p) / float(pc.n - 1u);
+  vec2 size = vec2(textureSize(baseColorImage, 0));
+  texcoord = (domain * (size - 1.0) + 0.5) / size;
+  gl_Position = frame.viewProj * vec4(worldPosition, 1.0);
 }

@@ -5,10 +5,10 @@
 // remesher. The octant is the first one of its pixel holding a bit-identical normal, so corners
 // that share a vertex in remesh() share an id here, and post-transform vertex reuse sees the
 // same vertices as for remesh()'s mesh (read back, the id is remesh()'s vertexOctantId).
-layout(std430, set = 0, binding = 3) buffer QuadInfo { uint quadInfo[]; };    // (offset in row << 2) | keep mask
-layout(std430, set = 0, binding = 4) buffer RowInfo { uint rowInfo[]; };      // row count, then row offset
-layout(std430, set = 0, binding = 5) buffer Stream { uint stream[]; };
-layout(std430, set = 0, binding = 6) buffer Indirect {
+layout(std430, set = GIM_SET_CHART, binding = GIM_BINDING_QUAD_INFO) buffer QuadInfo { uint quadInfo[]; };    // (offset in row << 2) | keep mask
+layout(std430, set = GIM_SET_CHART, binding = GIM_BINDING_ROW_INFO) buffer RowInfo { uint rowInfo[]; };      // row count, then row offset
+layout(std430, set = GIM_SET_CHART, binding = GIM_BINDING_STREAM) buffer Stream { uint stream[]; };
+layout(std430, set = GIM_SET_CHART, binding = GIM_BINDING_INDIRECT) buffer Indirect {
   uint indexCount; uint instanceCount; uint firstIndex; int vertexOffset; uint firstInstance;
 } draw;                                                                        // VkDrawIndexedIndirectCommand
-layout(std430, set = 0, binding = 7) buffer FirstOctant { uint firstOctant[]; };  // per pixel: octant k -> bits 3k..3k+2
+layout(std430, set = GIM_SET_CHART, binding = GIM_BINDING_FIRST_OCTANT) buffer FirstOctant { uint firstOctant[]; };  // per pixel: octant k -> bits 3k..3k+2

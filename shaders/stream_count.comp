@@ -5,7 +5,7 @@
 // triangles are kept.
 #include "gim_bindings.glsl"
 #include "stream.glsl"
-layout(local_size_x = 8, local_size_y = 8) in;
+layout(local_size_x = GIM_GROUP_2D, local_size_y = GIM_GROUP_2D) in;
 
 bool samePosition(ivec2 a, ivec2 b) {
   return floatBitsToUint(texelFetch(positionImage, a, 0).xyz) == floatBitsToUint(texelFetch(positionImage, b, 0).xyz);

@@ -3,7 +3,7 @@
 // Pass 4, one invocation per quad: writes the vertex ids of its kept triangles.
 #include "gim_bindings.glsl"
 #include "stream.glsl"
-layout(local_size_x = 8, local_size_y = 8) in;
+layout(local_size_x = GIM_GROUP_2D, local_size_y = GIM_GROUP_2D) in;
 
 void main() {
   uint q = pc.n - 1u;

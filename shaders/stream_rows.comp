@@ -3,7 +3,7 @@
 // Pass 2, one invocation per quad row: exclusive prefix sum of kept triangles along the row.
 #include "gim_bindings.glsl"
 #include "stream.glsl"
-layout(local_size_x = 64) in;
+layout(local_size_x = GIM_GROUP_ROWS) in;
 
 void main() {
   uint q = pc.n - 1u;

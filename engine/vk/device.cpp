@@ -108,7 +108,7 @@ void pinVulkanLibraries() {}
 }  // namespace
 
 void createDevice(Device& device, const DeviceOptions& options) {
-  device = Device{};
+  if (device.instance) throw Error(ErrorKind::InvalidArgument, "createDevice: device already created");
   device.log = std::make_unique<ValidationLog>();
 
   if (options.validation && !hasLayer(kValidationLayer))
@@ -140,17 +140,22 @@ void createDevice(Device& device, const DeviceOptions& options) {
     instanceInfo.ppEnabledExtensionNames = &extension;
     instanceInfo.pNext = &messengerInfo;  // also reports instance creation and destruction
   }
-  VkResult result = vkCreateInstance(&instanceInfo, nullptr, &device.instance);
+  // Created into locals: a failed vkCreate* leaves its output undefined.
+  VkInstance instance = VK_NULL_HANDLE;
+  VkResult result = vkCreateInstance(&instanceInfo, nullptr, &instance);
   if (result == VK_ERROR_INCOMPATIBLE_DRIVER)
     throw Error(ErrorKind::Vulkan, "no Vulkan driver found (vkCreateInstance failed: VK_ERROR_INCOMPATIBLE_DRIVER)");
   VK_CHECK(result);
+  device.instance = instance;
 
-  try {
+  {
     if (options.validation) {
       auto create = reinterpret_cast<PFN_vkCreateDebugUtilsMessengerEXT>(
           vkGetInstanceProcAddr(device.instance, "vkCreateDebugUtilsMessengerEXT"));
       if (!create) throw Error(ErrorKind::Vulkan, "vkCreateDebugUtilsMessengerEXT is not available");
-      VK_CHECK(create(device.instance, &messengerInfo, nullptr, &device.messenger));
+      VkDebugUtilsMessengerEXT messenger = VK_NULL_HANDLE;
+      VK_CHECK(create(device.instance, &messengerInfo, nullptr, &messenger));
+      device.messenger = messenger;
     }
 
     uint32_t count = 0;
@@ -198,21 +203,23 @@ void createDevice(Device& device, const DeviceOptions& options) {
     VkPhysicalDeviceFeatures features{};
     features.fillModeNonSolid = available.fillModeNonSolid;
     features.fullDrawIndexUint32 = available.fullDrawIndexUint32;
+    features.pipelineStatisticsQuery = available.pipelineStatisticsQuery;
+    device.pipelineStatistics = available.pipelineStatisticsQuery;
     VkDeviceCreateInfo deviceInfo{};
     deviceInfo.sType = VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO;
     deviceInfo.queueCreateInfoCount = 1;
     deviceInfo.pQueueCreateInfos = &queueInfo;
     deviceInfo.pEnabledFeatures = &features;
-    VK_CHECK(vkCreateDevice(device.physical, &deviceInfo, nullptr, &device.device));
+    VkDevice created = VK_NULL_HANDLE;
+    VK_CHECK(vkCreateDevice(device.physical, &deviceInfo, nullptr, &created));
+    device.device = created;
     vkGetDeviceQueue(device.device, device.queueFamily, 0, &device.queue);
     pinVulkanLibraries();
-  } catch (...) {
-    destroyDevice(device);
-    throw;
   }
 }
 
-void destroyDevice(Device& device) {
+Device::~Device() {
+  Device& device = *this;
   if (device.device) vkDestroyDevice(device.device, nullptr);
   if (device.messenger) {
     auto destroy = reinterpret_cast<PFN_vkDestroyDebugUtilsMessengerEXT>(

@@ -23,7 +23,14 @@ struct ValidationLog {
   std::vector<std::string> messages;  // the first few
 };
 
+// Owns the instance, the debug messenger and the device, destroyed in reverse order (after
+// every object made from them: owners of those objects must go first).
 struct Device {
+  Device() = default;
+  Device(const Device&) = delete;
+  Device& operator=(const Device&) = delete;
+  ~Device();
+
   VkInstance instance = VK_NULL_HANDLE;
   VkDebugUtilsMessengerEXT messenger = VK_NULL_HANDLE;
   VkPhysicalDevice physical = VK_NULL_HANDLE;
@@ -35,11 +42,12 @@ struct Device {
   bool fillModeNonSolid = false;
   uint32_t timestampValidBits = 0;
   uint32_t maxIndexValue = 0;  // largest index value of an indexed draw (fullDrawIndexUint32 enabled where offered)
+  bool pipelineStatistics = false;  // pipelineStatisticsQuery (enabled where offered)
   std::unique_ptr<ValidationLog> log;
 };
 
-// Throws gim::Error(Vulkan) when there is no Vulkan driver or no usable device.
+// Fills an empty `device`. Throws gim::Error(Vulkan) when there is no Vulkan driver or no usable
+// device; what was created by then is destroyed with `device`.
 void createDevice(Device& device, const DeviceOptions& options);
-void destroyDevice(Device& device);
 
 }  // namespace gim::vk

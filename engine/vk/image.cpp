@@ -46,9 +46,14 @@ void writePng(const std::string& path, const Image& image) {
     if (!out->open(temp.string(), spec) || !out->write_image(OIIO::TypeDesc::UINT8, image.rgba.data()) ||
         !out->close()) {
       std::string message = out->geterror();
+      message = message.substr(0, message.find('\n'));
+      // The temporary is ours, not the caller's: messages name the path as given.
+      for (const std::string& name : {temp.string(), temp.filename().string()})
+        for (size_t at = message.find(name); at != std::string::npos; at = message.find(name, at + path.size()))
+          message.replace(at, name.size(), path);
       std::error_code ignored;
       std::filesystem::remove(temp, ignored);
-      throw Error(ErrorKind::Io, path + ": cannot write PNG" + (message.empty() ? "" : ": " + message.substr(0, message.find('\n'))));
+      throw Error(ErrorKind::Io, path + ": cannot write PNG" + (message.empty() ? "" : ": " + message));
     }
   }
   std::error_code error;

@@ -1,6 +1,12 @@
 #pragma once
 // Headless Vulkan renderer for geometry images (paper §3.3 on the GPU) and ordinary meshes.
 //
+// Upload once, draw many: uploadChart() puts a geometry image (and its base colour image) on
+// the device and builds its triangle stream there, once; uploadMesh() does the same for a
+// conventional mesh; render() draws a list of (handle, model matrix, base colour factor) in
+// one frame. renderScene() does all three for a gim::Scene. The older one-call functions
+// (renderGeometryImage, renderMesh, triangleStream, drawTimes) upload, draw and release.
+//
 // Image-driven path: a compute pass reads the flags, position and normal images and writes the
 // triangle stream, 3 vertex ids per triangle, id = (pixel << kOctantBits) | octant
 // (gim_conventions.h), in quad order (row-major over quads, t0 then t1) with degenerate
@@ -9,23 +15,35 @@
 // vertexOctantId of the corner's vertex. A prefix sum (per row, then over rows) keeps the
 // order; the same pass writes the VkDrawIndexedIndirectCommand. The stream is the index buffer
 // of that draw (vertex reuse as for remesh()'s mesh; on the device the ids are laid out for
-// lavapipe's vertex cache, see renderer.cpp idXBits); the vertex shader fetches position and
+// lavapipe's vertex cache, see uploads.cpp idXBits); the vertex shader fetches position and
 // octant normal from the images by gl_VertexIndex; there are no vertex buffers.
 // Conventional path: a RenderMesh from vertex and index buffers, same pipeline state and
 // fragment shader.
 //
+// Per draw: world = model * p, normals by the inverse transpose of model's upper 3x3. There is
+// no face culling and shading is two-sided, so mirrored instances (det < 0) look right without
+// a winding flip. Colour (lit and flat shading) = baseColorFactor * base colour image * light;
+// the base colour image of a chart covers its domain [0,1]^2 with texel centres at
+// i / (size - 1) (gimage/scene.h Rgba8Image): pixel (x, y) of an n x n chart reads it at
+// (x, y) / (n - 1); a mesh texture is read at RenderMesh::texcoords (0 and 1 at the image's
+// edges). Both: row 0 at v = 0, linear filter, clamp to edge, bytes taken as UNORM.
+//
 // Output: RGBA8 UNORM, no sRGB encoding (bytes = round(255 * shader colour)), rows top to
 // bottom, cleared to an opaque background, depth D32. All failures throw gim::Error(Vulkan)
-// (no driver or device, failed calls), gim::Error(InvalidArgument) (bad input sizes).
+// (no driver or device, failed calls), gim::Error(InvalidArgument) (bad input sizes, unknown
+// handles, non-finite camera, matrices or positions).
 #include <array>
 #include <cstdint>
 #include <memory>
+#include <span>
 #include <string>
+#include <variant>
 #include <vector>
 
 #include <glm/glm.hpp>
 
 #include "gimage/gimage.h"
+#include "gimage/scene.h"
 
 namespace gim::vk {
 
@@ -40,10 +58,24 @@ struct Camera {
 inline constexpr float kDefaultAzimuthDeg = -60.0f;
 inline constexpr float kDefaultElevationDeg = 35.0f;
 
-// Looks at the centre of `bounds` from azimuth (about +z, from +x towards +y) and elevation
-// (above the xy plane) in degrees; `distance` <= 0 fits the bounding sphere in the view.
-Camera frame(const std::array<glm::vec3, 2>& bounds, float azimuthDeg = kDefaultAzimuthDeg,
-             float elevationDeg = kDefaultElevationDeg, float distance = 0.0f);
+// The world's up axis for framing: Z (OBJ/OFF/PLY, gim's own scenes) or Y (glTF), or X.
+enum class UpAxis { X = 0, Y = 1, Z = 2 };
+// Scene::upAxis as an UpAxis (0, 1, 2; anything else is refused with InvalidArgument).
+UpAxis upAxisOf(const Scene& scene);
+
+// Looks at the centre of `bounds` from azimuth and elevation in degrees; `distance` <= 0 fits
+// the bounding sphere in the view. Elevation is above the plane normal to `up`; azimuth turns
+// about `up` in the right-handed frame (e1, e2, up): Z: (+x, +y), Y: (+x, -z) (a y-up scene
+// turned z-up by +90 degrees about x frames as that z-up scene does), X: (+y, +z).
+// Looking along `up` (|elevation| near 90), the view's up is e2. Throws
+// gim::Error(InvalidArgument) for bounds or angles that are not finite or a box too large to
+// frame in floats.
+Camera frame(const Bounds& bounds, float azimuthDeg = kDefaultAzimuthDeg, float elevationDeg = kDefaultElevationDeg,
+             float distance = 0.0f, UpAxis up = UpAxis::Z);
+
+// "" when the camera can be rendered (finite; eye != target; up not along the view; field of
+// view in (0, 180); 0 < zNear < zFar), else the problem in a few words.
+std::string cameraProblem(const Camera& camera);
 
 enum class Shading { Lit, Normals, Flat };
 
@@ -64,6 +96,27 @@ struct RendererOptions {
   bool preferDiscrete = true;
 };
 
+// Handles of uploaded charts and meshes; valid until released or the renderer is destroyed.
+struct ChartHandle {
+  uint32_t id = 0;
+  bool operator==(const ChartHandle&) const = default;
+};
+struct MeshHandle {
+  uint32_t id = 0;
+  bool operator==(const MeshHandle&) const = default;
+};
+
+// The base colour of the one-call functions (renderGeometryImage, renderMesh without texture,
+// drawTimes): a light warm grey.
+inline constexpr glm::vec4 kDefaultBaseColor{0.80f, 0.78f, 0.74f, 1.0f};
+
+// One draw of a frame: an uploaded chart (image-driven) or mesh (conventional).
+struct Draw {
+  std::variant<ChartHandle, MeshHandle> what;
+  glm::mat4 model{1.0f};             // finite, affine (last row 0 0 0 1), invertible
+  glm::vec4 baseColorFactor{1.0f};   // rgb multiplies the base colour image; alpha unused
+};
+
 class Renderer {
 public:
   explicit Renderer(const RendererOptions& options = {});
@@ -71,13 +124,32 @@ public:
   Renderer(const Renderer&) = delete;
   Renderer& operator=(const Renderer&) = delete;
 
+  // Uploads `image` (and `baseColor`, nullable: none = white) and builds its triangle stream.
+  // Throws gim::Error(InvalidArgument) for a malformed image (sizes, a non-finite position) or
+  // base colour image, gim::Error(Resource) where the largest vertex id exceeds the device's
+  // index range (not on lavapipe or any device with fullDrawIndexUint32).
+  ChartHandle uploadChart(const GeometryImage& image, const Rgba8Image* baseColor = nullptr);
+  // Uploads `mesh` (and `texture`, nullable, sampled at mesh.texcoords, which it then needs).
+  MeshHandle uploadMesh(const RenderMesh& mesh, const Rgba8Image* texture = nullptr);
+  // Frees the device resources; an unknown handle throws gim::Error(InvalidArgument).
+  void release(ChartHandle chart);
+  void release(MeshHandle mesh);
+  // Uploaded and not released.
+  size_t chartCount() const;
+  size_t meshCount() const;
+
+  // One frame of `draws` in order (all fills, then all wireframe overlays when asked).
+  Image render(std::span<const Draw> draws, const Camera& camera, const RenderOptions& options);
+
+  // One call each: upload, render with kDefaultBaseColor (factor 1 when `texture` is given),
+  // release.
   Image renderGeometryImage(const GeometryImage& image, const Camera& camera, const RenderOptions& options);
   Image renderMesh(const RenderMesh& mesh, const Camera& camera, const RenderOptions& options);
+  Image renderMesh(const RenderMesh& mesh, const Rgba8Image* texture, const Camera& camera, const RenderOptions& options);
 
-  // Runs only the compute pass and reads the stream back: 3 ids per kept triangle, in the order
-  // documented above. Throws gim::Error(Resource) where the largest id exceeds the device's
-  // index range (not on lavapipe or any device with fullDrawIndexUint32).
+  // The triangle stream read back: 3 ids per kept triangle, in the order documented above.
   std::vector<uint32_t> triangleStream(const GeometryImage& image);
+  std::vector<uint32_t> triangleStream(ChartHandle chart);
 
   // For benchmarks: draws `image` image-driven and `mesh` conventionally, `frames` frames each,
   // alternating frame by frame (image-driven first) so that load from other processes hits
@@ -85,9 +157,12 @@ public:
   // them) and the wall time of the whole frame (recording, one submit of a render pass, waited
   // for). A CPU device such as lavapipe may rasterize after the second timestamp, so the wall
   // time is the one to compare there. The stream is computed once before the frames;
-  // streamGpuMs is that compute pass.
+  // streamGpuMs is that compute pass. `primitives`: input-assembly primitives per frame
+  // (pipeline statistics query), the triangles each path drew; empty where the device lacks
+  // pipelineStatisticsQuery.
   struct PathTimes {
     std::vector<double> gpuMs, wallMs;
+    std::vector<uint64_t> primitives;
   };
   struct DrawTimes {
     PathTimes image, mesh;
@@ -104,6 +179,28 @@ public:
 private:
   std::unique_ptr<Impl> impl_;
 };
+
+// The charts of a scene on the device and the draw list of its instances: one Draw per
+// instance x chart of its mesh, model = the instance's world matrix, factor = the chart's
+// material's baseColorFactor, base colour image = Chart::baseColor (none when empty). Uploads
+// each chart once, however many instances use it; releases the charts when destroyed.
+// Throws gim::Error(InvalidArgument) for a scene whose Scene::structureProblem() is not "".
+class SceneUpload {
+public:
+  SceneUpload(Renderer& renderer, const Scene& scene);
+  ~SceneUpload();
+  SceneUpload(const SceneUpload&) = delete;
+  SceneUpload& operator=(const SceneUpload&) = delete;
+  std::span<const Draw> draws() const { return draws_; }
+
+private:
+  Renderer& renderer_;
+  std::vector<ChartHandle> charts_;
+  std::vector<Draw> draws_;
+};
+
+// SceneUpload, one render(), release.
+Image renderScene(Renderer& renderer, const Scene& scene, const Camera& camera, const RenderOptions& options);
 
 struct ImageDiff {
   int maxAbsDiff = 0;  // over all RGBA channels

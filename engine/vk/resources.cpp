@@ -15,54 +15,45 @@ uint32_t findMemoryType(const Device& device, uint32_t typeBits, VkMemoryPropert
   throw Error(ErrorKind::Vulkan, "no Vulkan memory type with properties " + std::to_string(wanted));
 }
 
-VkDeviceMemory allocate(const Device& device, const VkMemoryRequirements& requirements, VkMemoryPropertyFlags wanted) {
+void allocate(const Device& device, const VkMemoryRequirements& requirements, VkMemoryPropertyFlags wanted,
+              Owned<VkDeviceMemory, vkFreeMemory>& memory) {
   VkMemoryAllocateInfo info{};
   info.sType = VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO;
   info.allocationSize = requirements.size;
   info.memoryTypeIndex = findMemoryType(device, requirements.memoryTypeBits, wanted);
-  VkDeviceMemory memory = VK_NULL_HANDLE;
-  VkResult result = vkAllocateMemory(device.device, &info, nullptr, &memory);
+  VkDeviceMemory allocated = VK_NULL_HANDLE;
+  VkResult result = vkAllocateMemory(device.device, &info, nullptr, &allocated);
   if (result == VK_ERROR_OUT_OF_DEVICE_MEMORY || result == VK_ERROR_OUT_OF_HOST_MEMORY)
     throw Error(ErrorKind::Resource, "vkAllocateMemory failed: " + std::string(resultName(result)) + " (" +
                                          std::to_string(requirements.size) + " bytes)");
   VK_CHECK(result);
-  return memory;
+  memory.adopt(device.device, allocated);
 }
 
 }  // namespace
 
-void createBuffer(Buffer& buffer, const Device& device, VkDeviceSize size, VkBufferUsageFlags usage, bool hostVisible) {
-  buffer = Buffer{};
+Buffer createBuffer(const Device& device, VkDeviceSize size, VkBufferUsageFlags usage, bool hostVisible) {
+  Buffer buffer;
   VkBufferCreateInfo info{};
   info.sType = VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO;
   info.size = size;
   info.usage = usage;
   info.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
-  VK_CHECK(vkCreateBuffer(device.device, &info, nullptr, &buffer.buffer));
+  VK_CREATE(buffer.buffer, device.device, vkCreateBuffer, device.device, &info, nullptr);
   buffer.size = size;
-  try {
-    VkMemoryRequirements requirements;
-    vkGetBufferMemoryRequirements(device.device, buffer.buffer, &requirements);
-    VkMemoryPropertyFlags wanted = hostVisible ? VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT
-                                               : VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT;
-    buffer.memory = allocate(device, requirements, wanted);
-    VK_CHECK(vkBindBufferMemory(device.device, buffer.buffer, buffer.memory, 0));
-    if (hostVisible) VK_CHECK(vkMapMemory(device.device, buffer.memory, 0, size, 0, &buffer.data));
-  } catch (...) {
-    destroyBuffer(buffer, device.device);
-    throw;
-  }
+  VkMemoryRequirements requirements;
+  vkGetBufferMemoryRequirements(device.device, buffer.buffer, &requirements);
+  const VkMemoryPropertyFlags wanted = hostVisible ? VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT
+                                                   : VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT;
+  allocate(device, requirements, wanted, buffer.memory);
+  VK_CHECK(vkBindBufferMemory(device.device, buffer.buffer, buffer.memory, 0));
+  if (hostVisible) VK_CHECK(vkMapMemory(device.device, buffer.memory, 0, size, 0, &buffer.data));
+  return buffer;
 }
 
-void destroyBuffer(Buffer& buffer, VkDevice device) {
-  if (buffer.memory) vkFreeMemory(device, buffer.memory, nullptr);  // unmaps implicitly
-  if (buffer.buffer) vkDestroyBuffer(device, buffer.buffer, nullptr);
-  buffer = Buffer{};
-}
-
-void createTexture(Texture& texture, const Device& device, uint32_t width, uint32_t height, uint32_t layers,
-                   VkFormat format, VkImageUsageFlags usage, VkImageAspectFlags aspect) {
-  texture = Texture{};
+Texture createTexture(const Device& device, uint32_t width, uint32_t height, uint32_t layers, VkFormat format,
+                      VkImageUsageFlags usage, VkImageAspectFlags aspect) {
+  Texture texture;
   VkImageCreateInfo info{};
   info.sType = VK_STRUCTURE_TYPE_IMAGE_CREATE_INFO;
   info.imageType = VK_IMAGE_TYPE_2D;
@@ -74,67 +65,47 @@ void createTexture(Texture& texture, const Device& device, uint32_t width, uint3
   info.tiling = VK_IMAGE_TILING_OPTIMAL;
   info.usage = usage;
   info.initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
-  VK_CHECK(vkCreateImage(device.device, &info, nullptr, &texture.image));
+  VK_CREATE(texture.image, device.device, vkCreateImage, device.device, &info, nullptr);
   texture.format = format;
   texture.width = width;
   texture.height = height;
   texture.layers = layers;
-  try {
-    VkMemoryRequirements requirements;
-    vkGetImageMemoryRequirements(device.device, texture.image, &requirements);
-    texture.memory = allocate(device, requirements, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
-    VK_CHECK(vkBindImageMemory(device.device, texture.image, texture.memory, 0));
-    VkImageViewCreateInfo view{};
-    view.sType = VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO;
-    view.image = texture.image;
-    view.viewType = layers == 1 ? VK_IMAGE_VIEW_TYPE_2D : VK_IMAGE_VIEW_TYPE_2D_ARRAY;
-    view.format = format;
-    view.subresourceRange = {aspect, 0, 1, 0, layers};
-    VK_CHECK(vkCreateImageView(device.device, &view, nullptr, &texture.view));
-  } catch (...) {
-    destroyTexture(texture, device.device);
-    throw;
-  }
+  VkMemoryRequirements requirements;
+  vkGetImageMemoryRequirements(device.device, texture.image, &requirements);
+  allocate(device, requirements, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT, texture.memory);
+  VK_CHECK(vkBindImageMemory(device.device, texture.image, texture.memory, 0));
+  VkImageViewCreateInfo view{};
+  view.sType = VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO;
+  view.image = texture.image;
+  view.viewType = layers == 1 ? VK_IMAGE_VIEW_TYPE_2D : VK_IMAGE_VIEW_TYPE_2D_ARRAY;
+  view.format = format;
+  view.subresourceRange = {aspect, 0, 1, 0, layers};
+  VK_CREATE(texture.view, device.device, vkCreateImageView, device.device, &view, nullptr);
+  return texture;
 }
 
-void destroyTexture(Texture& texture, VkDevice device) {
-  if (texture.view) vkDestroyImageView(device, texture.view, nullptr);
-  if (texture.image) vkDestroyImage(device, texture.image, nullptr);
-  if (texture.memory) vkFreeMemory(device, texture.memory, nullptr);
-  texture = Texture{};
-}
-
-void createCommands(Commands& commands, const Device& device) {
-  commands = Commands{};
-  try {
-    VkCommandPoolCreateInfo pool{};
-    pool.sType = VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO;
-    pool.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
-    pool.queueFamilyIndex = device.queueFamily;
-    VK_CHECK(vkCreateCommandPool(device.device, &pool, nullptr, &commands.pool));
-    VkCommandBufferAllocateInfo alloc{};
-    alloc.sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO;
-    alloc.commandPool = commands.pool;
-    alloc.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
-    alloc.commandBufferCount = 1;
-    VK_CHECK(vkAllocateCommandBuffers(device.device, &alloc, &commands.cmd));
-    VkFenceCreateInfo fence{};
-    fence.sType = VK_STRUCTURE_TYPE_FENCE_CREATE_INFO;
-    VK_CHECK(vkCreateFence(device.device, &fence, nullptr, &commands.fence));
-  } catch (...) {
-    destroyCommands(commands, device.device);
-    throw;
-  }
-}
-
-void destroyCommands(Commands& commands, VkDevice device) {
-  if (commands.fence) vkDestroyFence(device, commands.fence, nullptr);
-  if (commands.pool) vkDestroyCommandPool(device, commands.pool, nullptr);
-  commands = Commands{};
+Commands createCommands(const Device& device) {
+  Commands commands;
+  VkCommandPoolCreateInfo pool{};
+  pool.sType = VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO;
+  pool.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
+  pool.queueFamilyIndex = device.queueFamily;
+  VK_CREATE(commands.pool, device.device, vkCreateCommandPool, device.device, &pool, nullptr);
+  VkCommandBufferAllocateInfo alloc{};
+  alloc.sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO;
+  alloc.commandPool = commands.pool;
+  alloc.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
+  alloc.commandBufferCount = 1;
+  VK_CHECK(vkAllocateCommandBuffers(device.device, &alloc, &commands.cmd));
+  VkFenceCreateInfo fence{};
+  fence.sType = VK_STRUCTURE_TYPE_FENCE_CREATE_INFO;
+  VK_CREATE(commands.fence, device.device, vkCreateFence, device.device, &fence, nullptr);
+  return commands;
 }
 
 void beginCommands(const Commands& commands, VkDevice device) {
-  VK_CHECK(vkResetFences(device, 1, &commands.fence));
+  const VkFence fence = commands.fence;
+  VK_CHECK(vkResetFences(device, 1, &fence));
   VK_CHECK(vkResetCommandBuffer(commands.cmd, 0));
   VkCommandBufferBeginInfo begin{};
   begin.sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO;
@@ -148,8 +119,9 @@ void submitAndWait(const Commands& commands, const Device& device) {
   submit.sType = VK_STRUCTURE_TYPE_SUBMIT_INFO;
   submit.commandBufferCount = 1;
   submit.pCommandBuffers = &commands.cmd;
-  VK_CHECK(vkQueueSubmit(device.queue, 1, &submit, commands.fence));
-  VK_CHECK(vkWaitForFences(device.device, 1, &commands.fence, VK_TRUE, UINT64_MAX));
+  const VkFence fence = commands.fence;
+  VK_CHECK(vkQueueSubmit(device.queue, 1, &submit, fence));
+  VK_CHECK(vkWaitForFences(device.device, 1, &fence, VK_TRUE, UINT64_MAX));
 }
 
 void imageBarrier(VkCommandBuffer cmd, VkImage image, VkImageAspectFlags aspect, uint32_t layers, VkImageLayout from,
@@ -177,14 +149,16 @@ void memoryBarrier(VkCommandBuffer cmd, VkAccessFlags srcAccess, VkAccessFlags d
   vkCmdPipelineBarrier(cmd, srcStage, dstStage, 0, 1, &barrier, 0, nullptr, 0, nullptr);
 }
 
-void recordUpload(VkCommandBuffer cmd, const Texture& texture, const Buffer& staging, VkPipelineStageFlags readStages) {
+void recordUpload(VkCommandBuffer cmd, const Texture& texture, VkBuffer staging, VkDeviceSize offset,
+                  VkPipelineStageFlags readStages) {
   imageBarrier(cmd, texture.image, VK_IMAGE_ASPECT_COLOR_BIT, texture.layers, VK_IMAGE_LAYOUT_UNDEFINED,
                VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 0, VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT,
                VK_PIPELINE_STAGE_TRANSFER_BIT);
   VkBufferImageCopy region{};
+  region.bufferOffset = offset;
   region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, texture.layers};
   region.imageExtent = {texture.width, texture.height, 1};
-  vkCmdCopyBufferToImage(cmd, staging.buffer, texture.image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &region);
+  vkCmdCopyBufferToImage(cmd, staging, texture.image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &region);
   imageBarrier(cmd, texture.image, VK_IMAGE_ASPECT_COLOR_BIT, texture.layers, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
                VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, VK_ACCESS_TRANSFER_WRITE_BIT, VK_ACCESS_SHADER_READ_BIT,
                VK_PIPELINE_STAGE_TRANSFER_BIT, readStages);

@@ -25,14 +25,14 @@ Spirv spirv(Shader shader) {
   return {};
 }
 
-VkShaderModule createShaderModule(VkDevice device, Shader shader) {
+OwnedShaderModule createShaderModule(VkDevice device, Shader shader) {
   Spirv code = spirv(shader);
   VkShaderModuleCreateInfo info{};
   info.sType = VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO;
   info.codeSize = code.bytes;
   info.pCode = code.code;
-  VkShaderModule module = VK_NULL_HANDLE;
-  VK_CHECK(vkCreateShaderModule(device, &info, nullptr, &module));
+  OwnedShaderModule module;
+  VK_CREATE(module, device, vkCreateShaderModule, device, &info, nullptr);
   return module;
 }
 

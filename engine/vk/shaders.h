@@ -5,6 +5,8 @@
 
 #include <vulkan/vulkan.h>
 
+#include "vk/resources.h"
+
 namespace gim::vk {
 
 enum class Shader { StreamCount, StreamRows, StreamTotal, StreamEmit, ImageVert, MeshVert, ShadeFrag };
@@ -15,6 +17,6 @@ struct Spirv {
 };
 
 Spirv spirv(Shader shader);
-VkShaderModule createShaderModule(VkDevice device, Shader shader);
+OwnedShaderModule createShaderModule(VkDevice device, Shader shader);
 
 }  // namespace gim::vk

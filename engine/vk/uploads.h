@@ -1,0 +1,62 @@
+#pragma once
+// What the renderer keeps on the device per uploaded chart and per uploaded mesh, and the
+// uploads that make them. A chart's triangle stream and indexed indirect command are built by
+// the compute passes once, in the upload's submit; drawing reads them as they are.
+#include <cstdint>
+#include <vector>
+
+#include <vulkan/vulkan.h>
+
+#include "gimage/gimage.h"
+#include "gimage/scene.h"
+#include "vk/device.h"
+#include "vk/pipelines.h"
+#include "vk/resources.h"
+
+namespace gim::vk {
+
+struct UploadContext {
+  const Device& device;
+  const Commands& commands;
+  const Pipelines& pipelines;
+  const Texture& white;  // 1x1 white base colour, for charts and meshes without one
+};
+
+struct GpuChart {
+  uint32_t n = 0;
+  size_t maxTriangles = 0;
+  bool textured = false;  // has its own base colour image
+  Texture position, normal, flags, baseColor;
+  Buffer quadInfo, rowInfo, stream, indirect, firstOctant;
+  OwnedDescriptorPool pool;  // owns chartSet and colorSet
+  VkDescriptorSet chartSet = VK_NULL_HANDLE, colorSet = VK_NULL_HANDLE;
+};
+
+struct GpuMesh {
+  uint32_t indexCount = 0;
+  bool textured = false;
+  Buffer positions, normals, texcoords, indices;
+  Texture baseColor;
+  OwnedDescriptorPool pool;  // owns colorSet
+  VkDescriptorSet colorSet = VK_NULL_HANDLE;
+};
+
+// Bits of x in the device-side vertex ids (renderer.cpp explains the layout).
+uint32_t idXBits(uint32_t n);
+// Device-side id -> gim_conventions.h id ((pixel << kOctantBits) | octant).
+uint32_t fromDeviceId(uint32_t id, uint32_t n);
+
+// Throws gim::Error(InvalidArgument) for a malformed image or base colour image (sizes, a
+// non-finite position) and gim::Error(Resource) where the device's index range is too small.
+// With `queries`, timestamps 0 and 1 of it bracket the compute passes.
+GpuChart uploadChart(const UploadContext& context, const GeometryImage& image, const Rgba8Image* baseColor,
+                     VkQueryPool queries = VK_NULL_HANDLE);
+// `texture` needs mesh.texcoords (one per position).
+GpuMesh uploadMesh(const UploadContext& context, const RenderMesh& mesh, const Rgba8Image* texture);
+// An RGBA8 image as a sampled kBaseColorFormat texture, rows in order (row 0 at t = 0).
+Texture uploadColorImage(const UploadContext& context, const Rgba8Image& image, const char* what);
+
+// The stream's indirect command and ids read back (device-side ids, as in the index buffer).
+std::vector<uint32_t> readStream(const UploadContext& context, const GpuChart& chart);
+
+}  // namespace gim::vk

@@ -1,0 +1,39 @@
+// The interface between engine/vk/renderer.cpp and shaders/: descriptor sets and bindings,
+// shading modes, draw flags and workgroup sizes. Included by C++ and GLSL (plain #defines, so
+// the values also serve in GLSL layout qualifiers); the push constant block is in
+// gim_bindings.glsl, mirrored by renderer.cpp's Push (static_assert on its size and offsets).
+#ifndef GIM_LAYOUT_H
+#define GIM_LAYOUT_H
+
+// Set 0, one per renderer: the frame (camera and light), uniform buffer.
+#define GIM_SET_FRAME 0
+#define GIM_BINDING_FRAME 0
+// Set 1, one per chart: the geometry image and the triangle stream built from it.
+#define GIM_SET_CHART 1
+#define GIM_BINDING_POSITION 0      // sampler2D, RGBA32F, xyz = position
+#define GIM_BINDING_NORMAL 1        // sampler2DArray, RGBA32F, layer = octant
+#define GIM_BINDING_FLAGS 2         // usampler2D, R32_UINT, gim_conventions.h kFlag* bits
+#define GIM_BINDING_QUAD_INFO 3     // storage buffers of stream.glsl
+#define GIM_BINDING_ROW_INFO 4
+#define GIM_BINDING_STREAM 5
+#define GIM_BINDING_INDIRECT 6
+#define GIM_BINDING_FIRST_OCTANT 7
+#define GIM_CHART_IMAGES 3          // bindings 0..2 are images, 3..7 storage buffers
+#define GIM_CHART_BINDINGS 8
+// Set 2, one per chart or mesh: the base colour image (RGBA8 UNORM, linear, clamp to edge).
+#define GIM_SET_COLOR 2
+#define GIM_BINDING_BASE_COLOR 0
+
+// Push constant `mode`.
+#define GIM_MODE_LIT 0u
+#define GIM_MODE_NORMALS 1u
+#define GIM_MODE_FLAT 2u
+#define GIM_MODE_WIRE 3u
+// Push constant `flags`.
+#define GIM_DRAW_TEXTURED 1u        // multiply the base colour by the base colour image
+
+// Workgroup sizes of the stream passes: per pixel / quad (square groups), per quad row.
+#define GIM_GROUP_2D 8
+#define GIM_GROUP_ROWS 64
+
+#endif
