@@ -22,6 +22,7 @@ find_package(glm REQUIRED)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(TinyGLTF REQUIRED)
 find_package(OpenImageIO REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
 # Debian 12's OpenImageIO config names /usr/include/opencv4 even when OpenCV is not installed:
 # drop include directories that do not exist.
 get_target_property(_oiio_inc OpenImageIO::OpenImageIO INTERFACE_INCLUDE_DIRECTORIES)
@@ -87,11 +88,11 @@ gim_module(repair   DEPS gim_mesh)                       # polygon-soup repair, 
 # the module itself does not use it).
 find_package(CGAL REQUIRED)
 # gim_module(attrib   DEPS gim_param gim_eval gim_gimage) # base-colour attribute images
-# gim_module(export   DEPS gim_remesh gim_io OpenImageIO::OpenImageIO)  # scene -> glTF 2.0
+gim_module(export   DEPS gim_remesh gim_io OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json)  # scene -> glTF 2.0
 # gim_module(scenebake DEPS gim_bake gim_repair gim_attrib gim_io)      # input scene -> Scene
 
 add_library(gim_engine INTERFACE)
-target_link_libraries(gim_engine INTERFACE gim_gimage gim_scenes gim_io gim_features gim_param gim_snap gim_sample gim_format gim_remesh gim_eval gim_cut gim_seam gim_bake)
+target_link_libraries(gim_engine INTERFACE gim_gimage gim_scenes gim_io gim_features gim_param gim_snap gim_sample gim_format gim_remesh gim_eval gim_cut gim_seam gim_bake gim_export)
 
 if(GIM_BUILD_VULKAN AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cmake/vulkan.cmake)
   include(cmake/vulkan.cmake)   # defines gim_vk (renderer + embedded SPIR-V)

@@ -29,6 +29,23 @@ gim_test(remesh   DEPS gim_remesh gim_sample gim_eval gim_scenes)
 gim_test(eval     DEPS gim_eval gim_scenes gim_io)
 gim_test(pipeline DEPS gim_engine)
 gim_test(repair   DEPS gim_repair gim_scenes CGAL::CGAL)
+gim_test(export   DEPS gim_export gim_scenes gim_bake gim_remesh)
+# The Khronos glTF validator (tools/install-gltf-validator.sh) on a scene written by test_export;
+# skipped (77) when Node.js or the validator is not installed.
+if(TARGET test_export)
+  add_test(NAME "export: write the validator's scene"
+           COMMAND test_export "--test-case=writes the scene for the glTF validator into the build folder")
+  set_tests_properties("export: write the validator's scene" PROPERTIES FIXTURES_SETUP gim_export_glb)
+  find_program(GIM_NODE node)
+  if(GIM_NODE)
+    add_test(NAME "export: glTF validator"
+             COMMAND ${GIM_NODE} ${PROJECT_SOURCE_DIR}/tools/gltf-validate.mjs
+                     ${PROJECT_BINARY_DIR}/export/validator_scene.glb ${PROJECT_BINARY_DIR}/export/validator_large.glb)
+  else()
+    add_test(NAME "export: glTF validator" COMMAND sh -c "echo 'node not found: skipped'; exit 77")
+  endif()
+  set_tests_properties("export: glTF validator" PROPERTIES FIXTURES_REQUIRED gim_export_glb SKIP_RETURN_CODE 77)
+endif()
 if(TARGET gim_vk)
   gim_test(vk DEPS gim_vk gim_engine)
 endif()

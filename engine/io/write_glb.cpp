@@ -5,6 +5,7 @@
 #include <cstring>
 #include <string>
 
+#include "io/glb.h"
 #include "io/soup.h"
 
 namespace gim::io {
@@ -69,21 +70,30 @@ std::string encodeGlb(const RenderMesh& mesh) {
             ",\"target\":34962},";
   json += "{\"buffer\":0,\"byteOffset\":" + std::to_string(indexOffset) + ",\"byteLength\":" + std::to_string(4 * m) +
           ",\"target\":34963}],\"buffers\":[{\"byteLength\":" + std::to_string(bin.size()) + "}]}";
-  while (json.size() % 4) json += ' ';
-  while (bin.size() % 4) bin += '\0';
-
-  std::string out;
-  out.reserve(28 + json.size() + bin.size());
-  out += "glTF";
-  appendU32(out, 2);
-  appendU32(out, uint32_t(12 + 8 + json.size() + 8 + bin.size()));
-  appendU32(out, uint32_t(json.size()));
-  appendU32(out, 0x4E4F534Au);  // "JSON"
-  out += json;
-  appendU32(out, uint32_t(bin.size()));
-  appendU32(out, 0x004E4942u);  // "BIN\0"
-  out += bin;
-  return out;
+  return glbContainer(std::move(json), std::move(bin));
 }
 
 }  // namespace gim::io
+
+namespace gim {
+
+std::string glbContainer(std::string json, std::string bin) {
+  while (json.size() % 4) json += ' ';
+  while (bin.size() % 4) bin += '\0';
+  std::string out;
+  out.reserve(28 + json.size() + bin.size());
+  out += "glTF";
+  io::appendU32(out, 2);
+  io::appendU32(out, uint32_t(12 + 8 + json.size() + (bin.empty() ? 0 : 8 + bin.size())));
+  io::appendU32(out, uint32_t(json.size()));
+  io::appendU32(out, 0x4E4F534Au);  // "JSON"
+  out += json;
+  if (!bin.empty()) {
+    io::appendU32(out, uint32_t(bin.size()));
+    io::appendU32(out, 0x004E4942u);  // "BIN\0"
+    out += bin;
+  }
+  return out;
+}
+
+}  // namespace gim
