@@ -1,0 +1,306 @@
+// Scene baking: repair, a chart per component, instancing, materials, normals as sharp-edge
+// intent, the sample budget, base colour. Scenes are generated in code; the Khronos sample
+// models in ../shared/data are used when present (skipped, and reported so, otherwise).
+#include <doctest/doctest.h>
+
+#include <filesystem>
+#include <set>
+
+#include "core/error.h"
+#include "io/input_scene.h"
+#include "scenebake/scenebake.h"
+#include "scenes/scenes.h"
+#include "scenes/solids.h"
+
+using namespace gim;
+
+namespace {
+
+InputPrimitive primitiveOf(const SurfaceMesh& mesh, const glm::dvec3& offset = glm::dvec3(0)) {
+  InputPrimitive p;
+  p.label = "generated";
+  for (const Vec3& q : mesh.positions()) p.points.push_back(q + offset);
+  for (uint32_t f = 0; f < mesh.numFaces(); ++f) {
+    const auto v = mesh.vertices(Face(f));
+    p.triangles.push_back({v[0].idx, v[1].idx, v[2].idx});
+  }
+  return p;
+}
+
+// Appends `b` to `a` (a soup of several components in one primitive).
+void append(InputPrimitive& a, const InputPrimitive& b) {
+  const uint32_t base = uint32_t(a.points.size());
+  a.points.insert(a.points.end(), b.points.begin(), b.points.end());
+  for (Triangle t : b.triangles) a.triangles.push_back({t[0] + base, t[1] + base, t[2] + base});
+}
+
+InputScene oneNodeScene(std::vector<InputPrimitive> prims) {
+  InputScene s;
+  s.source = "generated";
+  s.meshes.push_back(InputMesh{"mesh", std::move(prims)});
+  Node n;
+  n.name = "root";
+  n.mesh = 0;
+  s.nodes.push_back(n);
+  s.roots.push_back(0);
+  return s;
+}
+
+// An axis-aligned unit cube with every face its own 4 points and face normals (glTF style).
+InputPrimitive splitNormalCube() {
+  InputPrimitive p;
+  p.label = "cube";
+  const glm::dvec3 axes[3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+  for (int a = 0; a < 3; ++a)
+    for (int sign = 0; sign < 2; ++sign) {
+      const glm::dvec3 n = sign ? axes[a] : -axes[a];
+      const glm::dvec3 u = axes[(a + 1) % 3], v = axes[(a + 2) % 3];
+      const glm::dvec3 c = 0.5 + 0.5 * n;
+      const uint32_t base = uint32_t(p.points.size());
+      for (int k = 0; k < 4; ++k) {
+        const double du = (k == 1 || k == 2) ? 0.5 : -0.5, dv = k >= 2 ? 0.5 : -0.5;
+        p.points.push_back(c + du * u + dv * v);
+        p.normals.emplace_back(n);
+      }
+      // Counter-clockwise seen from outside: u x v = axes[a] (cyclic), flip for the negative side.
+      if (sign) p.triangles.insert(p.triangles.end(), {{base, base + 1, base + 2}, {base, base + 2, base + 3}});
+      else p.triangles.insert(p.triangles.end(), {{base, base + 2, base + 1}, {base, base + 3, base + 2}});
+    }
+  return p;
+}
+
+std::filesystem::path sharedData() { return std::filesystem::path(GIM_SOURCE_DIR) / ".." / "shared" / "data"; }
+bool haveShared() { return std::filesystem::exists(sharedData() / "gltf" / "Duck" / "Duck.glb"); }
+
+}  // namespace
+
+TEST_CASE("budget: one chart takes the whole budget, equal charts share it, the cap holds") {
+  SceneBakeOptions o;
+  // 512^2 cells for one chart: N = 513 exactly.
+  CHECK(distributeBudget({1.0}, {0.0}, o) == std::vector<int>{513});
+  // Two equal charts: shares of 131072 round (log scale) to 513 each; 2 x 512^2 is over the
+  // budget, so the first steps down to 257, then the second (now furthest over its share).
+  CHECK(distributeBudget({2.0, 2.0}, {0.0, 0.0}, o) == std::vector<int>{257, 257});
+  // A chart 64x smaller in area gets 8x fewer grid spacings per side (64 and 8).
+  o.budget = 65 * 65;
+  const auto n = distributeBudget({64.0, 1.0}, {0.0, 0.0}, o);
+  CHECK(n == std::vector<int>{65, 9});
+  // The minimum holds however small the share; the cap holds however large.
+  o.budget = 1u << 30;
+  o.resolution = 65;  // several charts: the cap
+  CHECK(distributeBudget({1.0, 1e-9}, {0.0, 0.0}, o) == std::vector<int>{65, 9});
+  o.resolution = 0;
+  o.budget = 100;
+  CHECK(distributeBudget({1.0, 1.0, 1.0}, {0.0, 0.0, 0.0}, o) == std::vector<int>{9, 9, 9});
+  // One chart with --resolution: exactly that N, even when not 2^k + 1.
+  o.resolution = 100;
+  CHECK(distributeBudget({1.0}, {0.0}, o) == std::vector<int>{100});
+}
+
+TEST_CASE("budget: sharp length counts, one row of samples per sharp line") {
+  SceneBakeOptions o;
+  o.budget = 2 * 64 * 64;
+  // Same area, one chart with a long crease: it gets the larger share.
+  const auto n = distributeBudget({1.0, 1.0}, {0.0, 200.0}, o);
+  CHECK(n[1] > n[0]);
+}
+
+TEST_CASE("components of one primitive become charts of one mesh; materials per primitive") {
+  InputPrimitive a = primitiveOf(scenes::tetrahedron());
+  append(a, primitiveOf(scenes::tetrahedron(), glm::dvec3(3, 0, 0)));
+  a.material = 1;
+  InputPrimitive b = primitiveOf(scenes::openBox(2), glm::dvec3(0, 3, 0));
+  b.material = 0;
+  InputScene in = oneNodeScene({a, b});
+  in.materials.resize(2);
+  in.materials[0].factors.name = "red";
+  in.materials[0].factors.baseColorFactor = glm::vec4(1, 0, 0, 1);
+  in.materials[1].factors.name = "blue";
+  SceneBakeOptions o;
+  o.budget = 3 * 32 * 32;
+  SceneBakeReport report;
+  const Scene s = bakeScene(in, o, &report);
+  REQUIRE(s.charts.size() == 3);
+  REQUIRE(s.meshes.size() == 1);
+  CHECK(s.meshes[0].charts == std::vector<uint32_t>{0, 1, 2});
+  CHECK(s.charts[0].material == 1);
+  CHECK(s.charts[1].material == 1);
+  CHECK(s.charts[2].material == 0);
+  CHECK(s.materials.size() == 2);  // no chart uses the default material: none added
+  CHECK(s.materials[0].baseColorFactor == glm::vec4(1, 0, 0, 1));
+  CHECK(report.repair.components == 3);
+  CHECK(s.structureProblem() == "");
+  for (const Chart& c : s.charts) {
+    CHECK(c.image.n >= 9);
+    CHECK(((c.image.n - 1) & (c.image.n - 2)) == 0);  // 2^k + 1
+  }
+  size_t cells = 0;
+  for (const Chart& c : s.charts) cells += size_t(c.image.n - 1) * size_t(c.image.n - 1);
+  CHECK(cells <= o.budget);
+}
+
+TEST_CASE("a mesh used by three nodes is baked once; a mirrored node is kept as it is") {
+  InputScene in = oneNodeScene({primitiveOf(scenes::squareTorus(16))});
+  in.nodes[0].name = "parent";
+  in.nodes[0].mesh = -1;
+  for (int k = 0; k < 3; ++k) {
+    Node child;
+    child.name = "copy " + std::to_string(k);
+    child.parent = 0;
+    child.mesh = 0;
+    child.translation = glm::dvec3(2.0 * k, 0, 0);
+    if (k == 2) child.scale = glm::dvec3(-1, 1, 1);
+    in.nodes[0].children.push_back(uint32_t(in.nodes.size()));
+    in.nodes.push_back(child);
+  }
+  SceneBakeOptions o;
+  o.resolution = 33;
+  SceneBakeReport report;
+  const Scene s = bakeScene(in, o, &report);
+  CHECK(s.charts.size() == 1);
+  CHECK(report.instances == 3);
+  CHECK(s.instances().size() == 3);
+  REQUIRE(s.nodes.size() == 4);
+  CHECK(s.nodes[3].scale == glm::dvec3(-1, 1, 1));
+  CHECK(s.nodes[3].name == "copy 2");
+  CHECK(s.charts[0].image.n == 33);
+  CHECK(report.charts[0].bake.corners == 8);
+}
+
+TEST_CASE("repair: a non-manifold vertex and degenerate faces are repaired, not refused") {
+  // Two tetrahedra touching at one vertex (a bowtie of solids) and two degenerate triangles.
+  InputPrimitive p = primitiveOf(scenes::tetrahedron());
+  InputPrimitive q = primitiveOf(scenes::tetrahedron());
+  for (Vec3& v : q.points) v = -v;  // point reflection: shares vertex 0 at the origin ...
+  for (Triangle& t : q.triangles) std::swap(t[1], t[2]);  // ... and stays outward
+  append(p, q);
+  p.points.push_back(Vec3(5, 5, 5));
+  const uint32_t last = uint32_t(p.points.size() - 1);
+  p.triangles.push_back({0, 1, 1});        // repeated index
+  p.triangles.push_back({last, last, last});
+  const InputScene in = oneNodeScene({p});
+  SceneBakeOptions o;
+  o.budget = 2 * 16 * 16;
+  SceneBakeReport report;
+  const Scene s = bakeScene(in, o, &report);
+  CHECK(report.repair.degenerateFaces == 2);
+  CHECK(report.repair.components == 2);
+  CHECK(s.charts.size() == 2);
+}
+
+TEST_CASE("nothing bakeable: a clear error naming the input") {
+  InputPrimitive p;
+  p.label = "mesh 0 primitive 0";
+  p.points = {Vec3(0), Vec3(1, 0, 0), Vec3(2, 0, 0)};
+  p.triangles = {{0, 1, 2}};  // collinear: zero area
+  InputScene in = oneNodeScene({p});
+  in.source = "flat.gltf";
+  try {
+    bakeScene(in, {});
+    FAIL("no error");
+  } catch (const Error& e) {
+    CHECK(std::string(e.what()).find("flat.gltf") != std::string::npos);
+    CHECK(std::string(e.what()).find("nothing bakeable") != std::string::npos);
+  }
+}
+
+TEST_CASE("sharp edges follow the author's normals where the input has them") {
+  SceneBakeOptions o;
+  o.resolution = 33;
+  // A cube whose faces have their own normals: all 12 edges are normal seams, 8 corners.
+  SceneBakeReport report;
+  bakeScene(oneNodeScene({splitNormalCube()}), o, &report);
+  REQUIRE(report.charts.size() == 1);
+  CHECK(report.charts[0].normalSeams == 12);
+  CHECK(report.charts[0].bake.corners == 8);
+
+  // The same cube with one smooth normal per corner (averaged): no seams, so no sharp edge,
+  // although every edge has a 90 degree dihedral angle ...
+  InputPrimitive smooth = splitNormalCube();
+  for (size_t i = 0; i < smooth.points.size(); ++i) smooth.normals[i] = glm::normalize(glm::vec3(smooth.points[i] - 0.5));
+  bakeScene(oneNodeScene({smooth}), o, &report);
+  CHECK(report.charts[0].normalSeams == 0);
+  CHECK(report.charts[0].bake.sharpEdges == 0);
+  // ... which --sharp angle (or both) brings back.
+  o.sharp = SharpSource::Both;
+  bakeScene(oneNodeScene({smooth}), o, &report);
+  CHECK(report.charts[0].bake.corners == 8);
+}
+
+TEST_CASE("a one-triangle component bakes (its boundary is split for the square's corners)") {
+  InputPrimitive p;
+  p.label = "triangle";
+  p.points = {Vec3(0), Vec3(1, 0, 0), Vec3(0, 1, 0)};
+  p.triangles = {{0, 1, 2}};
+  SceneBakeOptions o;
+  o.resolution = 9;
+  SceneBakeReport report;
+  const Scene s = bakeScene(oneNodeScene({p}), o, &report);
+  CHECK(s.charts.size() == 1);
+  CHECK(report.repair.tinyComponents == 1);
+}
+
+TEST_CASE("base colour: a checkerboard texture lands in the chart's attribute image") {
+  // A flat square, texcoords = xy, a 2x2 checkerboard (nearest): the attribute image's four
+  // quadrants carry the four texels.
+  InputPrimitive p = primitiveOf(scenes::flatGrid(4));
+  for (const Vec3& q : p.points) p.texcoords.emplace_back(q.x, q.y);
+  p.material = 0;
+  InputScene in = oneNodeScene({p});
+  InputTexture tex;
+  tex.image.width = tex.image.height = 2;
+  tex.image.rgba = {255, 0, 0, 255, 0, 255, 0, 255, 0, 0, 255, 255, 255, 255, 255, 255};
+  tex.magFilter = kFilterNearest;
+  tex.wrapS = tex.wrapT = kWrapClamp;
+  in.textures.push_back(tex);
+  InputMaterial m;
+  m.baseColorTexture.texture = 0;
+  in.materials.push_back(m);
+  SceneBakeOptions o;
+  o.resolution = 17;
+  o.textureScale = 2;
+  const Scene s = bakeScene(in, o);
+  REQUIRE(s.charts.size() == 1);
+  const Rgba8Image& c = s.charts[0].baseColor;
+  REQUIRE(c.width == 33);
+  REQUIRE(c.height == 33);
+  // The chart's square maps to the flat grid up to a rotation/reflection the parameterization
+  // chooses: the four quadrant colours are the four texels, each once.
+  std::set<std::array<uint8_t, 4>> quadrants;
+  for (int qy = 0; qy < 2; ++qy)
+    for (int qx = 0; qx < 2; ++qx) {
+      const int x = qx ? 24 : 8, y = qy ? 24 : 8;
+      const uint8_t* t = &c.rgba[(size_t(y) * 33 + size_t(x)) * 4];
+      quadrants.insert({t[0], t[1], t[2], t[3]});
+    }
+  CHECK(quadrants.size() == 4);
+  CHECK(quadrants.count({255, 0, 0, 255}) == 1);
+  CHECK(quadrants.count({255, 255, 255, 255}) == 1);
+}
+
+TEST_CASE("Khronos samples bake with default options (skipped without ../shared/data)" * doctest::skip(!haveShared())) {
+  SceneBakeOptions o;
+  o.budget = 64 * 64 * 4;
+  for (const char* file : {"gltf/BoxTextured/BoxTextured.gltf", "gltf/BoxInterleaved/BoxInterleaved.glb", "gltf/Duck/Duck.glb"}) {
+    CAPTURE(file);
+    const InputScene in = readScene((sharedData() / file).string());
+    SceneBakeReport report;
+    const Scene s = bakeScene(in, o, &report);
+    CHECK(s.charts.size() >= 1);
+    CHECK(s.structureProblem() == "");
+    if (std::string(file).find("Duck") != std::string::npos) {
+      // The Duck's author split its normals at 182 edges (60 of them by more than 45 degrees:
+      // bill and eyes); the 30 degree dihedral rule on its coarse facets finds 345.
+      REQUIRE(report.charts.size() == 1);
+      CHECK(report.charts[0].normalSeams == 182);
+      CHECK(report.charts[0].bake.sharpEdges == 182);
+      SceneBakeOptions angle = o;
+      angle.sharp = SharpSource::Dihedral;
+      SceneBakeReport byAngle;
+      bakeScene(in, angle, &byAngle);
+      CHECK(byAngle.charts[0].bake.sharpEdges == 345);
+      CHECK(!s.charts[0].baseColor.empty());
+    }
+    if (std::string(file).find("BoxTextured") != std::string::npos) CHECK(!s.charts[0].baseColor.empty());
+  }
+}
