@@ -87,7 +87,7 @@ gim_module(repair   DEPS gim_mesh)                       # polygon-soup repair, 
 # CGAL 5.5 (header-only): the oracle of tests/test_repair.cpp (engine/repair/repair.h says why
 # the module itself does not use it).
 find_package(CGAL REQUIRED)
-# gim_module(attrib   DEPS gim_param gim_eval gim_gimage) # base-colour attribute images
+gim_module(attrib   DEPS gim_param gim_eval gim_gimage Threads::Threads) # base-colour attribute images
 gim_module(export   DEPS gim_remesh gim_io OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json)  # scene -> glTF 2.0
 # gim_module(scenebake DEPS gim_bake gim_repair gim_attrib gim_io)      # input scene -> Scene
 

@@ -29,6 +29,7 @@ gim_test(remesh   DEPS gim_remesh gim_sample gim_eval gim_scenes)
 gim_test(eval     DEPS gim_eval gim_scenes gim_io)
 gim_test(pipeline DEPS gim_engine)
 gim_test(repair   DEPS gim_repair gim_scenes CGAL::CGAL)
+gim_test(attrib   DEPS gim_attrib gim_sample gim_snap gim_features gim_scenes)
 gim_test(export   DEPS gim_export gim_scenes gim_bake gim_remesh)
 # The Khronos glTF validator (tools/install-gltf-validator.sh) on a scene written by test_export;
 # skipped (77) when Node.js or the validator is not installed.
