@@ -5,6 +5,8 @@
 // Golden images live in tests/golden/*.png (128 x 128). To regenerate them on purpose after an
 // intended change to shading or to the baker, run the test with GIM_UPDATE_GOLDEN=1:
 //   GIM_UPDATE_GOLDEN=1 build-vk/tests/test_vk -tc="*golden*"
+// That run still compares each image with the one it replaces, reports the difference and fails
+// (so a regenerating run never passes as a test run); rerun without it.
 #include <doctest/doctest.h>
 
 #include <bit>
@@ -14,6 +16,8 @@
 #include <functional>
 #include <optional>
 #include <string>
+
+#include <glm/gtc/matrix_transform.hpp>
 
 #include "bake/bake.h"
 #include "core/error.h"
@@ -151,6 +155,175 @@ struct EnvGuard {
   }
 };
 
+size_t drawnPixels(const vk::Image& image) {
+  size_t drawn = 0;
+  for (size_t i = 0; i < image.rgba.size(); i += 4)
+    drawn += image.rgba[i] != 255 || image.rgba[i + 1] != 255 || image.rgba[i + 2] != 255;
+  return drawn;
+}
+
+bool updatingGolden() { return std::getenv("GIM_UPDATE_GOLDEN") && std::string(std::getenv("GIM_UPDATE_GOLDEN")) == "1"; }
+
+// Compares `rendered` with tests/golden/<name>.png. With GIM_UPDATE_GOLDEN=1: reports the
+// difference to the previous golden (if any), writes the new one and fails.
+void checkGolden(const std::string& name, const vk::Image& rendered) {
+  const std::string path = std::string(GIM_SOURCE_DIR) + "/tests/golden/" + name + ".png";
+  CAPTURE(path);
+  const bool exists = std::filesystem::exists(path);
+  if (updatingGolden()) {
+    if (exists) {
+      const vk::ImageDiff diff = vk::compareImages(rendered, vk::readPng(path));
+      MESSAGE("previous golden: max difference " << diff.maxAbsDiff << ", PSNR " << diff.psnr << " dB");
+    }
+    vk::writePng(path, rendered);
+    FAIL_CHECK("regenerated " << path << " (GIM_UPDATE_GOLDEN=1): review it, then rerun without GIM_UPDATE_GOLDEN");
+    return;
+  }
+  REQUIRE_MESSAGE(exists, "missing golden image; regenerate with GIM_UPDATE_GOLDEN=1");
+  const vk::ImageDiff diff = vk::compareImages(rendered, vk::readPng(path));
+  CHECK(diff.psnr >= 40.0);
+  CHECK(diff.maxAbsDiff <= 64);
+}
+
+// `image` with model applied on the CPU: positions by model, normals by its inverse transpose.
+GeometryImage transformed(GeometryImage image, const glm::mat4& model) {
+  const glm::mat3 normalMatrix = glm::transpose(glm::inverse(glm::mat3(model)));
+  for (glm::vec3& p : image.position) p = glm::vec3(model * glm::vec4(p, 1.0f));
+  for (glm::vec3& n : image.normal) n = normalMatrix * n;
+  setBounds(image);
+  return image;
+}
+
+// The unit square in the z = 0 plane, n x n samples, normal +z.
+GeometryImage flatSquare(int n) {
+  return facetedImage(
+      n, [&](int x, int y) { return glm::vec3(float(x) / float(n - 1), float(y) / float(n - 1), 0.0f); },
+      [](int x, int y) { return (x + y) % 2 == 1; });
+}
+
+// Four distinct colours, texel (x, y) at index y * 2 + x: red (0, 0), green (1, 0), blue (0, 1),
+// white (1, 1). Distinct colours show a flip or a transposition of either axis.
+Rgba8Image fourColours() {
+  return Rgba8Image{2, 2, {255, 0, 0, 255, 0, 255, 0, 255, 0, 0, 255, 255, 255, 255, 255, 255}};
+}
+
+// A 2 x 2 checkerboard of the four colours at `scale` x `scale` texels a square (then
+// non-square for scaleX != scaleY): quadrant (i, j) takes fourColours() texel (i, j).
+Rgba8Image checkerboard(int scaleX, int scaleY) {
+  const Rgba8Image four = fourColours();
+  Rgba8Image image{2 * scaleX, 2 * scaleY, {}};
+  for (int y = 0; y < image.height; ++y)
+    for (int x = 0; x < image.width; ++x)
+      for (int c = 0; c < 4; ++c) image.rgba.push_back(four.rgba[(size_t(y / scaleY) * 2 + size_t(x / scaleX)) * 4 + c]);
+  return image;
+}
+
+// Linear filtering with clamp to edge at continuous texel coordinates (texel i's centre at i).
+glm::dvec3 filtered(const Rgba8Image& image, double x, double y) {
+  x = std::clamp(x, 0.0, double(image.width - 1));
+  y = std::clamp(y, 0.0, double(image.height - 1));
+  const int x0 = std::min(int(x), image.width - 1), y0 = std::min(int(y), image.height - 1);
+  const int x1 = std::min(x0 + 1, image.width - 1), y1 = std::min(y0 + 1, image.height - 1);
+  const double fx = x - x0, fy = y - y0;
+  auto texel = [&](int tx, int ty) {
+    const uint8_t* p = &image.rgba[(size_t(ty) * image.width + tx) * 4];
+    return glm::dvec3(p[0], p[1], p[2]);
+  };
+  return (1 - fx) * (1 - fy) * texel(x0, y0) + fx * (1 - fy) * texel(x1, y0) + (1 - fx) * fy * texel(x0, y1) +
+         fx * fy * texel(x1, y1);
+}
+// A chart's attribute image at domain point (u, v): texel centres at i / (size - 1).
+glm::dvec3 atDomain(const Rgba8Image& image, double u, double v) {
+  return filtered(image, u * (image.width - 1), v * (image.height - 1));
+}
+// A texture at ordinary texcoords (s, t): texel centres at (i + 0.5) / size.
+glm::dvec3 atTexcoord(const Rgba8Image& image, double s, double t) {
+  return filtered(image, s * image.width - 0.5, t * image.height - 0.5);
+}
+
+// Straight down on the unit square: x to the right, +y up the image.
+vk::Camera topCamera() {
+  vk::Camera camera;
+  camera.eye = glm::vec3(0.5f, 0.5f, 2.5f);
+  camera.target = glm::vec3(0.5f, 0.5f, 0.0f);
+  camera.up = glm::vec3(0.0f, 1.0f, 0.0f);
+  camera.zNear = 0.5f;
+  camera.zFar = 5.0f;
+  return camera;
+}
+
+// Where the centre of pixel (px, py) sees the z = 0 plane (the renderer's projection).
+glm::dvec2 planePoint(const vk::Camera& camera, int width, int height, int px, int py) {
+  glm::dmat4 projection = glm::perspectiveRH_ZO(glm::radians(double(camera.fovYDeg)), double(width) / double(height),
+                                                double(camera.zNear), double(camera.zFar));
+  projection[1][1] *= -1.0;
+  const glm::dmat4 inverse = glm::inverse(projection * glm::lookAtRH(glm::dvec3(camera.eye), glm::dvec3(camera.target),
+                                                                     glm::dvec3(camera.up)));
+  const glm::dvec2 ndc(2.0 * (px + 0.5) / width - 1.0, 2.0 * (py + 0.5) / height - 1.0);
+  const glm::dvec4 a = inverse * glm::dvec4(ndc, 0.0, 1.0), b = inverse * glm::dvec4(ndc, 1.0, 1.0);
+  const glm::dvec3 p = glm::dvec3(a) / a.w, q = glm::dvec3(b) / b.w;
+  const glm::dvec3 hit = p + (q - p) * (p.z / (p.z - q.z));
+  return {hit.x, hit.y};
+}
+
+// The lit shading factor of a +z facing surface under topCamera(): ambient 0.2 + 0.8 * n.L,
+// with L = normalize(-forward + 0.6 up - 0.4 right) = normalize(-0.4, 0.6, 1) (renderer.cpp).
+double topLight() { return 0.2 + 0.8 / std::sqrt(0.16 + 0.36 + 1.0); }
+
+// Every pixel whose centre sees the square's inside (margin `margin`) against `expected(u, v)`
+// (0..255 RGB); returns the largest channel difference and counts the probes.
+int probeSquare(const vk::Image& image, const vk::Camera& camera, double margin,
+                const std::function<glm::dvec3(double, double)>& expected, int* probes) {
+  int worst = 0;
+  *probes = 0;
+  for (int py = 0; py < image.height; ++py)
+    for (int px = 0; px < image.width; ++px) {
+      const glm::dvec2 uv = planePoint(camera, image.width, image.height, px, py);
+      if (uv.x < margin || uv.y < margin || uv.x > 1.0 - margin || uv.y > 1.0 - margin) continue;
+      const glm::dvec3 want = expected(uv.x, uv.y);
+      const uint8_t* got = &image.rgba[(size_t(py) * image.width + px) * 4];
+      for (int c = 0; c < 3; ++c) worst = std::max(worst, std::abs(int(got[c]) - int(std::lround(want[c]))));
+      ++*probes;
+    }
+  return worst;
+}
+
+Node meshNode(const std::string& name, int parent, const glm::dmat4& matrix) {
+  Node node;
+  node.name = name;
+  node.parent = parent;
+  node.mesh = 0;
+  node.hasMatrix = true;
+  node.matrix = matrix;
+  return node;
+}
+
+// One chart (the tent) under a root translated by +0.5 in x, instanced by three children:
+// translated, rotated 90 degrees about z, mirrored in x (det < 0). Every matrix entry is 0,
+// +-1 or a multiple of 1/2, so world positions and normals are exact in floats whichever way
+// the products are summed: drawing the chart with the instance matrices and drawing copies
+// transformed on the CPU must give the same bits.
+Scene tentInstances() {
+  Scene scene;
+  scene.source = "tent instances";
+  Material blue{"blue"};
+  blue.baseColorFactor = glm::vec4(0.6f, 0.7f, 0.9f, 1.0f);
+  scene.materials.push_back(blue);
+  scene.charts.push_back(Chart{tentImage(), 0, 0, {}});
+  scene.meshes.push_back(SceneMesh{"tent", {0}});
+  Node root;
+  root.name = "root";
+  root.translation = glm::dvec3(0.5, 0.0, 0.0);
+  root.children = {1, 2, 3};
+  const glm::dmat4 rotate(glm::dvec4(0, 1, 0, 0), glm::dvec4(-1, 0, 0, 0), glm::dvec4(0, 0, 1, 0), glm::dvec4(0, 0, 0, 1));
+  scene.nodes = {root, meshNode("moved", 0, glm::translate(glm::dmat4(1.0), glm::dvec3(-2.0, 0.0, 0.0))),
+                 meshNode("turned", 0, rotate),
+                 meshNode("mirrored", 0, glm::translate(glm::dmat4(1.0), glm::dvec3(1.5, 0.0, 0.0)) *
+                                              glm::scale(glm::dmat4(1.0), glm::dvec3(-1.0, 1.0, 1.0)))};
+  scene.roots = {0};
+  return scene;
+}
+
 }  // namespace
 
 TEST_CASE("device: validation layer is on and silent") {
@@ -277,16 +450,24 @@ TEST_CASE("image-driven render equals conventional render of the CPU remesh") {
   CHECK(gpu().validationMessages() == 0);
 }
 
-TEST_CASE("drawTimes: both paths, frame for frame, validation silent") {
+TEST_CASE("drawTimes: both paths draw the same triangles, frame for frame, GPU time within the frame") {
   const GeometryImage image = tentImage();
   const vk::Renderer::DrawTimes t = gpu().drawTimes(image, remesh(image).mesh, vk::frame(image.bounds), small(vk::Shading::Lit), 3);
-  CHECK(t.image.gpuMs.size() == 3);
-  CHECK(t.image.wallMs.size() == 3);
-  CHECK(t.mesh.gpuMs.size() == 3);
-  CHECK(t.mesh.wallMs.size() == 3);
-  for (const auto* v : {&t.image.gpuMs, &t.image.wallMs, &t.mesh.gpuMs, &t.mesh.wallMs})
-    for (double ms : *v) CHECK((ms >= 0.0 && ms < 60000.0));
-  CHECK(t.streamGpuMs >= 0.0);
+  for (const vk::Renderer::PathTimes* path : {&t.image, &t.mesh}) {
+    CHECK(path->gpuMs.size() == 3);
+    REQUIRE(path->wallMs.size() == 3);
+    // lavapipe and the GPUs the tests run on offer pipeline statistics; the tent keeps 120
+    // triangles (tentImage), and both paths must draw exactly those in every frame.
+    REQUIRE(path->primitives.size() == 3);
+    for (size_t f = 0; f < 3; ++f) {
+      CAPTURE(f);
+      CHECK(path->primitives[f] == 120);
+      // The timestamps bracket the draws inside the frame's submit, which the wall time covers.
+      CHECK(path->gpuMs[f] >= 0.0);
+      CHECK(path->gpuMs[f] <= path->wallMs[f] * 1.05 + 0.05);
+    }
+  }
+  CHECK(t.streamGpuMs > 0.0);
   CHECK_THROWS_AS(gpu().drawTimes(image, remesh(image).mesh, vk::Camera{}, small(vk::Shading::Lit), 0), Error);
   CHECK(gpu().validationMessages() == 0);
 }
@@ -308,24 +489,235 @@ TEST_CASE("wireframe overlay draws dark edges over the surface") {
 }
 
 TEST_CASE("golden images: baked scenes, lit and normals") {
-  const bool update = std::getenv("GIM_UPDATE_GOLDEN") && std::string(std::getenv("GIM_UPDATE_GOLDEN")) == "1";
   for (const char* name : {"figure4", "openbox"}) {
     const GeometryImage image = bakedScene(name);
-    for (auto [shading, mode] : {std::pair{vk::Shading::Lit, "lit"}, std::pair{vk::Shading::Normals, "normals"}}) {
-      const std::string path = std::string(GIM_SOURCE_DIR) + "/tests/golden/vk_" + name + "_" + mode + ".png";
-      CAPTURE(path);
-      const vk::Image rendered = gpu().renderGeometryImage(image, vk::frame(image.bounds), small(shading));
-      if (update) {
-        vk::writePng(path, rendered);
-        MESSAGE("updated " << path);
-        continue;
+    for (auto [shading, mode] : {std::pair{vk::Shading::Lit, "lit"}, std::pair{vk::Shading::Normals, "normals"}})
+      checkGolden(std::string("vk_") + name + "_" + mode, gpu().renderGeometryImage(image, vk::frame(image.bounds), small(shading)));
+  }
+  CHECK(gpu().validationMessages() == 0);
+}
+
+TEST_CASE("scene: one chart instanced three times (one mirrored) equals its copies transformed on the CPU") {
+  const Scene scene = tentInstances();
+  const std::vector<Instance> instances = scene.instances();
+  REQUIRE(instances.size() == 3);
+  const vk::Camera camera = vk::frame(scene.worldBounds(), -60.0f, 50.0f);
+  vk::RenderOptions options = small(vk::Shading::Lit);
+  options.width = 192;
+  const size_t before = gpu().chartCount();
+  vk::Image fromScene;
+  std::vector<vk::Image> single;
+  {
+    const vk::SceneUpload upload(gpu(), scene);
+    CHECK(gpu().chartCount() == before + 1);  // uploaded once for three instances
+    REQUIRE(upload.draws().size() == 3);
+    for (const vk::Draw& draw : upload.draws()) CHECK(draw.baseColorFactor == scene.materials[0].baseColorFactor);
+    fromScene = gpu().render(upload.draws(), camera, options);
+    for (const vk::Draw& draw : upload.draws()) single.push_back(gpu().render({&draw, 1}, camera, options));
+  }
+  CHECK(gpu().chartCount() == before);
+  CHECK(vk::renderScene(gpu(), scene, camera, options).rgba == fromScene.rgba);
+
+  std::vector<vk::ChartHandle> copies;
+  std::vector<vk::Draw> draws;
+  for (const Instance& instance : instances) {
+    copies.push_back(gpu().uploadChart(transformed(scene.charts[0].image, glm::mat4(instance.world))));
+    draws.push_back(vk::Draw{copies.back(), glm::mat4(1.0f), scene.materials[0].baseColorFactor});
+  }
+  const vk::Image fromCopies = gpu().render(draws, camera, options);
+  for (vk::ChartHandle h : copies) gpu().release(h);
+  CHECK(vk::compareImages(fromScene, fromCopies).maxAbsDiff == 0);
+  if (std::getenv("GIM_VK_DUMP")) vk::writePng(std::string(GIM_BINARY_DIR) + "/vk_instances.png", fromScene);
+
+  // Each instance alone covers a good share of the view; the mirrored one (clockwise on
+  // screen) too, so nothing culls it. Together they cover at least the largest of them.
+  size_t largest = 0;
+  for (size_t i = 0; i < single.size(); ++i) {
+    CAPTURE(i);
+    const size_t drawn = drawnPixels(single[i]);
+    CHECK(drawn > size_t(options.width) * size_t(options.height) / 100);
+    largest = std::max(largest, drawn);
+  }
+  CHECK(drawnPixels(fromScene) >= largest);
+  // The mirrored instance is not the unmirrored one moved: its pixels differ from both others'.
+  CHECK(vk::compareImages(single[2], single[0]).maxAbsDiff > 0);
+  CHECK(gpu().validationMessages() == 0);
+}
+
+TEST_CASE("chart base colour: attribute images land on the chart's domain, texel centres at i / (size - 1)") {
+  // A 2x2 image: texel (0, 0) at the chart's corner u = v = 0, texel (1, 1) at u = v = 1, so the
+  // square shows the bilinear blend of the four colours; an 8x4 checkerboard of the same
+  // colours: pure quadrants with a blend one texel wide between them. Row 0 is v = 0 (the
+  // bottom of the view, +y up), x is u. Lit: colour = factor * texel * lighting of a +z plane.
+  const vk::Camera camera = topCamera();
+  const vk::RenderOptions options = small(vk::Shading::Lit);
+  for (const Rgba8Image& colours : {fourColours(), checkerboard(4, 2)}) {
+    CAPTURE(colours.width);
+    const vk::ChartHandle chart = gpu().uploadChart(flatSquare(5), &colours);
+    const vk::Draw draw{chart, glm::mat4(1.0f), glm::vec4(1.0f)};
+    const vk::Image image = gpu().render({&draw, 1}, camera, options);
+    int probes = 0;
+    const int worst = probeSquare(image, camera, 0.01, [&](double u, double v) { return atDomain(colours, u, v) * topLight(); }, &probes);
+    CHECK(probes > 1500);  // the square covers about a sixth of the view
+    CHECK(worst <= 3);
+    // By hand: near u = v = 0 red only, in the lower left of the image.
+    int px = -1, py = -1;
+    for (int y = 0; y < image.height; ++y)
+      for (int x = 0; x < image.width; ++x) {
+        const glm::dvec2 uv = planePoint(camera, image.width, image.height, x, y);
+        if (uv.x > 0.01 && uv.y > 0.01 && uv.x < 0.03 && uv.y < 0.03) px = x, py = y;
       }
-      REQUIRE_MESSAGE(std::filesystem::exists(path), "missing golden image; regenerate with GIM_UPDATE_GOLDEN=1");
-      const vk::ImageDiff diff = vk::compareImages(rendered, vk::readPng(path));
-      CHECK(diff.psnr >= 40.0);
-      CHECK(diff.maxAbsDiff <= 64);
+    REQUIRE(px >= 0);
+    const uint8_t* corner = &image.rgba[(size_t(py) * image.width + px) * 4];
+    CHECK(corner[0] > 200);
+    CHECK(corner[1] < 12);
+    CHECK(corner[2] < 12);
+    CHECK(py > image.height / 2);
+    CHECK(px < image.width / 2);
+    // The factor multiplies: half red, full green and blue.
+    const vk::Draw halfRed{chart, glm::mat4(1.0f), glm::vec4(0.5f, 1.0f, 1.0f, 1.0f)};
+    const vk::Image tinted = gpu().render({&halfRed, 1}, camera, options);
+    const int tintWorst = probeSquare(tinted, camera, 0.01, [&](double u, double v) {
+      return atDomain(colours, u, v) * glm::dvec3(0.5, 1.0, 1.0) * topLight();
+    }, &probes);
+    CHECK(tintWorst <= 3);
+    gpu().release(chart);
+    checkGolden("vk_chart_basecolor_" + std::to_string(colours.width) + "x" + std::to_string(colours.height), image);
+  }
+  CHECK(gpu().validationMessages() == 0);
+}
+
+TEST_CASE("mesh texture: sampled at texcoords, the same picture as the chart's attribute image") {
+  // The chart's remesh() with texcoords that put pixel (x, y) where the chart path samples it:
+  // ((x / (n - 1)) * (w - 1) + 0.5) / w.
+  const int n = 5;
+  const GeometryImage image = flatSquare(n);
+  const Rgba8Image colours = fourColours();
+  RemeshResult cpu = remesh(image);
+  for (uint32_t id : cpu.vertexOctantId) {
+    const uint32_t pixel = id >> conv::kOctantBits;
+    const glm::vec2 domain(float(pixel % n) / float(n - 1), float(pixel / n) / float(n - 1));
+    cpu.mesh.texcoords.push_back((domain * 1.0f + 0.5f) / 2.0f);
+  }
+  const vk::Camera camera = topCamera();
+  const vk::RenderOptions options = small(vk::Shading::Lit);
+  const vk::Image meshImage = gpu().renderMesh(cpu.mesh, &colours, camera, options);
+  const vk::ChartHandle chart = gpu().uploadChart(image, &colours);
+  const vk::Draw draw{chart, glm::mat4(1.0f), glm::vec4(1.0f)};
+  const vk::Image chartImage = gpu().render({&draw, 1}, camera, options);
+  gpu().release(chart);
+  const vk::ImageDiff diff = vk::compareImages(meshImage, chartImage);
+  CHECK(diff.psnr >= 45.0);
+  CHECK(diff.maxAbsDiff <= 4);
+  // Ordinary texcoords (0..1 at the image's edges) on the conventional path: texel centres at
+  // 1/4 and 3/4, pure colours outside them.
+  for (size_t i = 0; i < cpu.mesh.texcoords.size(); ++i) cpu.mesh.texcoords[i] = glm::vec2(cpu.mesh.positions[i]);
+  const vk::Image plain = gpu().renderMesh(cpu.mesh, &colours, camera, options);
+  int probes = 0;
+  const int worst = probeSquare(plain, camera, 0.01, [&](double u, double v) { return atTexcoord(colours, u, v) * topLight(); }, &probes);
+  CHECK(probes > 1500);
+  CHECK(worst <= 3);
+  // No texture: the default grey, whatever the texcoords.
+  const vk::Image grey = gpu().renderMesh(cpu.mesh, camera, options);
+  const int greyWorst = probeSquare(grey, camera, 0.01, [&](double, double) {
+    return glm::dvec3(vk::kDefaultBaseColor) * 255.0 * topLight();
+  }, &probes);
+  CHECK(greyWorst <= 1);
+  CHECK(gpu().validationMessages() == 0);
+}
+
+TEST_CASE("upload once, render twice: identical images; released handles are refused") {
+  const vk::ChartHandle chart = gpu().uploadChart(tentImage());
+  RenderMesh quad;
+  quad.positions = {glm::vec3(0, 0, 0), glm::vec3(1, 0, 0), glm::vec3(1, 1, 0), glm::vec3(0, 1, 0)};
+  quad.normals.assign(4, glm::vec3(0, 0, 1));
+  quad.indices = {0, 1, 2, 0, 2, 3};
+  const vk::MeshHandle mesh = gpu().uploadMesh(quad);
+  const std::vector<vk::Draw> draws = {
+      {chart, glm::translate(glm::mat4(1.0f), glm::vec3(0.0f, 0.0f, 0.3f)), glm::vec4(0.9f, 0.5f, 0.2f, 1.0f)},
+      {mesh, glm::scale(glm::mat4(1.0f), glm::vec3(1.2f)), glm::vec4(0.3f, 0.6f, 0.9f, 1.0f)}};
+  const vk::Camera camera = vk::frame({glm::vec3(0.0f), glm::vec3(1.2f, 1.2f, 0.7f)});
+  vk::RenderOptions options = small(vk::Shading::Lit);
+  options.wireframe = true;
+  const vk::Image first = gpu().render(draws, camera, options);
+  // Something else in between: another size, another camera, the one-call path.
+  vk::RenderOptions other = small(vk::Shading::Normals);
+  other.width = 64;
+  (void)gpu().render(draws, vk::frame({glm::vec3(-1.0f), glm::vec3(2.0f)}, 10.0f, 60.0f), other);
+  (void)gpu().renderGeometryImage(tentImage(), camera, other);
+  const vk::Image second = gpu().render(draws, camera, options);
+  CHECK(first.rgba == second.rgba);
+  CHECK(drawnPixels(first) > size_t(128 * 128) / 10);
+  // The stream built at upload is the one drawn, and is still the one remesh() gives.
+  CHECK(gpu().triangleStream(chart) == gpu().triangleStream(tentImage()));
+  gpu().release(chart);
+  gpu().release(mesh);
+  for (const vk::Draw& draw : draws) {
+    try {
+      (void)gpu().render({&draw, 1}, camera, options);
+      FAIL("a released handle was drawn");
+    } catch (const Error& e) {
+      CHECK(e.kind() == ErrorKind::InvalidArgument);
+      CHECK(std::string(e.what()).find("is not uploaded") != std::string::npos);
     }
   }
+  CHECK_THROWS_AS(gpu().release(chart), Error);
+  CHECK(gpu().validationMessages() == 0);
+}
+
+TEST_CASE("draws and uploads with bad values are refused with InvalidArgument") {
+  auto refused = [](const std::function<void()>& f, const std::string& words) {
+    try {
+      f();
+      FAIL("no throw: " << words);
+    } catch (const Error& e) {
+      CHECK(e.kind() == ErrorKind::InvalidArgument);
+      CHECK_MESSAGE(std::string(e.what()).find(words) != std::string::npos, e.what());
+      CHECK(std::string(e.what()).find('\n') == std::string::npos);
+    }
+  };
+  const vk::ChartHandle chart = gpu().uploadChart(tentImage());
+  const vk::Camera camera = vk::frame(tentImage().bounds);
+  const vk::RenderOptions options = small(vk::Shading::Lit);
+  auto drawWith = [&](const glm::mat4& model, const glm::vec4& factor) {
+    const vk::Draw draw{chart, model, factor};
+    (void)gpu().render({&draw, 1}, camera, options);
+  };
+  glm::mat4 nan(1.0f);
+  nan[3][0] = NAN;
+  refused([&] { drawWith(nan, glm::vec4(1.0f)); }, "draw 0: model matrix is not finite");
+  glm::mat4 projective(1.0f);
+  projective[2][3] = 1.0f;
+  refused([&] { drawWith(projective, glm::vec4(1.0f)); }, "not affine");
+  refused([&] { drawWith(glm::scale(glm::mat4(1.0f), glm::vec3(1.0f, 0.0f, 1.0f)), glm::vec4(1.0f)); }, "singular");
+  refused([&] { drawWith(glm::mat4(1.0f), glm::vec4(INFINITY)); }, "base colour factor is not finite");
+  vk::Camera still = camera;
+  still.eye = still.target;
+  refused([&] { (void)gpu().renderGeometryImage(tentImage(), still, options); }, "camera: eye and target coincide");
+  vk::Camera infinite = camera;
+  infinite.eye.x = INFINITY;
+  refused([&] { (void)gpu().render({}, infinite, options); }, "camera: eye, target or up is not finite");
+  vk::Camera huge = camera;
+  huge.eye = glm::vec3(3e38f, 3e38f, 3e38f);
+  huge.zFar = 3e38f;
+  refused([&] { (void)gpu().render({}, huge, options); }, "camera");
+  gpu().release(chart);
+
+  GeometryImage bad = tentImage();
+  bad.position[10].y = NAN;
+  refused([&] { (void)gpu().uploadChart(bad); }, "position of pixel (1, 1) is not finite");
+  const Rgba8Image shortImage{2, 2, std::vector<uint8_t>(15)};
+  refused([&] { (void)gpu().uploadChart(tentImage(), &shortImage); }, "chart base colour image: 2x2 with 15 bytes");
+  RenderMesh quad;
+  quad.positions = {glm::vec3(0), glm::vec3(1, 0, 0), glm::vec3(0, 1, 0)};
+  quad.normals.assign(3, glm::vec3(0, 0, 1));
+  quad.indices = {0, 1, 2};
+  const Rgba8Image colours = fourColours();
+  refused([&] { (void)gpu().uploadMesh(quad, &colours); }, "texture but no texcoords");
+  quad.texcoords.resize(2);
+  refused([&] { (void)gpu().uploadMesh(quad); }, "2 texcoords");
+  CHECK(gpu().chartCount() == 0);
+  CHECK(gpu().meshCount() == 0);
   CHECK(gpu().validationMessages() == 0);
 }
 
@@ -393,6 +785,76 @@ TEST_CASE("camera frame: looks at the box centre from the given angles") {
   CHECK(top.zFar > top.zNear);
 }
 
+TEST_CASE("camera frame: up axes y and x turn the z-up frame") {
+  const Bounds box{glm::vec3(0), glm::vec3(2, 2, 2)};
+  // y up: e1 = +x, e2 = -z. Azimuth 0, elevation 0: on +x; azimuth 90: on -z; elevation 90: on
+  // +y, with the view's up e2 = -z.
+  const vk::Camera a = vk::frame(box, 0.0f, 0.0f, 5.0f, vk::UpAxis::Y);
+  CHECK(a.eye.x == doctest::Approx(6.0f));
+  CHECK(a.eye.y == doctest::Approx(1.0f));
+  CHECK(a.eye.z == doctest::Approx(1.0f));
+  CHECK(a.up == glm::vec3(0, 1, 0));
+  const vk::Camera b = vk::frame(box, 90.0f, 0.0f, 5.0f, vk::UpAxis::Y);
+  CHECK(b.eye.x == doctest::Approx(1.0f));
+  CHECK(b.eye.z == doctest::Approx(-4.0f));
+  const vk::Camera c = vk::frame(box, 0.0f, 90.0f, 5.0f, vk::UpAxis::Y);
+  CHECK(c.eye.y == doctest::Approx(6.0f));
+  CHECK(c.up == glm::vec3(0, 0, -1));
+  // x up: e1 = +y, e2 = +z.
+  const vk::Camera d = vk::frame(box, 90.0f, 30.0f, 4.0f, vk::UpAxis::X);
+  CHECK(d.eye.x == doctest::Approx(1.0f + 4.0f * 0.5f));
+  CHECK(d.eye.y == doctest::Approx(1.0f).epsilon(1e-5));
+  CHECK(d.eye.z == doctest::Approx(1.0f + 4.0f * std::sqrt(3.0f) / 2.0f));
+  CHECK(d.up == glm::vec3(1, 0, 0));
+  // The same y-up scene turned z-up (+90 degrees about x: (x, y, z) -> (x, -z, y)) frames the same.
+  const vk::Camera zUp = vk::frame({glm::vec3(0, -2, 0), glm::vec3(2, 0, 2)}, -60.0f, 35.0f, 0.0f, vk::UpAxis::Z);
+  const vk::Camera yUp = vk::frame(box, -60.0f, 35.0f, 0.0f, vk::UpAxis::Y);
+  CHECK(zUp.eye.x == doctest::Approx(yUp.eye.x));
+  CHECK(zUp.eye.y == doctest::Approx(-yUp.eye.z));
+  CHECK(zUp.eye.z == doctest::Approx(yUp.eye.y));
+  // The default is z, as before.
+  const vk::Camera old = vk::frame(box, 20.0f, 10.0f);
+  const vk::Camera z = vk::frame(box, 20.0f, 10.0f, 0.0f, vk::UpAxis::Z);
+  CHECK(old.eye == z.eye);
+  CHECK(old.up == z.up);
+  Scene scene;
+  scene.upAxis = 1;
+  CHECK(vk::upAxisOf(scene) == vk::UpAxis::Y);
+  scene.upAxis = 3;
+  CHECK_THROWS_AS(vk::upAxisOf(scene), Error);
+}
+
+TEST_CASE("camera frame: non-finite or too large bounds and angles are refused") {
+  auto refused = [](const Bounds& box, float az, float el, float distance, const std::string& words) {
+    try {
+      (void)vk::frame(box, az, el, distance);
+      FAIL("no throw: " << words);
+    } catch (const Error& e) {
+      CHECK(e.kind() == ErrorKind::InvalidArgument);
+      CHECK_MESSAGE(std::string(e.what()).find(words) != std::string::npos, e.what());
+    }
+  };
+  const Bounds unit{glm::vec3(0), glm::vec3(1)};
+  refused({glm::vec3(0), glm::vec3(NAN, 1, 1)}, 0.0f, 0.0f, 0.0f, "not a finite box");
+  refused({glm::vec3(0), glm::vec3(INFINITY)}, 0.0f, 0.0f, 0.0f, "not a finite box");
+  refused({glm::vec3(1), glm::vec3(0)}, 0.0f, 0.0f, 0.0f, "not a finite box");  // empty: min > max
+  refused({glm::vec3(-3e38f), glm::vec3(3e38f)}, 0.0f, 0.0f, 0.0f, "too large to frame");
+  refused({glm::vec3(3e38f), glm::vec3(3e38f)}, 0.0f, 0.0f, 0.0f, "too large to frame");
+  refused(unit, NAN, 0.0f, 0.0f, "must be finite");
+  refused(unit, 0.0f, INFINITY, 0.0f, "must be finite");
+  refused(unit, 0.0f, 0.0f, NAN, "must be finite");
+  // One point is a valid (tiny) frame; 1e15 is large but fits (squared lengths, as shading
+  // takes them, overflow floats beyond about 1e19).
+  CHECK(vk::cameraProblem(vk::frame({glm::vec3(2), glm::vec3(2)})).empty());
+  CHECK(vk::cameraProblem(vk::frame({glm::vec3(-1e15f), glm::vec3(1e15f)})).empty());
+  vk::Camera c;
+  c.up = glm::normalize(c.target - c.eye);
+  CHECK(vk::cameraProblem(c) == "up vector is along the view direction");
+  c = vk::Camera{};
+  c.zNear = c.zFar;
+  CHECK(vk::cameraProblem(c).find("not 0 < near < far") != std::string::npos);
+}
+
 TEST_CASE("writePng: atomic write and read back") {
   const std::string dir = std::string(GIM_BINARY_DIR) + "/test_vk_png";
   std::filesystem::create_directories(dir);
@@ -402,5 +864,12 @@ TEST_CASE("writePng: atomic write and read back") {
   size_t files = 0;
   for (const auto& entry : std::filesystem::directory_iterator(dir)) files += entry.is_regular_file();
   CHECK(files == 1);  // no temporary left behind
-  CHECK_THROWS_AS(vk::writePng(dir + "/missing/dir/x.png", image), Error);
+  try {
+    vk::writePng(dir + "/missing/dir/x.png", image);
+    FAIL("wrote into a missing folder");
+  } catch (const Error& e) {
+    CHECK(e.kind() == ErrorKind::Io);
+    CHECK(std::string(e.what()).rfind(dir + "/missing/dir/x.png: ", 0) == 0);
+    CHECK(std::string(e.what()).find(".tmp") == std::string::npos);  // the temporary is never named
+  }
 }
