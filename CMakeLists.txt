@@ -78,7 +78,7 @@ gim_module(cut      DEPS gim_features)
 gim_module(snap     DEPS gim_features gim_param)
 gim_module(seam     DEPS gim_cut gim_param gim_snap)   # seamless square boundary of a cut mesh
 gim_module(sample   DEPS gim_snap gim_gimage)
-gim_module(format   DEPS gim_gimage OpenImageIO::OpenImageIO)
+gim_module(format   DEPS gim_gimage OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json)
 gim_module(remesh   DEPS gim_gimage)
 gim_module(eval     DEPS gim_features gim_io)
 gim_module(bake     DEPS gim_sample gim_param gim_features gim_cut gim_seam)
@@ -89,10 +89,10 @@ gim_module(repair   DEPS gim_mesh)                       # polygon-soup repair, 
 find_package(CGAL REQUIRED)
 gim_module(attrib   DEPS gim_param gim_eval gim_gimage Threads::Threads) # base-colour attribute images
 gim_module(export   DEPS gim_remesh gim_io OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json)  # scene -> glTF 2.0
-# gim_module(scenebake DEPS gim_bake gim_repair gim_attrib gim_io)      # input scene -> Scene
+gim_module(scenebake DEPS gim_bake gim_repair gim_attrib gim_io)      # input scene -> Scene
 
 add_library(gim_engine INTERFACE)
-target_link_libraries(gim_engine INTERFACE gim_gimage gim_scenes gim_io gim_features gim_param gim_snap gim_sample gim_format gim_remesh gim_eval gim_cut gim_seam gim_bake gim_export)
+target_link_libraries(gim_engine INTERFACE gim_gimage gim_scenes gim_io gim_features gim_param gim_snap gim_sample gim_format gim_remesh gim_eval gim_cut gim_seam gim_bake gim_export gim_repair gim_attrib gim_scenebake)
 
 if(GIM_BUILD_VULKAN AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cmake/vulkan.cmake)
   include(cmake/vulkan.cmake)   # defines gim_vk (renderer + embedded SPIR-V)
@@ -128,4 +128,10 @@ if(GIM_BUILD_TESTS)
   find_package(doctest REQUIRED)
   include(doctest)
   add_subdirectory(tests)
+endif()
+
+# libFuzzer harnesses (clang only): tests/fuzz/run.sh BUILD_DIR configures, builds and runs them.
+option(GIM_FUZZ "Build the libFuzzer harnesses of tests/fuzz (needs clang)" OFF)
+if(GIM_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()

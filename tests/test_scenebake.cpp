@@ -214,16 +214,22 @@ TEST_CASE("sharp edges follow the author's normals where the input has them") {
   CHECK(report.charts[0].normalSeams == 12);
   CHECK(report.charts[0].bake.corners == 8);
 
-  // The same cube with one smooth normal per corner (averaged): no seams, so no sharp edge,
-  // although every edge has a 90 degree dihedral angle ...
+  // One cube face split off smooth normals elsewhere: only that face's 4 border edges are seams,
+  // and the 90 degree dihedral elsewhere does not count (the author said smooth there) ...
   InputPrimitive smooth = splitNormalCube();
+  for (size_t i = 4; i < smooth.points.size(); ++i) smooth.normals[i] = glm::normalize(glm::vec3(smooth.points[i] - 0.5));
+  bakeScene(oneNodeScene({smooth}), o, &report);
+  CHECK(report.charts[0].normalSeams == 4);
+  CHECK(report.charts[0].bake.sharpEdges == 4);
+  // ... which --sharp both brings back.
+  o.sharp = SharpSource::Both;
+  bakeScene(oneNodeScene({smooth}), o, &report);
+  CHECK(report.charts[0].bake.sharpEdges == 12);
+  // Normals continuous everywhere (averaged by the writer) say nothing: the dihedral rule.
+  o.sharp = SharpSource::Auto;
   for (size_t i = 0; i < smooth.points.size(); ++i) smooth.normals[i] = glm::normalize(glm::vec3(smooth.points[i] - 0.5));
   bakeScene(oneNodeScene({smooth}), o, &report);
   CHECK(report.charts[0].normalSeams == 0);
-  CHECK(report.charts[0].bake.sharpEdges == 0);
-  // ... which --sharp angle (or both) brings back.
-  o.sharp = SharpSource::Both;
-  bakeScene(oneNodeScene({smooth}), o, &report);
   CHECK(report.charts[0].bake.corners == 8);
 }
 

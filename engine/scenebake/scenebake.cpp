@@ -205,17 +205,24 @@ Scene bakeScene(const InputScene& input, const SceneBakeOptions& options, SceneB
       r.nonManifoldVertices += stats.nonManifoldVertices, r.reorientedFaces += stats.reorientedFaces;
       r.flippedComponents += stats.flippedComponents, r.components += stats.components;
       r.tinyComponents += stats.tinyComponents, r.droppedFaces += stats.droppedFaces;
-      const bool byNormals = !prim.normals.empty() &&
-                             (options.sharp == SharpSource::Auto || options.sharp == SharpSource::Normals ||
-                              options.sharp == SharpSource::Both);
+      // Normal seams per component; normals that are continuous everywhere (a writer that
+      // averages normals, as many do) say nothing about intent: Auto then uses the dihedral rule.
+      std::vector<std::vector<std::pair<uint32_t, uint32_t>>> seams(comps.size());
+      size_t seamCount = 0;
+      if (options.sharp != SharpSource::Dihedral)
+        for (size_t c = 0; c < comps.size(); ++c) {
+          seams[c] = normalSeams(comps[c].mesh, comps[c], prim, options.normalSplitDeg);
+          seamCount += seams[c].size();
+        }
+      const bool byNormals = seamCount > 0;
       const bool byAngle = options.sharp == SharpSource::Dihedral || options.sharp == SharpSource::Both ||
-                           (options.sharp == SharpSource::Auto && prim.normals.empty()) ||
+                           (options.sharp == SharpSource::Auto && !byNormals) ||
                            (options.sharp == SharpSource::Normals && prim.normals.empty());
       for (uint32_t c = 0; c < comps.size(); ++c) {
         Job job;
         job.mesh = m, job.primitive = p, job.component = c;
         job.sharpAngleDeg = byAngle ? options.sharpAngleDeg : 180.0;
-        if (byNormals) job.userEdges = normalSeams(comps[c].mesh, comps[c], prim, options.normalSplitDeg);
+        if (byNormals) job.userEdges = std::move(seams[c]);
         job.normalSeams = job.userEdges.size();
         FeatureOptions fo;
         fo.sharpAngleDeg = job.sharpAngleDeg;

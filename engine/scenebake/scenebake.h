@@ -9,7 +9,8 @@
 //
 // Sharp features: where a primitive has its own normals (glTF NORMAL, OBJ vn) the author's intent
 // is where the normals are split, so by default (SharpSource::Auto) those edges are the sharp
-// ones and the dihedral threshold is not used; a primitive without normals uses the threshold.
+// ones and the dihedral threshold is not used; a primitive without normals, or whose normals are
+// continuous everywhere (averaged by a writer: no split says nothing), uses the threshold.
 //
 // Sample budget: charts share `budget` grid cells ((N-1)^2 each, N = 2^k + 1 in
 // [minResolution, maxResolution]) in proportion to what they need at one common sample spacing h
