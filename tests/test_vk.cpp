@@ -650,6 +650,7 @@ TEST_CASE("upload once, render twice: identical images; released handles are ref
   CHECK(drawnPixels(first) > size_t(128 * 128) / 10);
   // The stream built at upload is the one drawn, and is still the one remesh() gives.
   CHECK(gpu().triangleStream(chart) == gpu().triangleStream(tentImage()));
+  CHECK(gpu().triangleCount(chart) == 120);
   gpu().release(chart);
   gpu().release(mesh);
   for (const vk::Draw& draw : draws) {

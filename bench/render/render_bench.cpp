@@ -2,22 +2,29 @@
 // (triangle stream + vertex pulling from the geometry image) against conventional (indexed
 // vertex buffers of remesh() of the same image: the same triangles in the same order, the same
 // pipeline state and fragment shader), 1024 x 1024 output. Prints a markdown table of medians.
-//   gim_render_bench [--frames F] [--warmup W] [--size S]... [--scene wavy|openbox]... [--validate]
+//   gim_render_bench [--frames F] [--warmup W] [--size S]... [--scene wavy|openbox]... [--instances K] [--validate]
 // Scenes: `openbox`, the bundled open box baked at each size (sharp edges: pixels on them hold
 // several octant normals, so remesh() makes several vertices there); `wavy`, a smooth synthetic
 // height field (one normal per pixel, one vertex per pixel).
 // Frames alternate between the two paths (Renderer::drawTimes), W warm-up frames each, then F
 // measured ones each, so load from other processes drifting over time hits both paths alike.
 // The stream is built once per image, outside the frames: its compute time is its own column.
+// Second table (skipped with --instances 0): a scene of the two charts at the first size drawn
+// as a K x K grid of instances (turned, every third mirrored): the one upload, a frame of the
+// uploaded draw list (render(), read-back included) and a frame that uploads every time
+// (renderScene()), wall-clock medians.
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "bake/bake.h"
 #include "core/error.h"
+#include "gimage/scene.h"
 #include "remesh/remesh.h"
 #include "scenes/scenes.h"
 #include "vk/renderer.h"
@@ -56,6 +63,38 @@ GeometryImage sceneImage(const std::string& scene, int n) {
   return bake(scenes::openBox(), options);
 }
 
+// Charts 0 (openbox) and 1 (wavy) at size n, instanced on a k x k grid with a 90 degree turn
+// per step and every third instance mirrored in x.
+Scene instancedScene(int n, int k) {
+  Scene scene;
+  scene.source = "instanced";
+  for (const char* name : {"openbox", "wavy"}) {
+    scene.meshes.push_back(SceneMesh{name, {uint32_t(scene.charts.size())}});
+    scene.charts.push_back(Chart{sceneImage(name, n), uint32_t(scene.charts.size()), uint32_t(scene.charts.size()), {}});
+    Material material{name};
+    material.baseColorFactor = scene.charts.size() == 1 ? glm::vec4(0.9f, 0.6f, 0.3f, 1.0f) : glm::vec4(0.4f, 0.6f, 0.9f, 1.0f);
+    scene.materials.push_back(material);
+  }
+  for (int i = 0; i < k * k; ++i) {
+    Node node;
+    node.name = "instance " + std::to_string(i);
+    node.mesh = i % 2;
+    node.translation = glm::dvec3(1.5 * (i % k), 1.5 * (i / k), 0.0);
+    node.rotation = glm::angleAxis(glm::radians(90.0 * i), glm::dvec3(0.0, 0.0, 1.0));
+    if (i % 3 == 2) node.scale = glm::dvec3(-1.0, 1.0, 1.0);
+    scene.roots.push_back(uint32_t(scene.nodes.size()));
+    scene.nodes.push_back(node);
+  }
+  return scene;
+}
+
+template <class F>
+double wallMs(F&& f) {
+  const auto start = std::chrono::steady_clock::now();
+  f();
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+}
+
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   const size_t m = v.size() / 2;
@@ -74,17 +113,21 @@ int parsePositive(const char* option, const char* value) {
 
 int main(int argc, char** argv) {
   try {
-    int frames = 50, warmup = 10;
+    int frames = 50, warmup = 10, instances = 4;
     bool validate = false;
     std::vector<int> sizes;
     std::vector<std::string> sceneNames;
     for (int i = 1; i < argc; ++i) {
       const std::string a = argv[i];
-      if ((a == "--frames" || a == "--warmup" || a == "--size") && i + 1 < argc) {
+      if (a == "--instances" && i + 1 < argc && std::string(argv[i + 1]) == "0") {
+        instances = 0;
+        ++i;
+      } else if ((a == "--frames" || a == "--warmup" || a == "--size" || a == "--instances") && i + 1 < argc) {
         const int v = parsePositive(argv[i], argv[i + 1]);
         ++i;
         if (a == "--frames") frames = v;
         else if (a == "--warmup") warmup = v;
+        else if (a == "--instances") instances = std::min(v, 64);
         else sizes.push_back(v);
       } else if (a == "--scene" && i + 1 < argc && (std::string(argv[i + 1]) == "wavy" || std::string(argv[i + 1]) == "openbox")) {
         sceneNames.push_back(argv[++i]);
@@ -92,7 +135,7 @@ int main(int argc, char** argv) {
         validate = true;
       } else {
         std::fprintf(stderr, "usage: gim_render_bench [--frames F] [--warmup W] [--size S]... "
-                             "[--scene wavy|openbox]... [--validate]\n");
+                             "[--scene wavy|openbox]... [--instances K] [--validate]\n");
         return a == "--help" ? 0 : 1;
       }
     }
@@ -123,6 +166,33 @@ int main(int argc, char** argv) {
                     wallB, wallA / wallB);
         std::fflush(stdout);
       }
+    if (instances > 0) {
+      const int n = sizes.front();
+      const Scene scene = instancedScene(n, instances);
+      const vk::Camera camera = vk::frame(scene.worldBounds());
+      std::printf("\n| scene | charts | draws | triangles | upload, once (ms) | frame, uploaded (ms) "
+                  "| frame, uploading (ms) |\n|---|---:|---:|---:|---:|---:|---:|\n");
+      std::vector<double> uploaded, uploading;
+      double uploadMs = 0.0;
+      size_t triangles = 0, draws = 0;
+      {
+        std::optional<vk::SceneUpload> upload;
+        uploadMs = wallMs([&] { upload.emplace(renderer, scene); });
+        draws = upload->draws().size();
+        for (const vk::Draw& draw : upload->draws()) triangles += renderer.triangleCount(std::get<vk::ChartHandle>(draw.what));
+        for (int f = 0; f < warmup + frames; ++f) {
+          const double ms = wallMs([&] { (void)renderer.render(upload->draws(), camera, options); });
+          if (f >= warmup) uploaded.push_back(ms);
+        }
+      }
+      const int slowFrames = std::max(1, frames / 5);
+      for (int f = 0; f < 1 + slowFrames; ++f) {
+        const double ms = wallMs([&] { (void)vk::renderScene(renderer, scene, camera, options); });
+        if (f >= 1) uploading.push_back(ms);
+      }
+      std::printf("| openbox + wavy %dx%d, %d x %d instances | %zu | %zu | %zu | %.2f | %.2f | %.2f |\n", n, n, instances,
+                  instances, scene.charts.size(), draws, triangles, uploadMs, median(uploaded), median(uploading));
+    }
     if (validate && renderer.validationMessages() != 0) {
       std::fprintf(stderr, "gim_render_bench: %u validation messages\n", renderer.validationMessages());
       return 1;

@@ -127,6 +127,9 @@ struct Renderer::Impl {
   }
 
   UploadContext context() const { return {device, commands, pipelines, white}; }
+  // The uploaded chart or mesh of a handle; `what` starts the message for an unknown one.
+  const GpuChart& chart(ChartHandle handle, const std::string& what) const;
+  const GpuMesh& mesh(MeshHandle handle, const std::string& what) const;
   void checkWire(const RenderOptions& options) const;
   const Target& ensureTarget(uint32_t width, uint32_t height);
   void writeFrame(const Camera& camera, const RenderOptions& options, const Target& target);
@@ -168,6 +171,20 @@ Renderer::Impl::Impl(const RendererOptions& options) {
   write.descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
   write.pBufferInfo = &buffer;
   vkUpdateDescriptorSets(device.device, 1, &write, 0, nullptr);
+}
+
+const GpuChart& Renderer::Impl::chart(ChartHandle handle, const std::string& what) const {
+  const auto it = charts.find(handle.id);
+  if (it == charts.end())
+    throw Error(ErrorKind::InvalidArgument, what + ": chart " + std::to_string(handle.id) + " is not uploaded (or was released)");
+  return it->second;
+}
+
+const GpuMesh& Renderer::Impl::mesh(MeshHandle handle, const std::string& what) const {
+  const auto it = meshes.find(handle.id);
+  if (it == meshes.end())
+    throw Error(ErrorKind::InvalidArgument, what + ": mesh " + std::to_string(handle.id) + " is not uploaded (or was released)");
+  return it->second;
 }
 
 void Renderer::Impl::checkWire(const RenderOptions& options) const {
@@ -226,18 +243,10 @@ std::vector<Resolved> Renderer::Impl::resolve(std::span<const Draw> draws) const
   for (size_t i = 0; i < draws.size(); ++i) {
     const Draw& d = draws[i];
     const std::string what = "draw " + std::to_string(i);
-    if (const ChartHandle* h = std::get_if<ChartHandle>(&d.what)) {
-      const auto it = charts.find(h->id);
-      if (it == charts.end())
-        throw Error(ErrorKind::InvalidArgument, what + ": chart " + std::to_string(h->id) + " is not uploaded (or was released)");
-      out.push_back(resolveChart(it->second, d.model, d.baseColorFactor, what));
-    } else {
-      const MeshHandle& m = std::get<MeshHandle>(d.what);
-      const auto it = meshes.find(m.id);
-      if (it == meshes.end())
-        throw Error(ErrorKind::InvalidArgument, what + ": mesh " + std::to_string(m.id) + " is not uploaded (or was released)");
-      out.push_back(resolveMesh(it->second, d.model, d.baseColorFactor, what));
-    }
+    if (const ChartHandle* h = std::get_if<ChartHandle>(&d.what))
+      out.push_back(resolveChart(chart(*h, what), d.model, d.baseColorFactor, what));
+    else
+      out.push_back(resolveMesh(mesh(std::get<MeshHandle>(d.what), what), d.model, d.baseColorFactor, what));
   }
   return out;
 }
@@ -366,13 +375,13 @@ MeshHandle Renderer::uploadMesh(const RenderMesh& mesh, const Rgba8Image* textur
 }
 
 void Renderer::release(ChartHandle chart) {
-  if (impl_->charts.erase(chart.id) == 0)
-    throw Error(ErrorKind::InvalidArgument, "release: chart " + std::to_string(chart.id) + " is not uploaded");
+  (void)impl_->chart(chart, "release");
+  impl_->charts.erase(chart.id);
 }
 
 void Renderer::release(MeshHandle mesh) {
-  if (impl_->meshes.erase(mesh.id) == 0)
-    throw Error(ErrorKind::InvalidArgument, "release: mesh " + std::to_string(mesh.id) + " is not uploaded");
+  (void)impl_->mesh(mesh, "release");
+  impl_->meshes.erase(mesh.id);
 }
 
 size_t Renderer::chartCount() const { return impl_->charts.size(); }
@@ -417,12 +426,14 @@ std::vector<uint32_t> Renderer::triangleStream(const GeometryImage& image) {
 }
 
 std::vector<uint32_t> Renderer::triangleStream(ChartHandle handle) {
-  const auto it = impl_->charts.find(handle.id);
-  if (it == impl_->charts.end())
-    throw Error(ErrorKind::InvalidArgument, "triangleStream: chart " + std::to_string(handle.id) + " is not uploaded");
-  std::vector<uint32_t> stream = readStream(impl_->context(), it->second);
-  for (uint32_t& id : stream) id = fromDeviceId(id, it->second.n);
+  const GpuChart& chart = impl_->chart(handle, "triangleStream");
+  std::vector<uint32_t> stream = readStream(impl_->context(), chart);
+  for (uint32_t& id : stream) id = fromDeviceId(id, chart.n);
   return stream;
+}
+
+uint32_t Renderer::triangleCount(ChartHandle handle) {
+  return readIndexCount(impl_->context(), impl_->chart(handle, "triangleCount")) / 3;
 }
 
 Renderer::DrawTimes Renderer::drawTimes(const GeometryImage& image, const RenderMesh& mesh, const Camera& camera,

@@ -150,6 +150,8 @@ public:
   // The triangle stream read back: 3 ids per kept triangle, in the order documented above.
   std::vector<uint32_t> triangleStream(const GeometryImage& image);
   std::vector<uint32_t> triangleStream(ChartHandle chart);
+  // Triangles the chart's stream holds (its indirect command's indexCount / 3).
+  uint32_t triangleCount(ChartHandle chart);
 
   // For benchmarks: draws `image` image-driven and `mesh` conventionally, `frames` frames each,
   // alternating frame by frame (image-driven first) so that load from other processes hits

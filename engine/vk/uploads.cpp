@@ -302,23 +302,40 @@ GpuMesh uploadMesh(const UploadContext& c, const RenderMesh& mesh, const Rgba8Im
   return gpu;
 }
 
-std::vector<uint32_t> readStream(const UploadContext& c, const GpuChart& chart) {
+namespace {
+
+// Copies the indirect command and the first `streamBytes` of the stream to the host.
+Buffer readBack(const UploadContext& c, const GpuChart& chart, VkDeviceSize streamBytes) {
   const VkDeviceSize commandBytes = sizeof(VkDrawIndexedIndirectCommand);
-  const Buffer readback = createBuffer(c.device, chart.stream.size + commandBytes, VK_BUFFER_USAGE_TRANSFER_DST_BIT, true);
+  Buffer readback = createBuffer(c.device, commandBytes + streamBytes, VK_BUFFER_USAGE_TRANSFER_DST_BIT, true);
   beginCommands(c.commands, c.device.device);
-  const VkBufferCopy regions[2] = {{0, 0, commandBytes}, {0, commandBytes, chart.stream.size}};
+  const VkBufferCopy regions[2] = {{0, 0, commandBytes}, {0, commandBytes, streamBytes}};
   vkCmdCopyBuffer(c.commands.cmd, chart.indirect.buffer, readback.buffer, 1, &regions[0]);
-  vkCmdCopyBuffer(c.commands.cmd, chart.stream.buffer, readback.buffer, 1, &regions[1]);
+  if (streamBytes) vkCmdCopyBuffer(c.commands.cmd, chart.stream.buffer, readback.buffer, 1, &regions[1]);
   memoryBarrier(c.commands.cmd, VK_ACCESS_TRANSFER_WRITE_BIT, VK_ACCESS_HOST_READ_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT,
                 VK_PIPELINE_STAGE_HOST_BIT);
   submitAndWait(c.commands, c.device);
+  return readback;
+}
+
+uint32_t indexCountOf(const Buffer& readback, const GpuChart& chart) {
   VkDrawIndexedIndirectCommand command;
   std::memcpy(&command, readback.data, sizeof(command));
-  if (command.indexCount > chart.maxTriangles * 3)
+  if (command.indexCount > chart.maxTriangles * 3 || command.indexCount % 3 != 0)
     throw Error(ErrorKind::Vulkan, "triangle stream overflow (" + std::to_string(command.indexCount) + " indices)");
-  std::vector<uint32_t> stream(command.indexCount);
-  if (!stream.empty()) std::memcpy(stream.data(), static_cast<const char*>(readback.data) + commandBytes, stream.size() * 4);
+  return command.indexCount;
+}
+
+}  // namespace
+
+std::vector<uint32_t> readStream(const UploadContext& c, const GpuChart& chart) {
+  const Buffer readback = readBack(c, chart, chart.stream.size);
+  std::vector<uint32_t> stream(indexCountOf(readback, chart));
+  if (!stream.empty())
+    std::memcpy(stream.data(), static_cast<const char*>(readback.data) + sizeof(VkDrawIndexedIndirectCommand), stream.size() * 4);
   return stream;
 }
+
+uint32_t readIndexCount(const UploadContext& c, const GpuChart& chart) { return indexCountOf(readBack(c, chart, 0), chart); }
 
 }  // namespace gim::vk

@@ -56,7 +56,9 @@ GpuMesh uploadMesh(const UploadContext& context, const RenderMesh& mesh, const R
 // An RGBA8 image as a sampled kBaseColorFormat texture, rows in order (row 0 at t = 0).
 Texture uploadColorImage(const UploadContext& context, const Rgba8Image& image, const char* what);
 
-// The stream's indirect command and ids read back (device-side ids, as in the index buffer).
+// The stream's ids read back (device-side ids, as in the index buffer).
 std::vector<uint32_t> readStream(const UploadContext& context, const GpuChart& chart);
+// The indexCount of the chart's indirect command.
+uint32_t readIndexCount(const UploadContext& context, const GpuChart& chart);
 
 }  // namespace gim::vk
