@@ -90,9 +90,10 @@ find_package(CGAL REQUIRED)
 gim_module(attrib   DEPS gim_param gim_eval gim_gimage Threads::Threads) # base-colour attribute images
 gim_module(export   DEPS gim_remesh gim_io OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json)  # scene -> glTF 2.0
 gim_module(scenebake DEPS gim_bake gim_repair gim_attrib gim_io)      # input scene -> Scene
+gim_module(sceneeval DEPS gim_attrib gim_eval gim_remesh gim_io)     # colour fidelity of scenes
 
 add_library(gim_engine INTERFACE)
-target_link_libraries(gim_engine INTERFACE gim_gimage gim_scenes gim_io gim_features gim_param gim_snap gim_sample gim_format gim_remesh gim_eval gim_cut gim_seam gim_bake gim_export gim_repair gim_attrib gim_scenebake)
+target_link_libraries(gim_engine INTERFACE gim_gimage gim_scenes gim_io gim_features gim_param gim_snap gim_sample gim_format gim_remesh gim_eval gim_cut gim_seam gim_bake gim_export gim_repair gim_attrib gim_scenebake gim_sceneeval)
 
 if(GIM_BUILD_VULKAN AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cmake/vulkan.cmake)
   include(cmake/vulkan.cmake)   # defines gim_vk (renderer + embedded SPIR-V)

@@ -3,12 +3,14 @@
 // models in ../shared/data are used when present (skipped, and reported so, otherwise).
 #include <doctest/doctest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <set>
 
 #include "core/error.h"
 #include "io/input_scene.h"
 #include "scenebake/scenebake.h"
+#include "sceneeval/sceneeval.h"
 #include "scenes/scenes.h"
 #include "scenes/solids.h"
 
@@ -309,4 +311,34 @@ TEST_CASE("Khronos samples bake with default options (skipped without ../shared/
     }
     if (std::string(file).find("BoxTextured") != std::string::npos) CHECK(!s.charts[0].baseColor.empty());
   }
+}
+
+TEST_CASE("colour PSNR: identical surfaces are exact, a baked texture keeps its colours, white is far off") {
+  // A 4x4 texture, bilinear: smooth colour the attribute image (33 x 4 texels a side) carries
+  // well. (With NEAREST, each hard texel edge is blurred over one attribute texel: about 20 dB.)
+  InputPrimitive p = primitiveOf(scenes::flatGrid(8));
+  for (const Vec3& q : p.points) p.texcoords.emplace_back(q.x, q.y);
+  p.material = 0;
+  InputScene in = oneNodeScene({p});
+  InputTexture tex;
+  tex.image.width = tex.image.height = 4;
+  for (int y = 0; y < 4; ++y)
+    for (int x = 0; x < 4; ++x) {
+      const uint8_t v = (x + y) % 2 ? 230 : 20;
+      tex.image.rgba.insert(tex.image.rgba.end(), {v, uint8_t(255 - v), 60, 255});
+    }
+  tex.magFilter = kFilterLinear;
+  in.textures.push_back(tex);
+  in.materials.emplace_back();
+  in.materials[0].baseColorTexture.texture = 0;
+  const ColoredSurface original = coloredSurface(in);
+  CHECK(std::isinf(evaluateColor(original, original, 20000).psnr));
+  SceneBakeOptions o;
+  o.resolution = 33;
+  const Scene baked = bakeScene(in, o);
+  const ColorEval e = evaluateColor(original, coloredSurface(baked), 20000);
+  CHECK(e.psnr >= 30.0);
+  Scene white = baked;
+  white.charts[0].baseColor = {};
+  CHECK(evaluateColor(original, coloredSurface(white), 20000).psnr < 12.0);
 }
