@@ -136,3 +136,9 @@ option(GIM_FUZZ "Build the libFuzzer harnesses of tests/fuzz (needs clang)" OFF)
 if(GIM_FUZZ)
   add_subdirectory(tests/fuzz)
 endif()
+
+# libFuzzer harnesses (clang only): tests/fuzz/run.sh BUILD_DIR configures, builds and runs them.
+option(GIM_FUZZ "Build the libFuzzer harnesses of tests/fuzz (needs clang)" OFF)
+if(GIM_FUZZ)
+  add_subdirectory(tests/fuzz)
+endif()

@@ -769,3 +769,36 @@ TEST_CASE("polygons of more than 4 corners are ear-clipped, not fanned") {
   const RenderMesh bowtie = readTriangleSoup(tmp.write("bowtie.obj", "v 0 0 0\nv 2 2 0\nv 2 0 0\nv 0 2 0\nv 1 3 0\nf 1 2 3 4 5\n"));
   REQUIRE(bowtie.indices.size() == 9);
 }
+
+TEST_CASE("fuzz regression inputs: every reader returns or throws gim::Error") {
+  // tests/fuzz/regressions/<harness>/: inputs that once crashed, hung or misbehaved (see the
+  // README there); the exact errors are asserted above. Here: no other outcome, for all readers.
+  const fs::path root = fs::path(GIM_SOURCE_DIR) / "tests" / "fuzz" / "regressions";
+  REQUIRE(fs::is_directory(root));
+  size_t reads = 0;
+  auto survives = [&](const std::function<void()>& read, const fs::path& p) {
+    ++reads;
+    try {
+      read();
+    } catch (const Error&) {
+    } catch (const std::exception& e) {
+      FAIL_CHECK(p.string() << ": not a gim::Error: " << e.what());
+    }
+  };
+  for (const auto& entry : fs::recursive_directory_iterator(root)) {
+    if (!entry.is_regular_file()) continue;
+    const fs::path& p = entry.path();
+    const std::string harness = p.parent_path().filename().string();
+    if (harness == "edges") {
+      survives([&] { readEdgeList(p.string()); }, p);
+    } else if (harness == "obj" || harness == "off" || harness == "ply" || harness == "gltf" || harness == "glb") {
+      // The reader goes by extension: read a copy named as its harness says.
+      TempDir tmp;
+      const std::string copy = tmp.path("input." + harness);
+      fs::copy_file(p, copy);
+      survives([&] { readMesh(copy); }, p);
+      survives([&] { readTriangleSoup(copy); }, p);
+    }
+  }
+  CHECK(reads >= 10);  // 5 mesh files read twice, 1 edge list
+}

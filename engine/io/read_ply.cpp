@@ -186,7 +186,7 @@ struct PlyParser {
     for (size_t i = 0; i < e.properties.size(); ++i) {
       const Property& p = e.properties[i];
       for (int k = 0; k < 3; ++k)
-        if (p.name == std::string_view("xyz" + k, 1) && !p.list) axis[k] = int(i);
+        if (p.name == std::string_view(&"xyz"[k], 1) && !p.list) axis[k] = int(i);
     }
     if (axis[0] < 0 || axis[1] < 0 || axis[2] < 0) fail(ErrorKind::Parse, source, "header: element 'vertex' lacks x, y or z");
     soup.points.reserve(size_t(e.count));  // checkCounts(): each item has bytes in the file
