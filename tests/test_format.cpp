@@ -1,4 +1,5 @@
 #include <doctest/doctest.h>
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -13,6 +14,7 @@
 #include <thread>
 
 #include <OpenImageIO/imageio.h>
+#include <nlohmann/json.hpp>
 
 #include "core/error.h"
 #include "format/format.h"
@@ -134,7 +136,7 @@ void dropChannel(OIIO::ImageSpec& spec, std::vector<unsigned char>& data, const 
       if (c != drop) packed.insert(packed.end(), data.begin() + long(p * oldBytes + size_t(c) * 4),
                                    data.begin() + long(p * oldBytes + size_t(c) * 4 + 4));
   spec.channelnames.erase(spec.channelnames.begin() + drop);
-  spec.channelformats.erase(spec.channelformats.begin() + drop);
+  if (!spec.channelformats.empty()) spec.channelformats.erase(spec.channelformats.begin() + drop);
   spec.nchannels -= 1;
   data = std::move(packed);
 }
@@ -243,7 +245,7 @@ TEST_CASE("oiiotool --info reads the file") {
   INFO(info);
   CHECK(info.find("4 x    4, 31 channel") != std::string::npos);
   CHECK(info.find("feature (uint)") != std::string::npos);
-  CHECK(info.find("gim:version: 1") != std::string::npos);
+  CHECK(info.find("gim:version: 2") != std::string::npos);
   CHECK(info.find("gim:sharpAngle") != std::string::npos);
 }
 
@@ -306,7 +308,7 @@ TEST_CASE("damaged and foreign files are refused with the file name and the prob
   }
   SUBCASE("a future version") {
     rewrite(good, bad, [](OIIO::ImageSpec& s, auto&) { s.attribute("gim:version", kFormatVersion + 1); });
-    checkError(bad, ErrorKind::Format, "unsupported gim:version 2");
+    checkError(bad, ErrorKind::Format, "unsupported gim:version 3");
   }
   SUBCASE("a missing channel") {
     rewrite(good, bad, [](OIIO::ImageSpec& s, auto& d) { dropChannel(s, d, "N3.Y"); });
@@ -380,4 +382,594 @@ TEST_CASE("damaged and foreign files are refused with the file name and the prob
     spit(bad, bytes);
     checkError(bad, ErrorKind::Format, "not a readable OpenEXR file");
   }
+}
+
+// ---- Version 2: scenes ----
+
+namespace {
+
+using Json = nlohmann::ordered_json;
+
+// Bytes that differ from texel to texel and channel to channel, 0 and 255 included.
+Rgba8Image patternImage(int width, int height, uint64_t seed) {
+  Rgba8Image img;
+  img.width = width;
+  img.height = height;
+  uint64_t s = seed;
+  for (int i = 0; i < width * height * 4; ++i) img.rgba.push_back(uint8_t(splitmix(s)));
+  img.rgba[0] = 0;
+  img.rgba[1] = 255;
+  return img;
+}
+
+Node trsNode(const char* name, int parent, std::vector<uint32_t> children, int mesh) {
+  Node n;
+  n.name = name;
+  n.parent = parent;
+  n.children = std::move(children);
+  n.mesh = mesh;
+  return n;
+}
+
+// 3 charts of different n (the second and third with base-colour images, 17 x 17 and 6 x 4), two
+// meshes (mesh 0 instanced twice), 4 nodes (TRS and matrix), 2 materials with no default field.
+Scene sampleScene() {
+  Scene s;
+  s.source = "garage/scene.gltf";
+  s.upAxis = 1;
+  const int sizes[3] = {3, 5, 9};
+  for (int c = 0; c < 3; ++c) {
+    Chart chart;
+    chart.image = syntheticImage(sizes[c], uint64_t(100 + c));
+    chart.image.source = "garage/part " + std::to_string(c) + ".bin";
+    chart.image.snapped = c != 1;
+    chart.mesh = c == 1 ? 1 : 0;
+    chart.material = c == 1 ? 0 : 1;
+    s.charts.push_back(std::move(chart));
+  }
+  s.charts[1].baseColor = patternImage(17, 17, 5);
+  s.charts[2].baseColor = patternImage(6, 4, 6);
+  s.meshes = {SceneMesh{"hull", {0, 2}}, SceneMesh{"wheel \"ü\"", {1}}};
+
+  Node root = trsNode("root", -1, {1, 2}, -1);
+  root.translation = glm::dvec3(1.5, -2.0, 0.1);
+  root.rotation = glm::dquat(0.9238795325112867, 0.0, 0.3826834323650898, 0.0);
+  root.scale = glm::dvec3(2.0, 0.5, 1.0 / 3.0);
+  Node body = trsNode("body", 0, {3}, 0);
+  body.hasMatrix = true;
+  for (int c = 0; c < 4; ++c)
+    for (int r = 0; r < 4; ++r) body.matrix[c][r] = (c == r ? 1.0 : 0.0) + 0.1 * (c * 4 + r + 1) / 7.0;
+  Node wheel = trsNode("wheel", 0, {}, 1);
+  wheel.translation = glm::dvec3(-0.0, 1e-300, 123456.789);
+  Node copy = trsNode("hull copy", 1, {}, 0);
+  copy.rotation = glm::dquat(0.5, 0.5, -0.5, 0.5);
+  s.nodes = {root, body, wheel, copy};
+  s.roots = {0};
+
+  Material paint{"paint", glm::vec4(0.8f, 0.1f, 0.2f, 0.9f), 0.25f, 0.3f, glm::vec3(0.1f, 0.2f, 0.3f), AlphaMode::Mask,
+                 0.33f, true};
+  Material glass{"glass", glm::vec4(0.1f, 0.2f, 0.3f, 0.4f), 0.7f, 0.05f, glm::vec3(1.0f, 0.5f, 1e-20f),
+                 AlphaMode::Blend, 0.75f, true};
+  s.materials = {paint, glass};
+  REQUIRE(s.structureProblem().empty());
+  return s;
+}
+
+template <class T>
+bool sameBytes(const T& a, const T& b) {
+  return std::memcmp(&a, &b, sizeof(T)) == 0;
+}
+
+void checkSameImage(const GeometryImage& r, const GeometryImage& g) {
+  CHECK(r.n == g.n);
+  CHECK(sameBits(r.position, g.position));
+  CHECK(sameBits(r.uv, g.uv));
+  CHECK(sameBits(r.normal, g.normal));
+  CHECK(r.flags == g.flags);
+  CHECK(r.feature == g.feature);
+  CHECK(sameBytes(r.sharpAngleDeg, g.sharpAngleDeg));
+  CHECK(r.snapped == g.snapped);
+  CHECK(r.source == g.source);
+  CHECK(sameBytes(r.bounds, g.bounds));
+}
+
+void checkSameScene(const Scene& r, const Scene& s) {
+  CHECK(r.source == s.source);
+  CHECK(r.upAxis == s.upAxis);
+  REQUIRE(r.charts.size() == s.charts.size());
+  for (size_t c = 0; c < s.charts.size(); ++c) {
+    INFO("chart " << c);
+    checkSameImage(r.charts[c].image, s.charts[c].image);
+    CHECK(r.charts[c].mesh == s.charts[c].mesh);
+    CHECK(r.charts[c].material == s.charts[c].material);
+    CHECK(r.charts[c].baseColor.width == s.charts[c].baseColor.width);
+    CHECK(r.charts[c].baseColor.height == s.charts[c].baseColor.height);
+    CHECK(r.charts[c].baseColor.rgba == s.charts[c].baseColor.rgba);
+  }
+  REQUIRE(r.meshes.size() == s.meshes.size());
+  for (size_t m = 0; m < s.meshes.size(); ++m) {
+    CHECK(r.meshes[m].name == s.meshes[m].name);
+    CHECK(r.meshes[m].charts == s.meshes[m].charts);
+  }
+  REQUIRE(r.nodes.size() == s.nodes.size());
+  for (size_t i = 0; i < s.nodes.size(); ++i) {
+    INFO("node " << i);
+    const Node &a = r.nodes[i], &b = s.nodes[i];
+    CHECK(a.name == b.name);
+    CHECK(a.parent == b.parent);
+    CHECK(a.children == b.children);
+    CHECK(a.mesh == b.mesh);
+    CHECK(a.hasMatrix == b.hasMatrix);
+    CHECK(sameBytes(a.matrix, b.matrix));
+    CHECK(sameBytes(a.translation, b.translation));
+    CHECK(sameBytes(a.rotation, b.rotation));
+    CHECK(sameBytes(a.scale, b.scale));
+  }
+  CHECK(r.roots == s.roots);
+  REQUIRE(r.materials.size() == s.materials.size());
+  for (size_t i = 0; i < s.materials.size(); ++i) {
+    INFO("material " << i);
+    const Material &a = r.materials[i], &b = s.materials[i];
+    CHECK(a.name == b.name);
+    CHECK(sameBytes(a.baseColorFactor, b.baseColorFactor));
+    CHECK(sameBytes(a.metallicFactor, b.metallicFactor));
+    CHECK(sameBytes(a.roughnessFactor, b.roughnessFactor));
+    CHECK(sameBytes(a.emissiveFactor, b.emissiveFactor));
+    CHECK(a.alphaMode == b.alphaMode);
+    CHECK(sameBytes(a.alphaCutoff, b.alphaCutoff));
+    CHECK(a.doubleSided == b.doubleSided);
+  }
+}
+
+// A version-1 file as the version-1 writer made it (docs/format.md, "Version 1"), written here
+// with OIIO directly so the legacy reader is checked against the documented layout, not against
+// the new writer.
+void writeVersion1(const std::string& path, const GeometryImage& g) {
+  std::vector<std::string> names;
+  const char* xyz[3] = {"X", "Y", "Z"};
+  for (const char* a : xyz) names.push_back(std::string("P.") + a);
+  names.push_back("uv.U");
+  names.push_back("uv.V");
+  for (int k = 0; k < 8; ++k)
+    for (const char* a : xyz) names.push_back(std::string("N").append(std::to_string(k)).append(".").append(a));
+  names.push_back("flags");
+  names.push_back("feature");
+  OIIO::ImageSpec spec(g.n, g.n, 31, OIIO::TypeDesc::FLOAT);
+  spec.channelnames = names;
+  spec.channelformats.assign(31, OIIO::TypeDesc::FLOAT);
+  spec.channelformats[29] = spec.channelformats[30] = OIIO::TypeDesc::UINT;
+  spec.attribute("compression", "zip");
+  spec.attribute("DateTime", "");
+  spec.attribute("gim:version", 1);
+  spec.attribute("gim:resolution", g.n);
+  spec.attribute("gim:sharpAngle", OIIO::TypeDesc::DOUBLE, &g.sharpAngleDeg);
+  spec.attribute("gim:snapped", g.snapped ? 1 : 0);
+  spec.attribute("gim:source", g.source);
+  const OIIO::TypeDesc vec3(OIIO::TypeDesc::FLOAT, OIIO::TypeDesc::VEC3);
+  spec.attribute("gim:bboxMin", vec3, &g.bounds[0][0]);
+  spec.attribute("gim:bboxMax", vec3, &g.bounds[1][0]);
+  std::vector<unsigned char> data;
+  for (size_t p = 0; p < g.pixels(); ++p) {
+    auto put = [&](const void* v) { data.insert(data.end(), (const unsigned char*)v, (const unsigned char*)v + 4); };
+    for (int i = 0; i < 3; ++i) put(&g.position[p][i]);
+    for (int i = 0; i < 2; ++i) put(&g.uv[p][i]);
+    for (int k = 0; k < 8; ++k)
+      for (int i = 0; i < 3; ++i) put(&g.normal[p * 8 + size_t(k)][i]);
+    put(&g.flags[p]);
+    put(&g.feature[p]);
+  }
+  auto out = OIIO::ImageOutput::create(path);
+  REQUIRE(out);
+  REQUIRE(out->open(path, spec));
+  REQUIRE(out->write_image(OIIO::TypeUnknown, data.data()));
+  REQUIRE(out->close());
+}
+
+// Reads every part of `src` natively and writes them to `dst` after `edit(part, spec, pixels)`.
+using PartEdit = std::function<void(int, OIIO::ImageSpec&, std::vector<unsigned char>&)>;
+void rewriteParts(const std::string& src, const std::string& dst, const PartEdit& edit) {
+  auto in = OIIO::ImageInput::open(src);
+  REQUIRE(in);
+  std::vector<OIIO::ImageSpec> specs;
+  std::vector<std::vector<unsigned char>> pixels;
+  for (int i = 0; in->seek_subimage(i, 0); ++i) {
+    specs.push_back(in->spec());
+    pixels.emplace_back(specs.back().image_bytes(true));
+    REQUIRE(in->read_image(i, 0, 0, specs.back().nchannels, OIIO::TypeUnknown, pixels.back().data()));
+  }
+  (void)in->geterror();  // the failed seek past the last part
+  in->close();
+  for (size_t i = 0; i < specs.size(); ++i) edit(int(i), specs[i], pixels[i]);
+  auto out = OIIO::ImageOutput::create(dst);
+  REQUIRE(out);
+  REQUIRE(out->open(dst, int(specs.size()), specs.data()));
+  for (size_t i = 0; i < specs.size(); ++i) {
+    if (i > 0) REQUIRE(out->open(dst, specs[i], OIIO::ImageOutput::AppendSubimage));
+    REQUIRE(out->write_image(OIIO::TypeUnknown, pixels[i].data()));
+  }
+  REQUIRE(out->close());
+}
+
+// Rewrites part 0's gim:scene after `edit` changed the parsed JSON.
+void editJson(const std::string& src, const std::string& dst, const std::function<void(Json&)>& edit) {
+  rewriteParts(src, dst, [&](int part, OIIO::ImageSpec& s, auto&) {
+    if (part != 0) return;
+    Json j = Json::parse(s.get_string_attribute("gim:scene"));
+    edit(j);
+    s.attribute("gim:scene", j.dump());
+  });
+}
+
+void checkSceneError(const std::string& path, ErrorKind kind, const std::string& part) {
+  try {
+    readSceneFile(path);
+    FAIL("reading " << path << " did not throw");
+  } catch (const Error& e) {
+    const std::string what = e.what();
+    INFO(what);
+    CHECK(e.kind() == kind);
+    CHECK(what.find(path + ": ") == 0);
+    CHECK(what.find(part) != std::string::npos);
+    CHECK(what.find('\n') == std::string::npos);
+  }
+}
+
+void checkWriteError(const std::string& path, const Scene& scene, const std::string& part) {
+  try {
+    writeSceneFile(path, scene);
+    FAIL("writing did not throw");
+  } catch (const Error& e) {
+    const std::string what = e.what();
+    INFO(what);
+    CHECK(e.kind() == ErrorKind::InvalidArgument);
+    CHECK(what.find(path + ": cannot write scene: ") == 0);
+    CHECK(what.find(part) != std::string::npos);
+  }
+  CHECK(!fs::exists(path));
+}
+
+// Sets the data window of the `part`-th header of an OpenEXR file to width x height; the bytes
+// that follow stay as they were (what a damaged or hostile header looks like).
+std::string withDataWindow(std::string bytes, int part, int width, int height) {
+  const std::string key("dataWindow\0box2i\0\x10\0\0\0", 21);
+  size_t at = 0;
+  for (int i = 0; i <= part; ++i) {
+    at = bytes.find(key, i == 0 ? 0 : at + 1);
+    REQUIRE(at != std::string::npos);
+  }
+  const int32_t box[4] = {0, 0, width - 1, height - 1};
+  std::memcpy(&bytes[at + key.size()], box, sizeof(box));
+  return bytes;
+}
+
+long maxRssMiB() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return usage.ru_maxrss / 1024;
+}
+
+}  // namespace
+
+TEST_CASE("a scene round-trips: charts, base colours, meshes, nodes, materials, bit-exact") {
+  TempDir dir;
+  const Scene s = sampleScene();
+  const std::string path = dir.file("scene.gim.exr");
+  writeSceneFile(path, s);
+  CHECK(dir.entries() == 1);
+  CHECK(readFormatVersion(path) == 2);
+  checkSameScene(readSceneFile(path), s);
+}
+
+TEST_CASE("a scene file has one part per chart and per base-colour image, the scene JSON on part 0") {
+  TempDir dir;
+  const std::string path = dir.file("scene.gim.exr");
+  writeSceneFile(path, sampleScene());
+  auto in = OIIO::ImageInput::open(path);
+  REQUIRE(in);
+  CHECK(in->spec().get_int_attribute("oiio:subimages") == 5);
+  const struct {
+    int width, height;
+    const char* content;
+    int chart;
+    const char* name;
+  } want[5] = {{3, 3, "geometry", 0, "chart0"},
+               {5, 5, "geometry", 1, "chart1"},
+               {17, 17, "baseColor", 1, "chart1.baseColor"},
+               {9, 9, "geometry", 2, "chart2"},
+               {6, 4, "baseColor", 2, "chart2.baseColor"}};
+  for (int i = 0; i < 5; ++i) {
+    INFO("part " << i);
+    REQUIRE(in->seek_subimage(i, 0));
+    const OIIO::ImageSpec& spec = in->spec();
+    CHECK(spec.width == want[i].width);
+    CHECK(spec.height == want[i].height);
+    CHECK(spec.get_string_attribute("gim:content") == want[i].content);
+    CHECK(spec.get_int_attribute("gim:chart") == want[i].chart);
+    CHECK(spec.get_string_attribute("oiio:subimagename") == want[i].name);
+    CHECK(spec.get_string_attribute("compression") == "zip");
+    CHECK(spec.find_attribute("gim:scene") == (i == 0 ? spec.find_attribute("gim:scene") : nullptr));
+    if (std::string(want[i].content) == "baseColor") {
+      CHECK(spec.nchannels == 4);
+      CHECK(spec.channelformat(spec.channelindex("R")) == OIIO::TypeDesc::UINT);
+      CHECK(spec.channelformat(spec.channelindex("A")) == OIIO::TypeDesc::UINT);
+    } else {
+      CHECK(spec.nchannels == 31);
+      CHECK(spec.get_int_attribute("gim:resolution") == want[i].width);
+    }
+  }
+  REQUIRE(in->seek_subimage(0, 0));
+  CHECK(in->spec().get_int_attribute("gim:version") == 2);
+  CHECK(in->spec().get_int_attribute("gim:mesh") == 0);
+  CHECK(in->spec().get_int_attribute("gim:material") == 1);
+  const Json j = Json::parse(in->spec().get_string_attribute("gim:scene"));
+  CHECK(j["upAxis"] == 1);
+  CHECK(j["meshes"][1]["charts"] == Json::array({1}));
+  CHECK(j["nodes"][1].contains("matrix"));
+  CHECK(!j["nodes"][1].contains("translation"));
+  CHECK(j["nodes"][0]["rotation"][1] == 0.3826834323650898);  // glTF order x, y, z, w
+  CHECK(j["materials"][1]["alphaMode"] == "BLEND");
+  in->close();
+}
+
+TEST_CASE("the same scene gives byte-identical files, also a second later and after a read") {
+  TempDir dir;
+  const Scene s = sampleScene();
+  writeSceneFile(dir.file("a.gim.exr"), s);
+  std::this_thread::sleep_for(std::chrono::milliseconds(1100));
+  writeSceneFile(dir.file("b.gim.exr"), s);
+  const std::string a = slurp(dir.file("a.gim.exr"));
+  CHECK(a.size() > 1000);
+  CHECK(a == slurp(dir.file("b.gim.exr")));
+  writeSceneFile(dir.file("c.gim.exr"), readSceneFile(dir.file("a.gim.exr")));
+  CHECK(a == slurp(dir.file("c.gim.exr")));
+  // writeGeometryImage is the file of singleMeshScene.
+  const GeometryImage g = syntheticImage(4);
+  writeGeometryImage(dir.file("d.gim.exr"), g);
+  writeSceneFile(dir.file("e.gim.exr"), singleMeshScene({g}, g.source));
+  CHECK(slurp(dir.file("d.gim.exr")) == slurp(dir.file("e.gim.exr")));
+}
+
+TEST_CASE("oiiotool --info -v -a lists every part and the scene attribute") {
+  if (!fs::exists("/usr/bin/oiiotool")) {
+    MESSAGE("skipped: /usr/bin/oiiotool is not installed (package openimageio-tools)");
+    return;
+  }
+  TempDir dir;
+  const std::string path = dir.file("scene.gim.exr");
+  writeSceneFile(path, sampleScene());
+  const std::string out = dir.file("info.txt");
+  const std::string cmd = "/usr/bin/oiiotool --info -v -a '" + path + "' > '" + out + "' 2>&1";
+  REQUIRE(std::system(cmd.c_str()) == 0);
+  const std::string info = slurp(out);
+  INFO(info);
+  CHECK(info.find("5 subimages") != std::string::npos);
+  CHECK(info.find("gim:version: 2") != std::string::npos);
+  CHECK(info.find("gim:scene: \"{\"source\":\"garage/scene.gltf\"") != std::string::npos);
+  CHECK(info.find("chart1.baseColor") != std::string::npos);
+  CHECK(info.find("17 x   17, 4 channel, uint") != std::string::npos);
+}
+
+TEST_CASE("a version-1 file still reads, as a scene of one chart and as an image") {
+  TempDir dir;
+  const std::string path = dir.file("old.gim.exr");
+  const GeometryImage g = syntheticImage(67, 3);  // above the 64-row chunk
+  writeVersion1(path, g);
+  CHECK(readFormatVersion(path) == 1);
+  checkSameImage(readGeometryImage(path), g);
+  const Scene s = readSceneFile(path);
+  checkSameScene(s, singleMeshScene({g}, g.source));
+  CHECK(s.meshes[0].name == "models/fandisk copy.obj");
+  CHECK(s.materials[0].name == "default");
+  // Rewritten, it is a version-2 file of the same image.
+  writeSceneFile(dir.file("new.gim.exr"), s);
+  CHECK(readFormatVersion(dir.file("new.gim.exr")) == 2);
+  checkSameImage(readGeometryImage(dir.file("new.gim.exr")), g);
+  // Damage is reported as for version 2, without a part (the file has one image).
+  rewrite(path, dir.file("bad.gim.exr"), [](OIIO::ImageSpec& s, auto& d) { dropChannel(s, d, "uv.U"); });
+  checkSceneError(dir.file("bad.gim.exr"), ErrorKind::Format, "bad.gim.exr: missing channel uv.U");
+}
+
+TEST_CASE("readGeometryImage refuses a file of several charts, naming the count") {
+  TempDir dir;
+  const std::string path = dir.file("scene.gim.exr");
+  writeSceneFile(path, sampleScene());
+  const Error e = readError(path);
+  CHECK(e.kind() == ErrorKind::Format);
+  CHECK(std::string(e.what()) == path + ": holds 3 charts; use readSceneFile");
+  // One chart with a base colour image is still one chart.
+  Scene one = singleMeshScene({syntheticImage(5)}, "x.obj");
+  one.charts[0].baseColor = patternImage(17, 17, 1);
+  writeSceneFile(path, one);
+  checkSameImage(readGeometryImage(path), one.charts[0].image);
+}
+
+TEST_CASE("the writer refuses scenes the reader would refuse, and writes nothing") {
+  TempDir dir;
+  const std::string path = dir.file("s.gim.exr");
+  Scene s = sampleScene();
+  SUBCASE("no charts") {
+    Scene empty;
+    empty.materials.push_back(Material{"default"});
+    empty.nodes.push_back(trsNode("lamp", -1, {}, -1));
+    empty.roots = {0};
+    checkWriteError(path, empty, "no charts (a .gim.exr file holds at least one)");
+  }
+  SUBCASE("a chart of a missing mesh") {
+    s.charts[2].mesh = 5;
+    checkWriteError(path, s, "chart 2: mesh 5 does not exist");
+  }
+  SUBCASE("no material") {
+    s.materials.clear();
+    checkWriteError(path, s, "no material");
+  }
+  SUBCASE("a non-finite translation") {
+    s.nodes[2].translation.y = std::numeric_limits<double>::infinity();
+    checkWriteError(path, s, "node 2: translation is not finite");
+  }
+  SUBCASE("a NaN material factor") {
+    s.materials[1].roughnessFactor = std::numeric_limits<float>::quiet_NaN();
+    checkWriteError(path, s, "material 1: roughnessFactor is not finite");
+  }
+  SUBCASE("a name that is not UTF-8") {
+    s.meshes[1].name = "bad \xff name";
+    checkWriteError(path, s, "mesh 1: name is not valid UTF-8");
+  }
+  SUBCASE("a base colour image of the wrong byte count") {
+    s.charts[1].baseColor.rgba.pop_back();
+    checkWriteError(path, s, "chart 1: base colour image has 1155 bytes, expected 1156 for 17 x 17");
+  }
+  SUBCASE("an invalid geometry image") {
+    s.charts[0].image.uv[4].x = 2.0f;
+    checkWriteError(path, s, "chart 0: pixel (1, 1): uv");
+  }
+  SUBCASE("an up axis other than y or z") {
+    s.upAxis = 0;
+    checkWriteError(path, s, "up axis 0 is not 1 (y) or 2 (z)");
+  }
+  CHECK(dir.entries() == 0);
+}
+
+TEST_CASE("damaged scene files are refused naming the file and the part, in bounded memory") {
+  TempDir dir;
+  const std::string good = dir.file("good.gim.exr");
+  writeSceneFile(good, sampleScene());
+  const std::string bad = dir.file("bad.gim.exr");
+  // Parts: 0 chart 0, 1 chart 1, 2 chart 1 base colour, 3 chart 2, 4 chart 2 base colour.
+
+  SUBCASE("truncated in the pixels") {
+    const std::string bytes = slurp(good);
+    spit(bad, bytes.substr(0, bytes.size() * 3 / 4));
+    checkSceneError(bad, ErrorKind::Format, ": part ");
+  }
+  SUBCASE("truncated in the headers") {
+    spit(bad, slurp(good).substr(0, 300));
+    checkSceneError(bad, ErrorKind::Format, "not a readable OpenEXR file");
+  }
+  SUBCASE("gim:scene is not JSON") {
+    rewriteParts(good, bad, [](int part, OIIO::ImageSpec& s, auto&) {
+      if (part == 0) s.attribute("gim:scene", "{\"source\": ");
+    });
+    checkSceneError(bad, ErrorKind::Format, "part 0 (chart 0): gim:scene: not JSON: ");
+  }
+  SUBCASE("gim:scene nested absurdly deep") {
+    rewriteParts(good, bad, [](int part, OIIO::ImageSpec& s, auto&) {
+      if (part == 0) s.attribute("gim:scene", std::string(100000, '['));
+    });
+    checkSceneError(bad, ErrorKind::Format, "part 0 (chart 0): gim:scene: nested more than 16 deep");
+  }
+  SUBCASE("a value of the wrong JSON type") {
+    editJson(good, bad, [](Json& j) { j["upAxis"] = "y"; });
+    checkSceneError(bad, ErrorKind::Format, "part 0 (chart 0): gim:scene: upAxis: expected an integer, found string");
+  }
+  SUBCASE("a float where an index belongs") {
+    editJson(good, bad, [](Json& j) { j["nodes"][3]["parent"] = 1.0; });
+    checkSceneError(bad, ErrorKind::Format, "gim:scene: nodes[3].parent: expected an integer, found number");
+  }
+  SUBCASE("a node of a missing mesh") {
+    editJson(good, bad, [](Json& j) { j["nodes"][1]["mesh"] = 7; });
+    checkSceneError(bad, ErrorKind::Format, "gim:scene: nodes[1].mesh: mesh 7 does not exist (expected -1 to 1)");
+  }
+  SUBCASE("a mesh of a missing chart") {
+    editJson(good, bad, [](Json& j) { j["meshes"][0]["charts"][1] = 3; });
+    checkSceneError(bad, ErrorKind::Format, "gim:scene: meshes[0].charts[1]: chart 3 does not exist (expected 0 to 2)");
+  }
+  SUBCASE("a missing key") {
+    editJson(good, bad, [](Json& j) { j["nodes"][2].erase("scale"); });
+    checkSceneError(bad, ErrorKind::Format, "gim:scene: nodes[2]: missing key \"scale\"");
+  }
+  SUBCASE("an unknown key") {
+    editJson(good, bad, [](Json& j) { j["materials"][0]["sheen"] = 1.0; });
+    checkSceneError(bad, ErrorKind::Format, "gim:scene: materials[0]: unknown key \"sheen\"");
+  }
+  SUBCASE("a short vector") {
+    editJson(good, bad, [](Json& j) { j["materials"][1]["emissiveFactor"].erase(2); });
+    checkSceneError(bad, ErrorKind::Format, "gim:scene: materials[1].emissiveFactor: expected 3 numbers, found 2");
+  }
+  SUBCASE("an unknown alpha mode") {
+    editJson(good, bad, [](Json& j) { j["materials"][1]["alphaMode"] = "blend"; });
+    checkSceneError(bad, ErrorKind::Format, "gim:scene: materials[1].alphaMode: \"blend\" is not OPAQUE, MASK or BLEND");
+  }
+  SUBCASE("a hierarchy that is not a forest") {
+    editJson(good, bad, [](Json& j) {
+      j["nodes"][3]["children"] = Json::array({1});
+      j["nodes"][1]["parent"] = 3;
+    });
+    checkSceneError(bad, ErrorKind::Format, "part 0 (chart 0): gim:scene: node ");
+  }
+  SUBCASE("no materials") {
+    editJson(good, bad, [](Json& j) { j["materials"] = Json::array(); });
+    checkSceneError(bad, ErrorKind::Format, "gim:scene: materials: empty");
+  }
+  SUBCASE("a chart referencing a missing mesh") {
+    rewriteParts(good, bad, [](int part, OIIO::ImageSpec& s, auto&) {
+      if (part == 3) s.attribute("gim:mesh", 5);
+    });
+    checkSceneError(bad, ErrorKind::Format, "part 3 (chart 2): gim:mesh 5 does not exist (the scene has 2 meshes)");
+  }
+  SUBCASE("a chart referencing a missing material") {
+    rewriteParts(good, bad, [](int part, OIIO::ImageSpec& s, auto&) {
+      if (part == 1) s.attribute("gim:material", 2);
+    });
+    checkSceneError(bad, ErrorKind::Format, "part 1 (chart 1): gim:material 2 does not exist (the scene has 2 materials)");
+  }
+  SUBCASE("a chart missing from its mesh's list") {
+    rewriteParts(good, bad, [](int part, OIIO::ImageSpec& s, auto&) {
+      if (part == 1) s.attribute("gim:mesh", 0);
+    });
+    checkSceneError(bad, ErrorKind::Format, "part 0 (chart 0): gim:scene: mesh 1: chart 1 does not belong to it");
+  }
+  SUBCASE("parts out of order") {
+    rewriteParts(good, bad, [](int part, OIIO::ImageSpec& s, auto&) {
+      if (part == 3) s.attribute("gim:chart", 1);
+    });
+    checkSceneError(bad, ErrorKind::Format, "part 3: geometry of chart 1 where chart 2 was expected");
+  }
+  SUBCASE("a part without gim:content") {
+    rewriteParts(good, bad, [](int part, OIIO::ImageSpec& s, auto&) {
+      if (part == 4) s.erase_attribute("gim:content");
+    });
+    checkSceneError(bad, ErrorKind::Format, "part 4: missing attribute gim:content");
+  }
+  SUBCASE("a base-colour value above 255") {
+    rewriteParts(good, bad, [](int part, OIIO::ImageSpec& s, auto& d) {
+      if (part == 2) poke(d, (size_t(4) * 17 + 3) * 16 + size_t(s.channelindex("B")) * 4, uint32_t(300));
+    });
+    checkSceneError(bad, ErrorKind::Format, "part 2 (chart 1 base colour): pixel (3, 4): channel B is 300, above 255");
+  }
+  SUBCASE("a base-colour channel missing") {
+    rewriteParts(good, bad, [](int part, OIIO::ImageSpec& s, auto& d) {
+      if (part == 4) dropChannel(s, d, "G");
+    });
+    checkSceneError(bad, ErrorKind::Format, "part 4 (chart 2 base colour): missing channel G");
+  }
+  SUBCASE("a geometry value damaged in a later part") {
+    rewriteParts(good, bad, [](int part, OIIO::ImageSpec& s, auto& d) {
+      if (part == 3) poke(d, at(s, "P.Z", 8, 7), std::numeric_limits<float>::infinity());
+    });
+    checkSceneError(bad, ErrorKind::Format, "part 3 (chart 2): pixel (8, 7): position is not finite");
+  }
+  SUBCASE("lossy compression") {
+    rewriteParts(good, bad, [](int part, OIIO::ImageSpec& s, auto&) {
+      if (part == 1) s.attribute("compression", "pxr24");
+    });
+    checkSceneError(bad, ErrorKind::Format, "part 1 (chart 1): compression \"pxr24\" is lossy or unknown");
+  }
+  SUBCASE("a header claiming 8000 x 8000 pixels") {
+    spit(bad, withDataWindow(slurp(good), 3, 8000, 8000));
+    checkSceneError(bad, ErrorKind::Format, "part 3 (chart 2): 8000 x 8000 pixels need 7568 MiB, more than the limit of 2048 MiB per part");
+  }
+  SUBCASE("a header claiming 46341 x 46341 pixels") {
+    spit(bad, withDataWindow(slurp(good), 4, 46341, 46341));
+    checkSceneError(bad, ErrorKind::Format, "part 4 (chart 2 base colour): 46341 x 46341 pixels, more than the limit of 16384 per side");
+  }
+  SUBCASE("a header claiming more pixels than the file can compress") {
+    // 1200 x 1200 x 31 channels is 170 MiB, under the per-part limit: only the file size gives it away.
+    spit(bad, withDataWindow(slurp(good), 1, 1200, 1200));
+    checkSceneError(bad, ErrorKind::Format, "part 1 (chart 1): the headers describe ");
+  }
+  SUBCASE("readGeometryImage of a damaged file") {
+    spit(bad, withDataWindow(slurp(good), 0, 8000, 8000));
+    checkError(bad, ErrorKind::Format, "part 0 (chart 0): 8000 x 8000 pixels");
+  }
+  CHECK(maxRssMiB() < 512);
 }

@@ -1,16 +1,42 @@
 #pragma once
-// The .gim.exr file: one multi-channel OpenEXR image (through OpenImageIO), readable by
-// `oiiotool --info`. See docs/format.md. Writes are atomic and deterministic (same image, same
-// bytes); the reader checks everything and throws gim::Error(Format) naming the file and problem.
+// The .gim.exr file (docs/format.md). Version 2 holds a whole Scene as a multi-part OpenEXR
+// (through OpenImageIO, readable by `oiiotool --info -v -a`): one part per chart's geometry
+// image, one per chart's base-colour image, and the scene graph (meshes, nodes, materials) as
+// JSON in part 0's gim:scene attribute. Version 1 (one geometry image) is still read.
+// Writes are atomic (temporary + rename) and deterministic (same scene, same bytes); readers
+// check every header before allocating and throw gim::Error(Format) with a one-line message that
+// names the file and the part ("scene.gim.exr: part 3 (chart 2): missing channel N3.Y").
 #include <string>
 
 #include "gimage/gimage.h"
+#include "gimage/scene.h"
 
 namespace gim {
 
-inline constexpr int kFormatVersion = 1;
+// The version writeSceneFile writes; readers accept 1 and 2.
+inline constexpr int kFormatVersion = 2;
 
+// Writes `scene` (at least one chart). Throws Error(InvalidArgument) for a scene the reader would
+// refuse (no chart, Scene::structureProblem(), an invalid geometry or base-colour image, a
+// non-finite material or transform value, a name that is not UTF-8, up axis not 1 or 2) before
+// touching `path`, Error(Io) when the file cannot be written (no partial file is left).
+void writeSceneFile(const std::string& path, const Scene& scene);
+
+// Reads a version-2 file, or a version-1 file as singleMeshScene({image}, image.source).
+// Error(Io): missing, a folder, unreadable. Error(Format): foreign or damaged. Error(Resource):
+// the file's pixels need more than half the memory available now.
+Scene readSceneFile(const std::string& path);
+
+// One geometry image: writes the version-2 file of singleMeshScene({image}, image.source).
 void writeGeometryImage(const std::string& path, const GeometryImage& image);
+
+// The image of a file holding exactly one chart (version 1 or 2); a file of several charts is
+// Error(Format) "<path>: holds N charts; use readSceneFile" (found from the headers, before any
+// pixel is read).
 GeometryImage readGeometryImage(const std::string& path);
+
+// The gim:version of a file (1 or 2) from its first header, with readSceneFile's errors for
+// files that are not geometry images or of a version this build does not read.
+int readFormatVersion(const std::string& path);
 
 }  // namespace gim

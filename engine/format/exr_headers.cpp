@@ -1,0 +1,129 @@
+#include "format/exr_headers.h"
+
+#include <cstring>
+#include <fstream>
+
+#include "core/error.h"
+
+namespace gim::format {
+
+namespace {
+
+// OpenEXR file layout (openexr.com, "OpenEXR File Layout"): magic number, version field, then
+// headers of attributes (name\0 type\0 int32 size, value), each header closed by an empty name;
+// a multi-part file closes its list of headers with one more empty header.
+constexpr unsigned char kMagic[4] = {0x76, 0x2f, 0x31, 0x01};
+constexpr uint32_t kMultiPartFlag = 0x1000;
+constexpr int32_t kMaxChannelListBytes = 1 << 20;
+
+int32_t littleInt(const unsigned char* b) {
+  return int32_t(uint32_t(b[0]) | uint32_t(b[1]) << 8 | uint32_t(b[2]) << 16 | uint32_t(b[3]) << 24);
+}
+
+class Reader {
+public:
+  Reader(const std::string& path, uint64_t fileBytes) : path_(path), in_(path, std::ios::binary), size_(fileBytes) {
+    if (!in_) throw Error(ErrorKind::Io, path + ": cannot open for reading");
+  }
+
+  [[noreturn]] void fail(const std::string& why) const {
+    throw Error(ErrorKind::Format, path_ + ": not a readable OpenEXR file: " + why);
+  }
+  void read(void* dst, uint64_t n) {
+    if (n > size_ - pos_) fail("the headers run past the end of the file (" + std::to_string(size_) + " bytes)");
+    in_.read(static_cast<char*>(dst), std::streamsize(n));
+    if (!in_) fail("cannot read the headers");
+    pos_ += n;
+  }
+  void skip(uint64_t n) {
+    if (n > size_ - pos_) fail("the headers run past the end of the file (" + std::to_string(size_) + " bytes)");
+    in_.seekg(std::streamoff(n), std::ios::cur);
+    pos_ += n;
+  }
+  int32_t int32() {
+    unsigned char b[4];
+    read(b, 4);
+    return littleInt(b);
+  }
+  // A NUL-terminated name of at most 255 bytes (long names), "" for the terminating empty name.
+  std::string name() {
+    std::string s;
+    for (;;) {
+      char c;
+      read(&c, 1);
+      if (c == '\0') return s;
+      if (s.size() == 255) fail("a name in the headers is longer than 255 bytes");
+      s.push_back(c);
+    }
+  }
+
+private:
+  std::string path_;
+  std::ifstream in_;
+  uint64_t size_, pos_ = 0;
+};
+
+// Sum of the sample sizes in a chlist value: (name\0, int32 type, 4 bytes, 2 x int32) per channel.
+uint64_t channelBytes(Reader& r, const std::vector<unsigned char>& list) {
+  uint64_t bytes = 0;
+  size_t at = 0;
+  while (at < list.size() && list[at] != 0) {
+    const void* end = std::memchr(list.data() + at, 0, list.size() - at);
+    if (!end) r.fail("unterminated channel name");
+    at = size_t(static_cast<const unsigned char*>(end) - list.data()) + 1;
+    if (list.size() - at < 16) r.fail("truncated channel list");
+    const int32_t type = littleInt(list.data() + at);
+    if (type < 0 || type > 2) r.fail("unknown channel type " + std::to_string(type));
+    bytes += type == 1 ? 2 : 4;  // HALF, else UINT or FLOAT
+    at += 16;
+  }
+  return bytes;
+}
+
+}  // namespace
+
+std::vector<ExrPartHeader> readExrHeaders(const std::string& path, uint64_t fileBytes) {
+  Reader r(path, fileBytes);
+  unsigned char magic[4];
+  if (fileBytes < 8) r.fail("too short (" + std::to_string(fileBytes) + " bytes)");
+  r.read(magic, 4);
+  if (std::memcmp(magic, kMagic, 4) != 0) r.fail("no OpenEXR magic number");
+  const uint32_t version = uint32_t(r.int32());
+  const bool multiPart = (version & kMultiPartFlag) != 0;
+  std::vector<ExrPartHeader> parts;
+  for (;;) {
+    std::string attribute = r.name();
+    if (attribute.empty()) {
+      if (multiPart && !parts.empty()) break;  // the empty header that ends the list
+      r.fail("empty header");
+    }
+    ExrPartHeader h;
+    for (; !attribute.empty(); attribute = r.name()) {
+      const std::string type = r.name();
+      const int32_t size = r.int32();
+      if (size < 0) r.fail("attribute " + attribute + " has a negative size");
+      if (attribute == "dataWindow" && type == "box2i" && size == 16) {
+        const int64_t x0 = r.int32(), y0 = r.int32(), x1 = r.int32(), y1 = r.int32();
+        h.width = x1 - x0 + 1;
+        h.height = y1 - y0 + 1;
+      } else if (attribute == "channels" && type == "chlist") {
+        if (size > kMaxChannelListBytes) r.fail("a channel list of " + std::to_string(size) + " bytes");
+        std::vector<unsigned char> list(static_cast<size_t>(size));
+        r.read(list.data(), list.size());
+        h.pixelBytes = channelBytes(r, list);
+      } else if ((attribute == "gim:version" || attribute == "gim:chart") && type == "int" && size == 4) {
+        (attribute == "gim:version" ? h.version : h.chart) = r.int32();
+      } else if (attribute == "gim:content" && type == "string" && size <= 64) {
+        h.content.resize(size_t(size));
+        r.read(h.content.data(), h.content.size());
+      } else {
+        r.skip(uint64_t(size));
+      }
+    }
+    parts.push_back(std::move(h));
+    if (!multiPart) break;
+  }
+  return parts;
+}
+
+}  // namespace gim::format

@@ -1,0 +1,24 @@
+#pragma once
+// The OpenEXR headers of a file, parsed straight from its bytes before OpenImageIO opens it
+// (internal to the format module): the size every part claims, so that the reader refuses a
+// damaged or hostile header before anything (OpenEXR's tables included) is sized by it.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace gim::format {
+
+struct ExrPartHeader {
+  int64_t width = 0, height = 0;  // from dataWindow; 0 when it is missing
+  uint64_t pixelBytes = 0;        // sum of the channels' sample sizes (chlist)
+  int version = 0;                // gim:version, 0 when absent or not an int
+  int chart = -1;                 // gim:chart, -1 when absent or not an int
+  std::string content;            // gim:content, "" when absent
+};
+
+// The headers of every part of `path` (one for a single-part file), in file order; throws
+// Error(Format, "<path>: not a readable OpenEXR file: <why>") when the bytes are not OpenEXR
+// headers (no magic number, a header running past the end of the file, ...).
+std::vector<ExrPartHeader> readExrHeaders(const std::string& path, uint64_t fileBytes);
+
+}  // namespace gim::format
