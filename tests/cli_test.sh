@@ -56,9 +56,22 @@ expect_error "$gim" bake "$tmp/missing.obj" -o "$tmp/x.gim.exr"
 printf 'v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n' >"$tmp/range.obj"
 expect_error "$gim" bake "$tmp/range.obj" -o "$tmp/x.gim.exr"
 grep -q "range.obj" "$tmp/err" && ok || bad "error names the file"
+# Two components: two charts of one mesh. A bowtie (two triangles sharing one vertex) is repaired
+# into two components as well.
 printf 'v 0 0 0\nv 1 0 0\nv 0 1 0\nv 5 0 0\nv 6 0 0\nv 5 1 0\nf 1 2 3\nf 4 5 6\n' >"$tmp/two.obj"
-expect_error "$gim" bake "$tmp/two.obj" -o "$tmp/x.gim.exr"  # two components: multi-chart is not supported
-grep -q "components" "$tmp/err" && ok || bad "the two-component error says why"
+"$gim" bake "$tmp/two.obj" -o "$tmp/two.gim.exr" --budget 512 --quiet && ok || bad "two components bake"
+"$gim" info "$tmp/two.gim.exr" --json | grep -q '"charts": 2' && ok || bad "two components are two charts"
+printf 'v 0 0 0\nv 1 0 0\nv 0 1 0\nv -1 0 0\nv 0 -1 0\nf 1 2 3\nf 1 4 5\n' >"$tmp/bowtie.obj"
+"$gim" info "$tmp/bowtie.obj" --json | grep -q '"nonManifoldVertices": 1' && ok || bad "info counts the repair of a bowtie"
+"$gim" bake "$tmp/bowtie.obj" -o "$tmp/bowtie.gim.exr" --budget 512 >"$tmp/log" 2>&1 && grep -q "1 vertices split" "$tmp/log" && ok || { bad "a bowtie bakes, repaired"; cat "$tmp/log"; }
+expect_error "$gim" bake "$src/scenes/open_box.obj" -o "$tmp/x.exr"  # the format's name is .gim.exr
+# A glTF scene through the whole chain: bake, info, remesh to glTF (validated when the Khronos
+# validator is installed), eval in world space.
+"$gim" scene square-torus -o "$tmp/torus.glb" >/dev/null && "$gim" bake "$tmp/torus.glb" -o "$tmp/torus_glb.gim.exr" --budget 4096 --quiet && ok || bad "bake a glb"
+"$gim" remesh "$tmp/torus_glb.gim.exr" -o "$tmp/torus_r.glb" >/dev/null && ok || bad "remesh a scene to glb"
+if node "$src/tools/gltf-validate.mjs" "$tmp/torus_r.glb" >"$tmp/val" 2>&1; then ok; else
+  rc=$?; if [ $rc -eq 77 ]; then echo "skipped: glTF validator not installed"; else bad "validator: $(cat "$tmp/val")"; fi; fi
+"$gim" eval "$tmp/torus.glb" "$tmp/torus_r.glb" --json --samples 5000 | grep -q '"openEdges": 0,' && ok || bad "the glb round trip is watertight"
 printf 'v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 2 3 4\nf 1 4 3\n' >"$tmp/tet.obj"
 "$gim" bake "$tmp/tet.obj" -o "$tmp/tet.gim.exr" --resolution 17 --quiet && "$gim" remesh "$tmp/tet.gim.exr" -o "$tmp/tet_r.obj" >/dev/null && ok || bad "a closed tetrahedron bakes (cut to a disk)"
 "$gim" eval "$tmp/tet.obj" "$tmp/tet_r.obj" --json --samples 2000 | grep -q '"openEdges": 0,' && ok || bad "the closed tetrahedron reconstructs watertight"
@@ -75,6 +88,8 @@ expect_error "$gim" remesh "$tmp/fake.gim.exr" -o "$tmp/y.obj"
 expect_error "$gim" info "$tmp/fake.gim.exr"
 expect_error "$gim" frobnicate
 expect_error "$gim" scene teapot -o "$tmp/t.obj"
+expect_error "$gim" scene open-box -o "$tmp/t.obj" --subdivision 0
+grep -q "between 1 and 1024" "$tmp/err" && ok || bad "the subdivision range message"
 
 # Rendering (when built with Vulkan): the main job's last step, and its errors.
 commands="bake remesh info eval scene"

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -518,14 +519,21 @@ TEST_CASE("cut: errors") {
   }
 }
 
-TEST_CASE("cut: sample models") {
-  const std::filesystem::path dir = "/work/shared/data/models";
-  if (!std::filesystem::exists(dir)) return;
+// ../shared/data beside the source tree (GIM_DATA_DIR overrides); the test is reported as skipped
+// when the models are not there.
+std::filesystem::path sharedModels() {
+  const char* env = std::getenv("GIM_DATA_DIR");
+  return (env && *env ? std::filesystem::path(env) : std::filesystem::path(GIM_SOURCE_DIR) / ".." / "shared" / "data") / "models";
+}
+
+TEST_CASE("cut: sample models (skipped without ../shared/data)" *
+          doctest::skip(!std::filesystem::exists(sharedModels() / "fandisk.off"))) {
+  const std::filesystem::path dir = sharedModels();
   const std::pair<const char*, int> models[] = {{"fandisk.off", 0}, {"block.off", 3}, {"trimesh_round.obj", 1}};
   for (auto [name, genus] : models) {
     const std::filesystem::path path = dir / name;
-    if (!std::filesystem::exists(path)) continue;
     CAPTURE(std::string(name));
+    REQUIRE(std::filesystem::exists(path));
     const SurfaceMesh m = readModel(path.string());
     CHECK(m.boundaryLoops().empty());
     CHECK(m.eulerCharacteristic() == 2 - 2 * genus);

@@ -208,12 +208,12 @@ TEST_CASE("not a disk: Topology errors that say what was found") {
   const std::vector<Triangle> two{{0, 1, 2}, {3, 4, 5}};
   const SurfaceMesh pair = SurfaceMesh::build({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {3, 0, 0}, {4, 0, 0}, {3, 1, 0}}, two);
   CHECK(kindOf(pair, message) == ErrorKind::Topology);
-  CHECK(message == "mesh has 2 connected components; gim bake needs a disk (one boundary loop) until cutting lands");
+  CHECK(message == "mesh has 2 connected components; parameterizeDisk needs a disk (one boundary loop; engine/cut cuts other meshes)");
 
   // A closed tetrahedron: no boundary at all.
   const std::vector<Triangle> tet{{0, 2, 1}, {0, 1, 3}, {1, 2, 3}, {2, 0, 3}};
   CHECK(kindOf(SurfaceMesh::build({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}}, tet), message) == ErrorKind::Topology);
-  CHECK(message == "mesh is closed (no boundary loop); gim bake needs a disk (one boundary loop) until cutting lands");
+  CHECK(message == "mesh is closed (no boundary loop); parameterizeDisk needs a disk (one boundary loop; engine/cut cuts other meshes)");
 
   // An annulus: a 3 x 3 grid of quads without its middle cell; connected, two boundary loops.
   std::vector<Vec3> pts;
@@ -228,13 +228,13 @@ TEST_CASE("not a disk: Topology errors that say what was found") {
       ring.push_back({a, a + 5, a + 4});
     }
   CHECK(kindOf(SurfaceMesh::build(pts, ring), message) == ErrorKind::Topology);
-  CHECK(message == "mesh has 2 boundary loops; gim bake needs a disk (one boundary loop) until cutting lands");
+  CHECK(message == "mesh has 2 boundary loops; parameterizeDisk needs a disk (one boundary loop; engine/cut cuts other meshes)");
 
   // A torus with one cell removed: one boundary loop, but genus 1 (Euler characteristic -1).
   CHECK(kindOf(torusGrid(4, 5), message) == ErrorKind::Topology);
   CHECK(message ==
-        "mesh has one boundary loop but Euler characteristic -1 (genus 1); gim bake needs a disk (Euler characteristic "
-        "1) until cutting lands");
+        "mesh has one boundary loop but Euler characteristic -1 (genus 1); parameterizeDisk needs a disk (Euler characteristic "
+        "1; engine/cut cuts other meshes)");
 
   // A single triangle is a disk, but its boundary cannot hold four distinct corners.
   const std::vector<Triangle> one{{0, 1, 2}};

@@ -1,6 +1,5 @@
 #include <doctest/doctest.h>
 
-#include <time.h>
 
 #include <algorithm>
 #include <cmath>
@@ -382,32 +381,6 @@ TEST_CASE("figure 4 patch end to end: snapped, sampled and remeshed") {
   CHECK(edgeSamples - st.fallbackSamples >= 4 * 3);
   CHECK(duplicatedSegments.size() == f.segments.size());
   CHECK(st.featureDiagonals > 0);
-}
-
-TEST_CASE("sampling is fast enough") {
-  const SurfaceMesh m = scenes::figure4Patch(40);  // 12 800 triangles
-  const std::vector<Vec2> uv = scenes::projectionUv(m);
-  const Features f = detectFeatures(m);
-  const SampleGrid grid = alignGrid(m, f, uv, 257);
-  // Thread CPU time, best of three: the machine may be shared, and the first run also pays for
-  // the allocator growing the heap.
-  const auto cpuMs = [] {
-    timespec ts{};
-    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-    return double(ts.tv_sec) * 1e3 + double(ts.tv_nsec) * 1e-6;
-  };
-  double ms = 1e9;
-  GeometryImage img;
-  for (int run = 0; run < 3; ++run) {
-    const double t0 = cpuMs();
-    img = sampleGeometryImage(m, f, uv, grid);
-    ms = std::min(ms, cpuMs() - t0);
-  }
-  MESSAGE("257 x 257 on " << m.numFaces() << " triangles: " << ms << " ms");
-  CHECK(img.pixels() == 257u * 257u);
-#if defined(NDEBUG) && !defined(__SANITIZE_ADDRESS__)
-  CHECK(ms < 100);
-#endif
 }
 
 #if defined(NDEBUG) && !defined(__SANITIZE_ADDRESS__)

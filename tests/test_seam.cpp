@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <cstdlib>
 #include <filesystem>
 
 #include "bake/bake.h"
@@ -296,9 +297,16 @@ TEST_CASE("bake: several components are refused with a clear error") {
   }
 }
 
-TEST_CASE("fandisk: watertight, snapping beats the regular grid (skipped without the model)") {
-  const std::filesystem::path path = "/work/shared/data/models/fandisk.off";
-  if (!std::filesystem::exists(path)) return;
+// ../shared/data beside the source tree (GIM_DATA_DIR overrides).
+std::filesystem::path fandiskPath() {
+  const char* env = std::getenv("GIM_DATA_DIR");
+  return (env && *env ? std::filesystem::path(env) : std::filesystem::path(GIM_SOURCE_DIR) / ".." / "shared" / "data") /
+         "models" / "fandisk.off";
+}
+
+TEST_CASE("fandisk: watertight, snapping beats the regular grid (skipped without the model)" *
+          doctest::skip(!std::filesystem::exists(fandiskPath()))) {
+  const std::filesystem::path path = fandiskPath();
   const SurfaceMesh mesh = readMesh(path.string());
   for (int n : {65}) {
     const Checked snapped = bakeAndCheck(mesh, n, true, 20000), plain = bakeAndCheck(mesh, n, false, 20000);

@@ -4,18 +4,24 @@
 #include <cstdio>
 #include <filesystem>
 #include <map>
+#include <optional>
 #include <set>
 #include <string>
 #include <tuple>
 
 #include "bake/bake.h"
 #include "cli/args.h"
+#include "cli/common.h"
 #include "core/error.h"
 #include "eval/eval.h"
+#include "export/export.h"
 #include "features/features.h"
 #include "format/format.h"
 #include "gim_conventions.h"
+#include "io/input_scene.h"
 #include "io/io.h"
+#include "scenebake/scenebake.h"
+#include "sceneeval/sceneeval.h"
 #include "remesh/remesh.h"
 #include "scenes/scenes.h"
 #include "scenes/solids.h"
@@ -25,6 +31,7 @@
 
 using namespace gim;
 using gim::cli::Args;
+using namespace gim::cli;
 
 namespace {
 
@@ -43,166 +50,17 @@ constexpr const char* kUsage =
     "\n"
     "'gim <command> --help' describes each command.\n";
 
-bool endsWith(const std::string& s, const std::string& suffix) {
-  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
-}
-
-// Fails before any work when the output's folder does not exist.
-void checkOutputFolder(const std::string& output) {
-  const std::filesystem::path parent = std::filesystem::path(output).parent_path();
-  std::error_code ec;
-  if (!parent.empty() && !std::filesystem::is_directory(parent, ec))
-    throw Error(ErrorKind::Io, output + ": cannot write: folder " + parent.string() + " does not exist");
-}
-
-bool isGeometryImage(const std::string& path) { return endsWith(path, ".exr") || endsWith(path, ".EXR"); }
-
-std::string fixed(double v, int digits) {
-  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
-  return buf;
-}
-
-std::string jsonString(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') out += '\\', out += c;
-    else if (static_cast<unsigned char>(c) < 0x20) {
-      char buf[8];
-      std::snprintf(buf, sizeof buf, "\\u%04x", c);
-      out += buf;
-    } else out += c;
-  }
-  return out + "\"";
-}
-
-// Keeps insertion order; values are already JSON.
-struct JsonObject {
-  std::vector<std::pair<std::string, std::string>> fields;
-  void add(const std::string& k, const std::string& jsonValue) { fields.emplace_back(k, jsonValue); }
-  void num(const std::string& k, double v, int digits = 6) {
-    add(k, std::isfinite(v) ? fixed(v, digits) : std::string("null"));
-  }
-  void count(const std::string& k, size_t v) { add(k, std::to_string(v)); }
-  void str(const std::string& k, const std::string& v) { add(k, jsonString(v)); }
-  std::string text() const {
-    std::string s = "{";
-    for (size_t i = 0; i < fields.size(); ++i)
-      s += (i ? ", " : "") + jsonString(fields[i].first) + ": " + fields[i].second;
-    return s + "}";
-  }
-};
-
-// ---------------------------------------------------------------------------------------------
-
-constexpr const char* kBakeUsage =
-    "gim bake IN -o OUT.gim.exr [--resolution N] [--sharp-angle DEG] [--no-snap] [--sharp-edges FILE] "
-    "[--sharp-from-normals] [--stretch-iterations K] [--cut-augmentations K] [--quiet]";
-
-int runBake(int argc, char** argv) {
-  Args args(argc, argv, {"output", "resolution", "sharp-angle", "sharp-edges", "stretch-iterations", "cut-augmentations"});
-  if (args.flag("help")) {
-    std::printf("%s\n\n"
-                "Bakes a mesh (one connected component, closed or open, any genus: it is cut to a disk\n"
-                "first) into a geometry image whose\n"
-                "sampling grid is snapped to the mesh's corners and sharp edges (paper section 3).\n"
-                "  --resolution N         N x N samples, N >= 3 (default 129)\n"
-                "  --sharp-angle DEG      dihedral angle above which an edge is sharp (default 30)\n"
-                "  --no-snap              the plain Gu et al. 2002 geometry image (regular grid, one normal)\n"
-                "  --sharp-edges FILE     extra sharp edges: one 'a b' vertex-index pair per line\n"
-                "  --sharp-from-normals   also mark the edges where the input split its normals (OBJ vn, glTF)\n"
-                "  --stretch-iterations K stretch-minimization rounds after the Floater map (default 10)\n"
-                "  --cut-augmentations K  cut meshes: at most K stretch-lowering cut extensions (default 3)\n"
-                "  --quiet                no report\n",
-                kBakeUsage);
-    return 0;
-  }
-  const bool quiet = args.flag("quiet");
-  BakeOptions options;
-  options.resolution = args.integer("resolution", 129);
-  options.sharpAngleDeg = args.real("sharp-angle", 30.0);
-  options.snap = !args.flag("no-snap");
-  options.param.stretchIterations = args.integer("stretch-iterations", options.param.stretchIterations);
-  options.cutAugmentations = args.integer("cut-augmentations", options.cutAugmentations);
-  if (options.cutAugmentations < 0) throw Error(ErrorKind::InvalidArgument, "--cut-augmentations must be >= 0");
-  const std::string edgesFile = args.str("sharp-edges");
-  const bool fromNormals = args.flag("sharp-from-normals");
-  const std::string output = args.str("output");
-  args.finish(1, 1, kBakeUsage);
-  if (output.empty()) throw Error(ErrorKind::InvalidArgument, "missing -o OUT.gim.exr (usage: " + std::string(kBakeUsage) + ")");
-  if (!isGeometryImage(output)) throw Error(ErrorKind::InvalidArgument, "output '" + output + "' must end in .gim.exr");
-  if (!(options.sharpAngleDeg > 0 && options.sharpAngleDeg < 180))
-    throw Error(ErrorKind::InvalidArgument, "--sharp-angle must be between 0 and 180 degrees");
-  if (options.param.stretchIterations < 0) throw Error(ErrorKind::InvalidArgument, "--stretch-iterations must be >= 0");
-  checkResolution(options.resolution);  // before reading a large mesh
-  checkOutputFolder(output);
-
-  const std::string input = args.positional()[0];
-  auto progress = [quiet](const StageTime& t) {
-    if (!quiet) {
-      std::printf("[bake] %-13s %8.3f s\n", t.stage.c_str(), t.seconds);
-      std::fflush(stdout);
-    }
-  };
-  const auto t0 = std::chrono::steady_clock::now();
-  ReadInfo info;
-  const SurfaceMesh mesh = readMesh(input, {}, &info);
-  progress({"read", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()});
-  if (!edgesFile.empty()) {
-    auto extra = readEdgeList(edgesFile);
-    options.userEdges.insert(options.userEdges.end(), extra.begin(), extra.end());
-  }
-  if (fromNormals) options.userEdges.insert(options.userEdges.end(), info.normalSeamEdges.begin(), info.normalSeamEdges.end());
-  options.source = std::filesystem::path(input).filename().string();
-
-  BakeReport report;
-  const GeometryImage image = bake(mesh, options, &report, progress);
-  const auto t1 = std::chrono::steady_clock::now();
-  writeGeometryImage(output, image);
-  progress({"write", std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count()});
-
-  if (!quiet) {
-    std::printf("%s: %zu vertices, %zu faces (%zu edges split for the square boundary)\n", options.source.c_str(),
-                report.vertices, report.faces, report.splitEdges);
-    std::printf("features: %zu sharp edges (> %g deg), %zu corners, %zu sharp segments\n", report.sharpEdges,
-                options.sharpAngleDeg, report.corners, report.segments);
-    if (report.cutEdges > 0)
-      std::printf("cut: %zu edges in %zu paths, seam length %.6g (each path's two sides get equal grid spacings)\n",
-                  report.cutEdges, report.cutPaths, report.seamLength);
-    if (report.cutEdges > 0)
-      std::printf("cut augmentation: %zu paths added, L2 stretch %.4f -> %.4f\n", report.augmentations,
-                  report.stretchBeforeAugment, report.stretchFinal);
-    else
-      std::printf("cut: none (the mesh is a disk)\n");
-    std::printf("parameterization: L2 stretch %.4f (Floater) -> %.4f, %zu flipped triangles\n",
-                report.stretchFloater, report.stretchFinal, report.flipped);
-    if (options.snap)
-      std::printf("snapping %dx%d: %zu corner samples (%zu corners dropped), %zu + %zu edge samples (pass 1 + 2), "
-                  "%zu moves refused (fold), %zu moved with their mate across a seam\n",
-                  options.resolution, options.resolution, report.snap.cornersSnapped, report.snap.cornersDropped,
-                  report.snap.edgePass1, report.snap.edgePass2, report.snap.refusedFold, report.snap.mateMoves);
-    else
-      std::printf("no snapping: regular %dx%d grid, one interpolated normal per sample\n", options.resolution,
-                  options.resolution);
-    std::printf("sampling: %zu corner / %zu edge samples, %zu fell back to the vertex normal, %zu feature diagonals\n",
-                report.sample.cornerSamples, report.sample.edgeSamples, report.sample.fallbackSamples,
-                report.sample.featureDiagonals);
-    std::printf("wrote %s in %.3f s\n", output.c_str(),
-                std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-  }
-  return 0;
-}
-
-// ---------------------------------------------------------------------------------------------
-
-constexpr const char* kRemeshUsage = "gim remesh IN.gim.exr -o OUT.obj|OUT.glb";
+constexpr const char* kRemeshUsage = "gim remesh IN.gim.exr -o OUT.glb|OUT.obj";
 
 int runRemesh(int argc, char** argv) {
   Args args(argc, argv, {"output"});
   if (args.flag("help")) {
     std::printf("%s\n\nReconstructs the mesh (paper section 3.3): one vertex per distinct octant normal of each\n"
-                "pixel, quads split along their diagonal bit, each triangle corner with its octant's normal.\n",
+                "pixel, quads split along their diagonal bit, each triangle corner with its octant's normal.\n"
+                "  OUT.glb  the whole scene as glTF 2.0: the same nodes (names, transforms), one mesh per baked\n"
+                "           mesh referenced by the same nodes, one primitive per chart, materials, and the base\n"
+                "           colour as an embedded PNG with TEXCOORD_0 = the chart's grid\n"
+                "  OUT.obj  every instance in world space, one triangle list\n",
                 kRemeshUsage);
     return 0;
   }
@@ -210,15 +68,46 @@ int runRemesh(int argc, char** argv) {
   args.finish(1, 1, kRemeshUsage);
   if (output.empty()) throw Error(ErrorKind::InvalidArgument, "missing -o OUT.obj|OUT.glb");
   checkOutputFolder(output);
-  const GeometryImage image = readGeometryImage(args.positional()[0]);
-  const RemeshResult r = remesh(image);
-  writeMesh(output, r.mesh);
-  std::printf("wrote %s: %zu vertices, %zu triangles (%zu degenerate dropped)\n", output.c_str(),
-              r.mesh.positions.size(), r.mesh.indices.size() / 3, r.droppedTriangles);
+  const std::string ext = std::filesystem::path(output).extension().string();
+  if (ext != ".glb" && ext != ".GLB" && ext != ".obj" && ext != ".OBJ")
+    throw Error(ErrorKind::InvalidArgument, "output '" + output + "' must end in .glb or .obj");
+  const Scene scene = readSceneFile(args.positional()[0]);
+  size_t dropped = 0;
+  for (const Chart& c : scene.charts) dropped += remesh(c.image).droppedTriangles;
+  const RenderMesh world = flattenScene(scene);
+  if (ext == ".glb" || ext == ".GLB") writeSceneGlb(output, scene);
+  else writeMesh(output, world);
+  std::printf("wrote %s: %zu charts, %zu instances, %zu vertices, %zu triangles in world space (%zu degenerate dropped)\n",
+              output.c_str(), scene.charts.size(), scene.instances().size(), world.positions.size(),
+              world.indices.size() / 3, dropped);
   return 0;
 }
 
 // ---------------------------------------------------------------------------------------------
+
+struct ImageStats {
+  size_t corner = 0, edge = 0, bd = 0, pass2 = 0;
+  std::map<unsigned, size_t> histogram;  // distinct normals per pixel
+};
+
+ImageStats imageStats(const GeometryImage& img) {
+  ImageStats st;
+  for (size_t p = 0; p < img.pixels(); ++p) {
+    const uint32_t snap = (img.flags[p] >> conv::kFlagSnapShift) & conv::kFlagSnapMask;
+    st.corner += snap == conv::kSnapCorner;
+    st.edge += snap == conv::kSnapEdge;
+    st.pass2 += (img.flags[p] & conv::kFlagPass2) != 0;
+    const int x = int(p % size_t(img.n)), y = int(p / size_t(img.n));
+    if (x < img.n - 1 && y < img.n - 1) st.bd += (img.flags[p] & conv::kFlagDiagonalBD) != 0;
+    std::set<std::tuple<float, float, float>> distinct;
+    for (unsigned k = 0; k < 8; ++k) {
+      const glm::vec3& nn = img.octantNormal(p, k);
+      distinct.insert({nn.x, nn.y, nn.z});
+    }
+    ++st.histogram[unsigned(distinct.size())];
+  }
+  return st;
+}
 
 constexpr const char* kInfoUsage = "gim info FILE [--json] [--sharp-angle DEG]";
 
@@ -237,52 +126,116 @@ int runInfo(int argc, char** argv) {
   JsonObject o;
   o.str("file", path);
   if (isGeometryImage(path)) {
-    const GeometryImage img = readGeometryImage(path);
-    size_t corner = 0, edge = 0, bd = 0, pass2 = 0;
-    std::map<unsigned, size_t> histogram;  // distinct normals per pixel
-    for (size_t p = 0; p < img.pixels(); ++p) {
-      const uint32_t snap = (img.flags[p] >> conv::kFlagSnapShift) & conv::kFlagSnapMask;
-      corner += snap == conv::kSnapCorner;
-      edge += snap == conv::kSnapEdge;
-      pass2 += (img.flags[p] & conv::kFlagPass2) != 0;
-      const int x = int(p % size_t(img.n)), y = int(p / size_t(img.n));
-      if (x < img.n - 1 && y < img.n - 1) bd += (img.flags[p] & conv::kFlagDiagonalBD) != 0;
-      std::set<std::tuple<float, float, float>> distinct;
-      for (unsigned k = 0; k < 8; ++k) {
-        const glm::vec3& nn = img.octantNormal(p, k);
-        distinct.insert({nn.x, nn.y, nn.z});
-      }
-      ++histogram[unsigned(distinct.size())];
+    const Scene scene = readSceneFile(path);
+    std::string charts = "[";
+    for (size_t c = 0; c < scene.charts.size(); ++c) {
+      const Chart& chart = scene.charts[c];
+      const ImageStats st = imageStats(chart.image);
+      JsonObject co;
+      co.count("mesh", chart.mesh);
+      co.count("material", chart.material);
+      co.count("resolution", size_t(chart.image.n));
+      co.count("samples", chart.image.pixels());
+      co.count("cornerSamples", st.corner);
+      co.count("edgeSamples", st.edge);
+      co.add("baseColor", chart.baseColor.empty() ? std::string("null")
+                                                   : "[" + std::to_string(chart.baseColor.width) + ", " +
+                                                         std::to_string(chart.baseColor.height) + "]");
+      charts += (c ? ", " : "") + co.text();
+      if (!json && scene.charts.size() > 1)
+        std::printf("chart %zu: mesh %u '%s', material %u, %dx%d, %zu corner / %zu edge samples%s\n", c, chart.mesh,
+                    printable(scene.meshes[chart.mesh].name).c_str(), chart.material, chart.image.n, chart.image.n,
+                    st.corner, st.edge,
+                    chart.baseColor.empty() ? "" : (", base colour " + std::to_string(chart.baseColor.width) + "x" +
+                                                    std::to_string(chart.baseColor.height)).c_str());
     }
-    o.str("kind", "geometry image");
+    charts += "]";
+    o.str("kind", scene.charts.size() == 1 ? "geometry image" : "scene");
     o.count("version", kFormatVersion);
-    o.count("resolution", size_t(img.n));
-    o.num("sharpAngleDeg", img.sharpAngleDeg, 3);
-    o.add("snapped", img.snapped ? "true" : "false");
-    o.str("source", img.source);
-    o.add("bboxMin", "[" + fixed(img.bounds[0].x, 6) + ", " + fixed(img.bounds[0].y, 6) + ", " + fixed(img.bounds[0].z, 6) + "]");
-    o.add("bboxMax", "[" + fixed(img.bounds[1].x, 6) + ", " + fixed(img.bounds[1].y, 6) + ", " + fixed(img.bounds[1].z, 6) + "]");
-    o.count("cornerSamples", corner);
-    o.count("edgeSamples", edge);
-    o.count("pass2Samples", pass2);
-    o.count("quadsSplitBD", bd);
-    std::string h = "{";
-    for (auto [k, v] : histogram) h += (h.size() > 1 ? ", " : "") + jsonString(std::to_string(k)) + ": " + std::to_string(v);
-    o.add("distinctNormalsPerPixel", h + "}");
+    o.count("samples", scene.totalSamples());
+    o.count("charts", scene.charts.size());
+    o.count("meshes", scene.meshes.size());
+    o.count("nodes", scene.nodes.size());
+    o.count("instances", scene.instances().size());
+    o.count("materials", scene.materials.size());
+    o.str("source", scene.source);
+    const Bounds wb = scene.worldBounds();
+    o.add("worldBboxMin", "[" + fixed(wb[0].x, 6) + ", " + fixed(wb[0].y, 6) + ", " + fixed(wb[0].z, 6) + "]");
+    o.add("worldBboxMax", "[" + fixed(wb[1].x, 6) + ", " + fixed(wb[1].y, 6) + ", " + fixed(wb[1].z, 6) + "]");
     if (!json) {
-      std::printf("%s: geometry image %dx%d (format version %d)\n", path.c_str(), img.n, img.n, kFormatVersion);
-      std::printf("source %s, sharp angle %g deg, %s\n", img.source.c_str(), img.sharpAngleDeg,
-                  img.snapped ? "snapped grid" : "regular grid (no snap)");
-      std::printf("bounds (%g, %g, %g) - (%g, %g, %g)\n", img.bounds[0].x, img.bounds[0].y, img.bounds[0].z,
-                  img.bounds[1].x, img.bounds[1].y, img.bounds[1].z);
-      std::printf("samples: %zu on corners, %zu on sharp edges (%zu in pass 2); %zu quads split B-D\n", corner, edge,
-                  pass2, bd);
-      std::printf("distinct normals per pixel:");
-      for (auto [k, v] : histogram) std::printf(" %u: %zu", k, v);
-      std::printf("\n");
+      std::printf("%s: scene of %zu charts (%zu samples), %zu meshes, %zu nodes, %zu instances, %zu materials "
+                  "(format version %d, source %s)\n",
+                  printable(path).c_str(), scene.charts.size(), scene.totalSamples(), scene.meshes.size(),
+                  scene.nodes.size(), scene.instances().size(), scene.materials.size(), kFormatVersion,
+                  printable(scene.source).c_str());
+      std::printf("world bounds (%g, %g, %g) - (%g, %g, %g)\n", wb[0].x, wb[0].y, wb[0].z, wb[1].x, wb[1].y, wb[1].z);
     }
+    if (scene.charts.size() == 1) {
+      // One chart: the single geometry image's details, as before scenes.
+      const GeometryImage& img = scene.charts[0].image;
+      const ImageStats st = imageStats(img);
+      o.count("resolution", size_t(img.n));
+      o.num("sharpAngleDeg", img.sharpAngleDeg, 3);
+      o.add("snapped", img.snapped ? "true" : "false");
+      o.add("bboxMin", "[" + fixed(img.bounds[0].x, 6) + ", " + fixed(img.bounds[0].y, 6) + ", " + fixed(img.bounds[0].z, 6) + "]");
+      o.add("bboxMax", "[" + fixed(img.bounds[1].x, 6) + ", " + fixed(img.bounds[1].y, 6) + ", " + fixed(img.bounds[1].z, 6) + "]");
+      o.count("cornerSamples", st.corner);
+      o.count("edgeSamples", st.edge);
+      o.count("pass2Samples", st.pass2);
+      o.count("quadsSplitBD", st.bd);
+      std::string h = "{";
+      for (auto [k, v] : st.histogram) h += (h.size() > 1 ? ", " : "") + jsonString(std::to_string(k)) + ": " + std::to_string(v);
+      o.add("distinctNormalsPerPixel", h + "}");
+      if (!json) {
+        std::printf("geometry image %dx%d, sharp angle %g deg, %s\n", img.n, img.n, img.sharpAngleDeg,
+                    img.snapped ? "snapped grid" : "regular grid (no snap)");
+        std::printf("bounds (%g, %g, %g) - (%g, %g, %g)\n", img.bounds[0].x, img.bounds[0].y, img.bounds[0].z,
+                    img.bounds[1].x, img.bounds[1].y, img.bounds[1].z);
+        std::printf("samples: %zu on corners, %zu on sharp edges (%zu in pass 2); %zu quads split B-D\n", st.corner,
+                    st.edge, st.pass2, st.bd);
+        std::printf("distinct normals per pixel:");
+        for (auto [k, v] : st.histogram) std::printf(" %u: %zu", k, v);
+        std::printf("\n");
+      }
+    }
+    o.add("chartList", charts);
   } else {
-    const SurfaceMesh mesh = readMesh(path);
+    // One clean mesh as it is; anything SurfaceMesh::build refuses as the baker repairs it.
+    const InputScene input = readScene(path);
+    RepairStats rs;
+    const SurfaceMesh repaired = repairedWorldMesh(input, &rs);
+    SurfaceMesh mesh;
+    try {
+      mesh = readMesh(path);
+    } catch (const Error&) {
+      mesh = repaired;
+    }
+    JsonObject ro;
+    ro.count("weldedVertices", rs.weldedVertices);
+    ro.count("degenerateFaces", rs.degenerateFaces);
+    ro.count("duplicateFaces", rs.duplicateFaces);
+    ro.count("nonManifoldEdges", rs.nonManifoldEdges);
+    ro.count("nonManifoldVertices", rs.nonManifoldVertices);
+    ro.count("reorientedFaces", rs.reorientedFaces);
+    ro.count("flippedComponents", rs.flippedComponents);
+    ro.count("components", rs.components);
+    ro.count("tinyComponents", rs.tinyComponents);
+    o.add("repair", ro.text());
+    o.count("nodes", input.nodes.size());
+    o.count("meshes", input.meshes.size());
+    size_t instances = 0;
+    for (const Node& n : input.nodes) instances += n.mesh >= 0;
+    o.count("instances", instances);
+    if (!json) {
+      std::printf("%s: %zu nodes, %zu instances of %zu meshes, %zu materials, %zu textures\n", printable(path).c_str(),
+                  input.nodes.size(), instances, input.meshes.size(), input.materials.size(), input.textures.size());
+      std::printf("repair (as gim bake does it): %zu vertices welded, %zu degenerate and %zu duplicate faces, %zu "
+                  "non-manifold edges and %zu vertices split, %zu faces reoriented, %zu components flipped, %zu "
+                  "components (%zu tiny)\n",
+                  rs.weldedVertices, rs.degenerateFaces, rs.duplicateFaces, rs.nonManifoldEdges, rs.nonManifoldVertices,
+                  rs.reorientedFaces, rs.flippedComponents, rs.components, rs.tinyComponents);
+      for (const std::string& n : input.notes) std::printf("note: %s\n", printable(n).c_str());
+    }
     FeatureOptions fo;
     fo.sharpAngleDeg = angle;
     const Features f = detectFeatures(mesh, fo);
@@ -303,7 +256,7 @@ int runInfo(int argc, char** argv) {
     o.count("corners", f.corners.size());
     o.count("segments", f.segments.size());
     if (!json) {
-      std::printf("%s: mesh with %zu vertices, %zu faces, %zu edges\n", path.c_str(), mesh.numVertices(),
+      std::printf("%s: mesh with %zu vertices, %zu faces, %zu edges\n", printable(path).c_str(), mesh.numVertices(),
                   mesh.numFaces(), mesh.numEdges());
       std::printf("topology: %zu component(s), %zu boundary loop(s), Euler characteristic %ld, genus %ld%s\n", comps,
                   loops, chi, genus, comps == 1 && loops == 1 && chi == 1 ? " (a disk: gim bake needs no cut)" : "");
@@ -330,7 +283,10 @@ int runEval(int argc, char** argv) {
                 "  normal error    mean and 95th percentile angle to the closest original face (degrees)\n"
                 "  sharp recall    share of the original's sharp-edge length within 0.5%% of the diagonal\n"
                 "                  of a sharp edge of the reconstruction\n"
-                "  open edges      boundary edges of the reconstruction after welding by position\n",
+                "  open edges      boundary edges of the reconstruction after welding by position\n"
+                "  colour psnr     where the original has a base-colour texture or COLOR_0: its colour at surface\n"
+                "                  samples against the reconstruction's at the closest point (sRGB bytes)\n"
+                "Both sides are taken in world space with every instance; scenes (.gltf .glb .gim.exr) included.\n",
                 kEvalUsage);
     return 0;
   }
@@ -342,10 +298,31 @@ int runEval(int argc, char** argv) {
   eo.samplesPerMesh = size_t(samples);
   args.finish(2, 2, kEvalUsage);
   const std::string originalPath = args.positional()[0], reconPath = args.positional()[1];
-  const SurfaceMesh original = readMesh(originalPath);
-  const RenderMesh recon = isGeometryImage(reconPath) ? remesh(readGeometryImage(reconPath)).mesh
-                                                      : readTriangleSoup(reconPath);
+  // Both sides in world space with every instance; an original that is not one clean mesh is
+  // repaired as the baker repairs it.
+  SurfaceMesh original;
+  try {
+    original = readMesh(originalPath);
+  } catch (const Error& e) {
+    if (e.kind() == ErrorKind::Io || e.kind() == ErrorKind::Parse || e.kind() == ErrorKind::InvalidArgument) throw;
+    original = repairedWorldMesh(readScene(originalPath));
+  }
+  const RenderMesh recon = isGeometryImage(reconPath) ? flattenScene(readSceneFile(reconPath)) : readTriangleSoup(reconPath);
   const EvalResult r = evaluate(original, recon, eo);
+  // Colour, where the original has any (a texture or COLOR_0): its colour at surface samples
+  // against the reconstruction's at the closest point (white where it has none).
+  std::optional<ColorEval> colour;
+  {
+    const ColoredSurface a = coloredSurface(readScene(originalPath));
+    bool hasColour = false;
+    for (size_t t = 0; t < a.triangles() && !hasColour; ++t) hasColour = a.texture[t] >= 0;
+    for (size_t c = 0; c < a.colors.size() && !hasColour; ++c) hasColour = a.colors[c] != glm::vec4(1);
+    if (hasColour) {
+      const ColoredSurface b = isGeometryImage(reconPath) ? coloredSurface(readSceneFile(reconPath))
+                                                          : coloredSurface(readScene(reconPath));
+      colour = evaluateColor(a, b, eo.samplesPerMesh);
+    }
+  }
   if (json) {
     JsonObject o;
     o.str("original", originalPath);
@@ -359,6 +336,7 @@ int runEval(int argc, char** argv) {
     o.count("openEdges", r.openEdges);
     o.count("originalSharpEdges", r.originalSharpEdges);
     o.count("reconstructionSharpEdges", r.reconstructionSharpEdges);
+    if (colour) o.num("colorPsnr", colour->psnr, 3);
     std::printf("%s\n", o.text().c_str());
   } else {
     std::printf("rms %.6f  hausdorff %.6f  psnr %s dB  (fractions of the diagonal %.6g)\n", r.rms, r.hausdorff,
@@ -366,6 +344,7 @@ int runEval(int argc, char** argv) {
     std::printf("normal error: mean %.3f deg, 95th percentile %.3f deg\n", r.normalMeanDeg, r.normalP95Deg);
     std::printf("sharp-edge recall %.4f (%zu original / %zu reconstructed sharp edges), %zu open edges\n",
                 r.sharpRecall, r.originalSharpEdges, r.reconstructionSharpEdges, r.openEdges);
+    if (colour) std::printf("base colour: psnr %s dB over sRGB bytes (rms %.2f)\n", fixed(colour->psnr, 2).c_str(), colour->rms);
   }
   return 0;
 }
@@ -390,10 +369,12 @@ int runScene(int argc, char** argv) {
     return 0;
   }
   const std::string output = args.str("output");
-  const int sub = args.integer("subdivision", 0);
+  const int given = args.integer("subdivision", -1);
   args.finish(1, 1, kSceneUsage);
   if (output.empty()) throw Error(ErrorKind::InvalidArgument, "missing -o OUT");
-  if (sub < 0 || sub > 1024) throw Error(ErrorKind::InvalidArgument, "--subdivision must be between 1 and 1024");
+  if (given != -1 && (given < 1 || given > 1024))
+    throw Error(ErrorKind::InvalidArgument, "--subdivision must be between 1 and 1024");
+  const int sub = given == -1 ? 0 : given;  // 0: the scene's default
   const std::string name = args.positional()[0];
   SurfaceMesh mesh;
   if (name == "figure4") mesh = scenes::figure4Patch(sub ? sub : 1);
@@ -419,7 +400,7 @@ int main(int argc, char** argv) {
   }
   const std::string command = argv[1];
   try {
-    if (command == "bake") return runBake(argc - 2, argv + 2);
+    if (command == "bake") return cli::runBake(argc - 2, argv + 2);
     if (command == "remesh") return runRemesh(argc - 2, argv + 2);
     if (command == "info") return runInfo(argc - 2, argv + 2);
     if (command == "eval") return runEval(argc - 2, argv + 2);
@@ -427,16 +408,16 @@ int main(int argc, char** argv) {
 #if GIM_HAVE_VULKAN
     if (command == "render") return runRender(argc - 2, argv + 2);
 #endif
-    std::fprintf(stderr, "gim: unknown command '%s' (try 'gim --help')\n", command.c_str());
+    std::fprintf(stderr, "gim: unknown command '%s' (try 'gim --help')\n", printable(command).c_str());
     return 1;
   } catch (const Error& e) {
-    std::fprintf(stderr, "gim %s: %s\n", command.c_str(), e.what());
+    std::fprintf(stderr, "gim %s: %s\n", printable(command).c_str(), printable(e.what()).c_str());
     return 1;
   } catch (const std::bad_alloc&) {
     std::fprintf(stderr, "gim %s: out of memory\n", command.c_str());
     return 1;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "gim %s: %s\n", command.c_str(), e.what());
+    std::fprintf(stderr, "gim %s: %s\n", printable(command).c_str(), printable(e.what()).c_str());
     return 1;
   }
 }

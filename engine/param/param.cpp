@@ -12,7 +12,7 @@
 namespace gim {
 namespace {
 
-const std::string kNeedDisk = "gim bake needs a disk (one boundary loop) until cutting lands";
+const std::string kNeedDisk = "parameterizeDisk needs a disk (one boundary loop; engine/cut cuts other meshes)";
 
 double angleBetween(Vec3 a, Vec3 b) { return std::atan2(glm::length(glm::cross(a, b)), glm::dot(a, b)); }
 
@@ -203,7 +203,7 @@ std::vector<Halfedge> diskBoundary(const SurfaceMesh& mesh) {
   if (chi != 1)
     throw Error(ErrorKind::Topology, "mesh has one boundary loop but Euler characteristic " + std::to_string(chi) +
                                          " (genus " + std::to_string((1 - chi) / 2) +
-                                         "); gim bake needs a disk (Euler characteristic 1) until cutting lands");
+                                         "); parameterizeDisk needs a disk (Euler characteristic 1; engine/cut cuts other meshes)");
   if (loops[0].size() < 4)
     throw Error(ErrorKind::Topology, "mesh boundary has only " + std::to_string(loops[0].size()) +
                                          " vertices; the square needs 4 distinct corner vertices");

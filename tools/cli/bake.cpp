@@ -1,0 +1,198 @@
+// gim bake: a mesh or glTF scene -> a .gim.exr scene file (one chart per repaired component).
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+
+#include "cli/args.h"
+#include "cli/common.h"
+#include "format/format.h"
+#include "io/input_scene.h"
+#include "io/io.h"
+#include "scenebake/scenebake.h"
+
+namespace gim::cli {
+
+namespace {
+
+constexpr const char* kBakeUsage =
+    "gim bake IN -o OUT.gim.exr [--budget S] [--resolution N] [--sharp-angle DEG] [--sharp auto|angle|normals|both] "
+    "[--sharp-from-normals] [--sharp-edges FILE] [--no-snap] [--texture-scale K] [--scene K] [--stretch-iterations K] "
+    "[--cut-augmentations K] [--quiet]";
+
+constexpr const char* kBakeHelp =
+    "Bakes a mesh (.obj .off .ply) or a glTF 2.0 scene (.gltf .glb) into geometry images whose sampling\n"
+    "grids are snapped to the corners and sharp edges (paper section 3). Every triangle primitive is\n"
+    "repaired (welded; degenerate and duplicate faces removed; non-manifold edges and vertices split;\n"
+    "orientation made consistent) and each connected component becomes one chart, cut to a disk when it\n"
+    "is not one. A glTF mesh used by several nodes is baked once; nodes, materials and base colour\n"
+    "(texture x COLOR_0, sampled into an attribute image per chart) are kept.\n"
+    "  --budget S             grid cells of all charts together, shared by surface area and sharp-edge\n"
+    "                         length (default 262144 = 512^2); each chart N x N, N = 2^k + 1, 9..1025\n"
+    "  --resolution N         one-chart input: exactly N x N (N >= 3); several charts: the largest N\n"
+    "  --sharp-angle DEG      dihedral angle above which an edge is sharp (default 30)\n"
+    "  --sharp MODE           auto (default): where the input splits its normals somewhere, the edges where\n"
+    "                         it splits them; otherwise the dihedral angle. angle | normals | both force\n"
+    "                         one rule or both\n"
+    "  --sharp-from-normals   the same as --sharp both\n"
+    "  --sharp-edges FILE     extra sharp edges (one-chart input): 'a b' vertex-index pairs per line, the\n"
+    "                         indices of the welded mesh as 'gim info' counts them\n"
+    "  --no-snap              the plain Gu et al. 2002 geometry image (regular grid, one normal)\n"
+    "  --texture-scale K      base-colour texels per grid spacing (default 4)\n"
+    "  --scene K              glTF: bake scene K instead of the default scene\n"
+    "  --stretch-iterations K stretch-minimization rounds after the Floater map (default 10)\n"
+    "  --cut-augmentations K  cut meshes: at most K stretch-lowering cut extensions (default 3)\n"
+    "  --quiet                no report\n";
+
+bool isSceneFileName(const std::string& path) {
+  std::string lower = path;
+  for (char& c : lower) c = char(std::tolower(static_cast<unsigned char>(c)));
+  return endsWith(lower, ".gim.exr");
+}
+
+}  // namespace
+
+int runBake(int argc, char** argv) {
+  Args args(argc, argv, {"output", "resolution", "budget", "sharp-angle", "sharp", "sharp-edges", "stretch-iterations",
+                         "cut-augmentations", "texture-scale", "scene"});
+  if (args.flag("help")) {
+    std::printf("%s\n\n%s", kBakeUsage, kBakeHelp);
+    return 0;
+  }
+  const bool quiet = args.flag("quiet");
+  SceneBakeOptions options;
+  options.resolution = args.integer("resolution", 0);
+  const double budget = args.real("budget", double(options.budget));
+  options.sharpAngleDeg = args.real("sharp-angle", 30.0);
+  options.snap = !args.flag("no-snap");
+  options.param.stretchIterations = args.integer("stretch-iterations", options.param.stretchIterations);
+  options.cutAugmentations = args.integer("cut-augmentations", options.cutAugmentations);
+  options.textureScale = args.integer("texture-scale", options.textureScale);
+  const int sceneIndex = args.integer("scene", -1);
+  const std::string sharp = args.str("sharp");
+  const std::string edgesFile = args.str("sharp-edges");
+  const bool fromNormals = args.flag("sharp-from-normals");
+  const std::string output = args.str("output");
+  const bool resolutionGiven = options.resolution != 0;
+  args.finish(1, 1, kBakeUsage);
+  if (output.empty()) throw Error(ErrorKind::InvalidArgument, "missing -o OUT.gim.exr (usage: " + std::string(kBakeUsage) + ")");
+  if (!isSceneFileName(output)) throw Error(ErrorKind::InvalidArgument, "output '" + output + "' must end in .gim.exr");
+  if (!(options.sharpAngleDeg > 0 && options.sharpAngleDeg < 180))
+    throw Error(ErrorKind::InvalidArgument, "--sharp-angle must be between 0 and 180 degrees");
+  if (options.param.stretchIterations < 0) throw Error(ErrorKind::InvalidArgument, "--stretch-iterations must be >= 0");
+  if (options.cutAugmentations < 0) throw Error(ErrorKind::InvalidArgument, "--cut-augmentations must be >= 0");
+  if (options.textureScale < 1 || options.textureScale > 16)
+    throw Error(ErrorKind::InvalidArgument, "--texture-scale must be between 1 and 16");
+  if (!(budget >= 64 && budget <= 1e9)) throw Error(ErrorKind::InvalidArgument, "--budget must be between 64 and 1e9 cells");
+  options.budget = size_t(budget);
+  if (sceneIndex < -1) throw Error(ErrorKind::InvalidArgument, "--scene must be >= 0");
+  if (fromNormals) options.sharp = SharpSource::Both;
+  if (!sharp.empty()) {
+    if (sharp == "auto") options.sharp = SharpSource::Auto;
+    else if (sharp == "angle") options.sharp = SharpSource::Dihedral;
+    else if (sharp == "normals") options.sharp = SharpSource::Normals;
+    else if (sharp == "both") options.sharp = SharpSource::Both;
+    else throw Error(ErrorKind::InvalidArgument, "--sharp must be auto, angle, normals or both (got '" + sharp + "')");
+  }
+  if (resolutionGiven) {
+    checkResolution(options.resolution);  // before reading a large mesh
+    if (options.resolution > options.maxResolution) options.maxResolution = options.resolution;
+  }
+  checkResolution(options.maxResolution);
+  checkOutputFolder(output);
+
+  const std::string input = args.positional()[0];
+  auto say = [quiet](const std::string& line) {
+    if (!quiet) {
+      std::printf("[bake] %s\n", line.c_str());
+      std::fflush(stdout);
+    }
+  };
+  const auto t0 = std::chrono::steady_clock::now();
+  auto since = [](std::chrono::steady_clock::time_point t) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+  };
+  const InputScene scene = readScene(input, {sceneIndex});
+  {
+    size_t prims = 0, tris = 0;
+    for (const InputMesh& m : scene.meshes)
+      for (const InputPrimitive& p : m.primitives) ++prims, tris += p.triangles.size();
+    char buf[200];
+    std::snprintf(buf, sizeof buf, "read %zu nodes, %zu meshes, %zu primitives, %zu triangles, %zu textures in %.3f s",
+                  scene.nodes.size(), scene.meshes.size(), prims, tris, scene.textures.size(), since(t0));
+    say(buf);
+  }
+  if (!edgesFile.empty()) {
+    // The pairs index the welded mesh as readMesh numbers it: take their positions.
+    const auto pairs = readEdgeList(edgesFile);
+    const SurfaceMesh mesh = readMesh(input);
+    for (const auto& [a, b] : pairs) {
+      if (a >= mesh.numVertices() || b >= mesh.numVertices())
+        throw Error(ErrorKind::IndexOutOfRange, edgesFile + ": vertex pair (" + std::to_string(a) + ", " + std::to_string(b) +
+                                                    ") out of range (" + std::to_string(mesh.numVertices()) + " vertices)");
+      options.userEdges.emplace_back(mesh.position(Vertex(a)), mesh.position(Vertex(b)));
+    }
+  }
+
+  SceneBakeReport report;
+  const Scene baked = bakeScene(scene, options, &report, say);
+  const auto t1 = std::chrono::steady_clock::now();
+  writeSceneFile(output, baked);
+  {
+    char buf[120];
+    std::snprintf(buf, sizeof buf, "write %.3f s", since(t1));
+    say(buf);
+  }
+  if (quiet) return 0;
+
+  const RepairStats& r = report.repair;
+  std::printf("%s: %zu nodes (%zu instances of %zu meshes), %zu charts, %zu samples\n", baked.source.c_str(),
+              baked.nodes.size(), report.instances, report.meshes, baked.charts.size(), baked.totalSamples());
+  std::printf("repair: %zu vertices welded, %zu degenerate and %zu duplicate faces removed, %zu non-manifold edges and "
+              "%zu vertices split, %zu faces reoriented, %zu components flipped outward, %zu components (%zu tiny)\n",
+              r.weldedVertices, r.degenerateFaces, r.duplicateFaces, r.nonManifoldEdges, r.nonManifoldVertices,
+              r.reorientedFaces, r.flippedComponents, r.components, r.tinyComponents);
+  for (const std::string& n : report.notes) std::printf("note: %s\n", n.c_str());
+  const bool one = report.charts.size() == 1;
+  for (size_t i = 0; i < report.charts.size(); ++i) {
+    const ChartReport& c = report.charts[i];
+    const BakeReport& b = c.bake;
+    if (!one)
+      std::printf("chart %zu: mesh %u primitive %u component %u: %dx%d, %zu faces, %zu sharp edges (%zu from normals), "
+                  "%zu corners, %zu corner + %zu edge samples, %zu corners dropped, %zu flipped%s\n",
+                  i, c.mesh, c.primitive, c.component, c.resolution, c.resolution, b.faces, b.sharpEdges, c.normalSeams,
+                  b.corners, b.snap.cornersSnapped, b.snap.edgePass1 + b.snap.edgePass2, b.snap.cornersDropped, b.flipped,
+                  c.textured ? ", base colour" : "");
+    if (!one) continue;
+    // One chart: the full single-mesh report.
+    std::printf("%s: %zu vertices, %zu faces (%zu edges split for the square boundary)\n", baked.source.c_str(),
+                b.vertices, b.faces, b.splitEdges);
+    std::printf("features: %zu sharp edges (%s), %zu corners, %zu sharp segments\n", b.sharpEdges,
+                c.normalSeams ? (std::to_string(c.normalSeams) + " where the input splits its normals").c_str()
+                              : ("> " + fixed(options.sharpAngleDeg, 1) + " deg").c_str(),
+                b.corners, b.segments);
+    if (b.cutEdges > 0) {
+      std::printf("cut: %zu edges in %zu paths, seam length %.6g (each path's two sides get equal grid spacings)\n",
+                  b.cutEdges, b.cutPaths, b.seamLength);
+      std::printf("cut augmentation: %zu paths added, L2 stretch %.4f -> %.4f\n", b.augmentations, b.stretchBeforeAugment,
+                  b.stretchFinal);
+    } else {
+      std::printf("cut: none (the mesh is a disk)\n");
+    }
+    std::printf("parameterization: L2 stretch %.4f (Floater) -> %.4f, %zu flipped triangles\n", b.stretchFloater,
+                b.stretchFinal, b.flipped);
+    if (options.snap)
+      std::printf("snapping %dx%d: %zu corner samples (%zu corners dropped), %zu + %zu edge samples (pass 1 + 2), "
+                  "%zu moves refused (fold), %zu moved with their mate across a seam\n",
+                  c.resolution, c.resolution, b.snap.cornersSnapped, b.snap.cornersDropped, b.snap.edgePass1,
+                  b.snap.edgePass2, b.snap.refusedFold, b.snap.mateMoves);
+    else
+      std::printf("no snapping: regular %dx%d grid, one interpolated normal per sample\n", c.resolution, c.resolution);
+    std::printf("sampling: %zu corner / %zu edge samples, %zu fell back to the vertex normal, %zu feature diagonals\n",
+                b.sample.cornerSamples, b.sample.edgeSamples, b.sample.fallbackSamples, b.sample.featureDiagonals);
+  }
+  std::printf("wrote %s in %.3f s\n", output.c_str(), since(t0));
+  return 0;
+}
+
+}  // namespace gim::cli
