@@ -151,7 +151,8 @@ int runInfo(int argc, char** argv) {
     }
     charts += "]";
     o.str("kind", scene.charts.size() == 1 ? "geometry image" : "scene");
-    o.count("version", kFormatVersion);
+    const int version = readFormatVersion(path);
+    o.count("version", size_t(version));
     o.count("samples", scene.totalSamples());
     o.count("charts", scene.charts.size());
     o.count("meshes", scene.meshes.size());
@@ -166,7 +167,7 @@ int runInfo(int argc, char** argv) {
       std::printf("%s: scene of %zu charts (%zu samples), %zu meshes, %zu nodes, %zu instances, %zu materials "
                   "(format version %d, source %s)\n",
                   printable(path).c_str(), scene.charts.size(), scene.totalSamples(), scene.meshes.size(),
-                  scene.nodes.size(), scene.instances().size(), scene.materials.size(), kFormatVersion,
+                  scene.nodes.size(), scene.instances().size(), scene.materials.size(), version,
                   printable(scene.source).c_str());
       std::printf("world bounds (%g, %g, %g) - (%g, %g, %g)\n", wb[0].x, wb[0].y, wb[0].z, wb[1].x, wb[1].y, wb[1].z);
     }
