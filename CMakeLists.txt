@@ -4,7 +4,7 @@ project(gim VERSION 0.1.0 LANGUAGES CXX)
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
-if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+if(PROJECT_IS_TOP_LEVEL AND NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 
@@ -12,11 +12,10 @@ option(GIM_SANITIZE "Build with -fsanitize=address,undefined" OFF)
 option(GIM_BUILD_TESTS "Build the unit tests" ON)
 option(GIM_BUILD_VULKAN "Build the Vulkan renderer" ON)
 
-add_compile_options(-Wall -Wextra)
-if(GIM_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
-  add_link_options(-fsanitize=address,undefined)
-endif()
+# -Wall -Wextra and GIM_SANITIZE's flags: usage requirements of the INTERFACE target gim_warnings,
+# linked by every compiled target of this tree (not add_compile_options: nothing leaks into a
+# parent project or the installed package).
+include(cmake/warnings.cmake)
 
 find_package(glm REQUIRED)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
@@ -43,12 +42,18 @@ function(gim_module name)
   cmake_parse_arguments(M "" "" "DEPS" ${ARGN})
   file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/engine/${name}/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/engine/${name}/*.h)
   add_library(gim_${name} STATIC ${srcs})
-  target_include_directories(gim_${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/engine ${CMAKE_CURRENT_SOURCE_DIR}/shaders)
-  target_link_libraries(gim_${name} PUBLIC ${M_DEPS})
+  target_include_directories(gim_${name} PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/engine> $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/shaders>)
+  target_link_libraries(gim_${name} PUBLIC gim_core ${M_DEPS})
 endfunction()
 
+# gim_core: headers of engine/ ("io/io.h"), shaders/ ("gim_conventions.h") and include/ (<gim/gim.h>);
+# installed, include/ and include/gim (cmake/package.cmake).
 add_library(gim_core INTERFACE)
-target_include_directories(gim_core INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/engine ${CMAKE_CURRENT_SOURCE_DIR}/shaders)
+target_include_directories(gim_core INTERFACE
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/engine> $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/shaders>
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>
+  $<INSTALL_INTERFACE:include> $<INSTALL_INTERFACE:include/gim>)
+target_compile_features(gim_core INTERFACE cxx_std_20)
 target_link_libraries(gim_core INTERFACE glm::glm)
 
 gim_module(gimage   DEPS gim_core)   # leaf: GeometryImage, RenderMesh, Scene (GLM only)
@@ -68,7 +73,10 @@ if(GIM_USE_CHOLMOD)
   if(CHOLMOD_INCLUDE_DIR AND CHOLMOD_LIBRARY AND SUITESPARSECONFIG_LIBRARY)
     message(STATUS "CHOLMOD: ${CHOLMOD_LIBRARY}")
     target_include_directories(gim_param PRIVATE ${CHOLMOD_INCLUDE_DIR})
-    target_link_libraries(gim_param PRIVATE ${CHOLMOD_LIBRARY} ${SUITESPARSECONFIG_LIBRARY})
+    # Installed, gim::cholmod: the package config finds the same two libraries (gimConfig.cmake).
+    target_link_libraries(gim_param PRIVATE $<BUILD_INTERFACE:${CHOLMOD_LIBRARY}> $<BUILD_INTERFACE:${SUITESPARSECONFIG_LIBRARY}>
+                                            $<INSTALL_INTERFACE:gim::cholmod>)
+    set(GIM_HAVE_CHOLMOD ON)
     target_compile_definitions(gim_param PRIVATE GIM_HAVE_CHOLMOD=1)
   else()
     message(STATUS "CHOLMOD not found (libsuitesparse-dev): the parameterization uses Eigen's Cholesky")
@@ -86,7 +94,9 @@ gim_module(bake     DEPS gim_sample gim_param gim_features gim_cut gim_seam)
 gim_module(repair   DEPS gim_mesh)                       # polygon-soup repair, components
 # CGAL 5.5 (header-only): the oracle of tests/test_repair.cpp (engine/repair/repair.h says why
 # the module itself does not use it).
-find_package(CGAL REQUIRED)
+if(GIM_BUILD_TESTS)
+  find_package(CGAL REQUIRED)
+endif()
 gim_module(attrib   DEPS gim_param gim_eval gim_gimage Threads::Threads) # base-colour attribute images
 gim_module(export   DEPS gim_remesh gim_io OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json)  # scene -> glTF 2.0
 gim_module(scenebake DEPS gim_bake gim_repair gim_attrib gim_io)      # input scene -> Scene
@@ -137,8 +147,5 @@ if(GIM_FUZZ)
   add_subdirectory(tests/fuzz)
 endif()
 
-# libFuzzer harnesses (clang only): tests/fuzz/run.sh BUILD_DIR configures, builds and runs them.
-option(GIM_FUZZ "Build the libFuzzer harnesses of tests/fuzz (needs clang)" OFF)
-if(GIM_FUZZ)
-  add_subdirectory(tests/fuzz)
-endif()
+# Install rules, the CMake package gim (gim::gim, gim::render, gim::bake), gim.pc and CPack (DEB).
+include(cmake/package.cmake)

@@ -33,7 +33,10 @@ endforeach()
 
 file(GLOB gim_vk_srcs CONFIGURE_DEPENDS ${gim_root}/engine/vk/*.cpp)
 add_library(gim_vk STATIC ${gim_vk_srcs} ${gim_spv_headers})
-target_include_directories(gim_vk PUBLIC ${gim_root}/engine ${gim_root}/shaders PRIVATE ${gim_spv_dir})
+# Build-tree include paths only: installed, gim_core's include/ and include/gim serve (cmake/package.cmake
+# installs and exports gim_vk in the gim::render set).
+target_include_directories(gim_vk PUBLIC $<BUILD_INTERFACE:${gim_root}/engine> $<BUILD_INTERFACE:${gim_root}/shaders>
+                                  PRIVATE ${gim_spv_dir})
 target_link_libraries(gim_vk PUBLIC gim_gimage gim_remesh Vulkan::Vulkan PRIVATE OpenImageIO::OpenImageIO)
 
 file(GLOB gim_render_bench_srcs CONFIGURE_DEPENDS ${gim_root}/bench/render/*.cpp)
