@@ -2,10 +2,13 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <cstdio>
+#include <optional>
 #include <string>
 
 #include "cli/args.h"
+#include "cli/common.h"
 #include "core/error.h"
 #include "format/format.h"
 #include "io/io.h"
@@ -17,15 +20,11 @@ namespace {
 
 constexpr const char* kRenderUsage =
     "gim render IN -o OUT.png [--width W] [--height H] [--shading lit|normals|flat] [--wireframe] "
-    "[--azimuth DEG] [--elevation DEG] [--distance D] [--validate]";
+    "[--azimuth DEG] [--elevation DEG] [--distance D] [--up x|y|z] [--validate]";
 
 std::string lower(std::string s) {
   std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return char(std::tolower(c)); });
   return s;
-}
-
-bool endsWith(const std::string& s, const std::string& suffix) {
-  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
 
 vk::Shading parseShading(const std::string& name) {
@@ -35,22 +34,74 @@ vk::Shading parseShading(const std::string& name) {
   throw Error(ErrorKind::InvalidArgument, "option --shading: '" + name + "' is not one of lit, normals, flat");
 }
 
+vk::UpAxis parseUp(const std::string& name) {
+  if (name == "x") return vk::UpAxis::X;
+  if (name == "y") return vk::UpAxis::Y;
+  if (name == "z") return vk::UpAxis::Z;
+  throw Error(ErrorKind::InvalidArgument, "option --up: '" + name + "' is not one of x, y, z");
+}
+
+double finiteOption(cli::Args& args, const std::string& name, double fallback) {
+  const double v = args.real(name, fallback);
+  if (!std::isfinite(v)) throw Error(ErrorKind::InvalidArgument, "option --" + name + " must be a finite number");
+  return v;
+}
+
+// Untextured white surfaces (the default material) would vanish against the white background:
+// they are drawn in the renderer's default grey, as a lone geometry image always was.
+void greyPlainWhites(Scene& scene) {
+  std::vector<uint8_t> textured(scene.materials.size(), 0);
+  for (const Chart& chart : scene.charts)
+    if (chart.material < textured.size() && !chart.baseColor.empty()) textured[chart.material] = 1;
+  for (size_t m = 0; m < scene.materials.size(); ++m)
+    if (!textured[m] && scene.materials[m].baseColorFactor == glm::vec4(1.0f)) scene.materials[m].baseColorFactor = vk::kDefaultBaseColor;
+}
+
+// What there is to frame, refusing input that would render as an empty picture.
+Bounds checkedBounds(const std::string& input, const Bounds& bounds) {
+  if (!isValid(bounds)) throw Error(ErrorKind::InvalidArgument, input + ": bounds are not finite: nothing to frame");
+  if (bounds[0] == bounds[1])
+    throw Error(ErrorKind::InvalidArgument, input + ": every position lies at one point: nothing to render");
+  return bounds;
+}
+
+Bounds meshBounds(const std::string& input, const RenderMesh& mesh) {
+  for (size_t i = 0; i < mesh.positions.size(); ++i) {
+    const glm::vec3& p = mesh.positions[i];
+    if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
+      throw Error(ErrorKind::InvalidArgument, input + ": vertex " + std::to_string(i) + " position is not finite");
+  }
+  return checkedBounds(input, boundsOf(mesh.positions));
+}
+
+vk::Camera framed(const std::string& input, const Bounds& bounds, double azimuth, double elevation, double distance,
+                  vk::UpAxis up) {
+  try {
+    return vk::frame(bounds, float(azimuth), float(elevation), float(distance), up);
+  } catch (const Error& e) {
+    throw Error(e.kind(), input + ": " + e.what());
+  }
+}
+
 }  // namespace
 
 int runRender(int argc, char** argv) {
-  cli::Args args(argc, argv, {"output", "width", "height", "shading", "azimuth", "elevation", "distance"});
+  cli::Args args(argc, argv, {"output", "width", "height", "shading", "azimuth", "elevation", "distance", "up"});
   if (args.flag("help")) {
     std::printf("%s\n\n"
-                "Renders a geometry image (.gim.exr, drawn straight from its images: a compute pass builds\n"
-                "the triangle stream, the vertex shader fetches positions and octant normals) or a mesh\n"
-                "(.obj .off .ply .gltf .glb, drawn from vertex buffers) into a PNG, headless, with Vulkan.\n"
-                "The camera frames the bounding box.\n"
+                "Renders a geometry image or scene (.gim.exr: each chart drawn straight from its images, a\n"
+                "compute pass builds the triangle stream, the vertex shader fetches positions and octant\n"
+                "normals; every instance with its transform, material colour and base-colour image) or a\n"
+                "mesh (.obj .off .ply .gltf .glb, drawn from vertex buffers) into a PNG, headless, with\n"
+                "Vulkan. The camera frames the bounding box. Untextured white surfaces are drawn light grey.\n"
                 "  --width W, --height H  image size in pixels (default 512 x 512)\n"
                 "  --shading MODE         lit (default), normals (n * 0.5 + 0.5) or flat (face normals)\n"
                 "  --wireframe            draw the triangle edges over the surface\n"
-                "  --azimuth DEG          camera angle about +z, from +x towards +y (default %g)\n"
-                "  --elevation DEG        camera angle above the xy plane (default %g)\n"
+                "  --azimuth DEG          camera angle about the up axis (default %g; 0 looks from +x, 90 from\n"
+                "                         +y for z up, from -z for y up)\n"
+                "  --elevation DEG        camera angle above the plane normal to the up axis (default %g)\n"
                 "  --distance D           camera distance from the box centre (default: fit the box)\n"
+                "  --up x|y|z             the world's up axis (default: the scene's; y for glTF, else z)\n"
                 "  --validate             enable the Vulkan validation layer\n",
                 kRenderUsage, double(vk::kDefaultAzimuthDeg), double(vk::kDefaultElevationDeg));
     return 0;
@@ -60,44 +111,63 @@ int runRender(int argc, char** argv) {
   options.height = args.integer("height", options.height);
   options.shading = parseShading(args.str("shading", "lit"));
   options.wireframe = args.flag("wireframe");
-  const double azimuth = args.real("azimuth", vk::kDefaultAzimuthDeg);
-  const double elevation = args.real("elevation", vk::kDefaultElevationDeg);
-  const double distance = args.real("distance", 0.0);
+  const double azimuth = finiteOption(args, "azimuth", vk::kDefaultAzimuthDeg);
+  const double elevation = finiteOption(args, "elevation", vk::kDefaultElevationDeg);
+  const double distance = finiteOption(args, "distance", 0.0);
+  const std::string upName = args.str("up", "");
   const bool validate = args.flag("validate");
   const std::string output = args.str("output");
   args.finish(1, 1, kRenderUsage);
   const std::string input = args.positional()[0];
   if (output.empty()) throw Error(ErrorKind::InvalidArgument, "missing -o OUT.png (usage: " + std::string(kRenderUsage) + ")");
-  if (!endsWith(lower(output), ".png")) throw Error(ErrorKind::InvalidArgument, output + ": output must be a .png file");
+  if (!cli::endsWith(lower(output), ".png")) throw Error(ErrorKind::InvalidArgument, output + ": output must be a .png file");
   if (options.width < 1 || options.height < 1 || options.width > 16384 || options.height > 16384)
     throw Error(ErrorKind::InvalidArgument, "image size " + std::to_string(options.width) + "x" +
                                                 std::to_string(options.height) + " out of range (1..16384)");
   if (args.has("distance") && !(distance > 0.0))
     throw Error(ErrorKind::InvalidArgument, "option --distance must be positive");
+  std::optional<vk::UpAxis> up;
+  if (!upName.empty()) up = parseUp(upName);
+  cli::checkOutputFolder(output);
 
-  const bool isImage = endsWith(lower(input), ".exr");
-  GeometryImage image;
+  const bool isScene = cli::isGeometryImage(input);
+  Scene scene;
   RenderMesh mesh;
-  std::array<glm::vec3, 2> bounds{};
-  if (isImage) {
-    image = readGeometryImage(input);
-    bounds = {image.position[0], image.position[0]};
-    for (const glm::vec3& p : image.position) bounds = {glm::min(bounds[0], p), glm::max(bounds[1], p)};
+  Bounds bounds{};
+  if (isScene) {
+    scene = readSceneFile(input);
+    if (scene.instances().empty()) throw Error(ErrorKind::InvalidArgument, input + ": no node holds a mesh: nothing to render");
+    greyPlainWhites(scene);
+    bounds = checkedBounds(input, scene.worldBounds());
+    if (!up) up = vk::upAxisOf(scene);
   } else {
     mesh = readTriangleSoup(input);
     if (mesh.positions.empty() || mesh.indices.empty()) throw Error(ErrorKind::EmptyMesh, input + ": no triangles to render");
-    bounds = {mesh.positions[0], mesh.positions[0]};
-    for (const glm::vec3& p : mesh.positions) bounds = {glm::min(bounds[0], p), glm::max(bounds[1], p)};
+    bounds = meshBounds(input, mesh);
+    const std::string ext = lower(input);
+    if (!up) up = cli::endsWith(ext, ".gltf") || cli::endsWith(ext, ".glb") ? vk::UpAxis::Y : vk::UpAxis::Z;
   }
+  const vk::Camera camera = framed(input, bounds, azimuth, elevation, distance, *up);
 
   vk::Renderer renderer(vk::RendererOptions{.validation = validate});
-  const vk::Camera camera = vk::frame(bounds, float(azimuth), float(elevation), float(distance));
-  const vk::Image rendered = isImage ? renderer.renderGeometryImage(image, camera, options)
-                                     : renderer.renderMesh(mesh, camera, options);
+  vk::Image rendered;
+  std::string what;
+  if (isScene) {
+    const vk::SceneUpload upload(renderer, scene);
+    size_t triangles = 0;
+    for (const vk::Draw& draw : upload.draws()) triangles += renderer.triangleCount(std::get<vk::ChartHandle>(draw.what));
+    if (triangles == 0) throw Error(ErrorKind::InvalidArgument, input + ": every triangle is degenerate: nothing to render");
+    rendered = renderer.render(upload.draws(), camera, options);
+    what = "image-driven path, " + std::to_string(scene.charts.size()) + " chart" + (scene.charts.size() == 1 ? "" : "s") +
+           ", " + std::to_string(upload.draws().size()) + " draw" + (upload.draws().size() == 1 ? "" : "s");
+  } else {
+    rendered = renderer.renderMesh(mesh, camera, options);
+    what = "conventional path";
+  }
   if (validate && renderer.validationMessages() != 0)
     throw Error(ErrorKind::Vulkan, std::to_string(renderer.validationMessages()) + " Vulkan validation messages (see above)");
   vk::writePng(output, rendered);
-  std::printf("wrote %s: %dx%d, %s path on %s\n", output.c_str(), rendered.width, rendered.height,
-              isImage ? "image-driven" : "conventional", renderer.deviceName().c_str());
+  std::printf("wrote %s: %dx%d, %s on %s\n", output.c_str(), rendered.width, rendered.height, what.c_str(),
+              renderer.deviceName().c_str());
   return 0;
 }
