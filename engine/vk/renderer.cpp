@@ -132,7 +132,7 @@ struct Renderer::Impl {
   const GpuMesh& mesh(MeshHandle handle, const std::string& what) const;
   void checkWire(const RenderOptions& options) const;
   const Target& ensureTarget(uint32_t width, uint32_t height);
-  void writeFrame(const Camera& camera, const RenderOptions& options, const Target& target);
+  void writeFrame(const Camera& camera, const Target& target);
   std::vector<Resolved> resolve(std::span<const Draw> draws) const;
   void recordFrame(VkCommandBuffer cmd, const Target& target, std::span<const Resolved> draws,
                    const RenderOptions& options, const FrameQueries& queries = {});
@@ -217,8 +217,7 @@ const Target& Renderer::Impl::ensureTarget(uint32_t width, uint32_t height) {
   return *target;
 }
 
-void Renderer::Impl::writeFrame(const Camera& camera, const RenderOptions& options, const Target& t) {
-  (void)options;
+void Renderer::Impl::writeFrame(const Camera& camera, const Target& t) {
   FrameUniform frame{};
   glm::mat4 projection = glm::perspectiveRH_ZO(glm::radians(camera.fovYDeg), float(t.width) / float(t.height),
                                                camera.zNear, camera.zFar);
@@ -308,7 +307,7 @@ void Renderer::Impl::recordFrame(VkCommandBuffer cmd, const Target& t, std::span
 
 Image Renderer::Impl::render(std::span<const Resolved> draws, const Camera& camera, const RenderOptions& options) {
   const Target& t = ensureTarget(uint32_t(options.width), uint32_t(options.height));
-  writeFrame(camera, options, t);
+  writeFrame(camera, t);
   beginCommands(commands, device.device);
   VkCommandBuffer cmd = commands.cmd;
   recordFrame(cmd, t, draws, options);
@@ -455,7 +454,7 @@ Renderer::DrawTimes Renderer::drawTimes(const GeometryImage& image, const Render
                              resolveMesh(gpuMesh, glm::mat4(1.0f), kDefaultBaseColor, "mesh")};
 
   const Target& t = r.ensureTarget(uint32_t(options.width), uint32_t(options.height));
-  r.writeFrame(camera, options, t);
+  r.writeFrame(camera, t);
   const uint32_t total = uint32_t(frames) * 2;
   const OwnedQueryPool timestamps = r.createQueries(VK_QUERY_TYPE_TIMESTAMP, total * 2);
   OwnedQueryPool statistics;
