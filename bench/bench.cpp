@@ -3,15 +3,20 @@
 // resident memory is its own (getrusage of the child).
 //
 //   gim_bench [--resolutions 17,33,65,129,257] [--samples K] [--models DIR] [--big] [MESH ...]
+//   gim_bench --scenes [--budgets 1024,4096,16384,262144] [--samples K] [SCENE ...]
 //
 // Generated scenes (disks and the paper's solids) and the bundled scene always run; the models
 // of ../shared/data/models (or --models DIR) join them when present, and so do mesh files named
 // on the command line. --big adds a 1M-triangle open box at 257 x 257. Next to the geometry
 // images, meshoptimizer's simplifier (when built with it) reduces the original to the geometry
 // image's vertex count (N x N) for the same quality figures.
+//
+// After it comes the scene table (scene_table.h): the Khronos samples of ../shared/data/gltf
+// when present, two generated scenes and the .gltf/.glb files named on the command line, each
+// baked at every budget of --budgets, next to gltfpack -si R at the same vertex count.
+// --scenes prints the scene table alone (and takes every file named as a scene); --no-scenes
+// the single-mesh table alone.
 #include <sys/resource.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <chrono>
 #include <cstdio>
@@ -28,6 +33,8 @@
 #include "remesh/remesh.h"
 #include "scenes/scenes.h"
 #include "scenes/solids.h"
+#include "isolate.h"
+#include "scene_table.h"
 #if GIM_HAVE_MESHOPT
 #include <meshoptimizer.h>
 #endif
@@ -151,39 +158,8 @@ void measure(const Model& model, int n, size_t samples, Row& row) {
 
 Row runIsolated(const Model& model, int n, size_t samples) {
   Row row;
-  int fd[2];
-  if (pipe(fd) != 0) {
-    std::snprintf(row.error, sizeof row.error, "pipe failed");
-    return row;
-  }
-  const pid_t pid = fork();
-  if (pid == 0) {
-    close(fd[0]);
-    Row r;
-    measure(model, n, samples, r);
-    const char* p = reinterpret_cast<const char*>(&r);
-    size_t left = sizeof r;
-    while (left > 0) {
-      const ssize_t w = write(fd[1], p, left);
-      if (w <= 0) break;
-      p += w;
-      left -= size_t(w);
-    }
-    close(fd[1]);
-    _exit(0);
-  }
-  close(fd[1]);
-  char* p = reinterpret_cast<char*>(&row);
-  size_t got = 0;
-  while (got < sizeof row) {
-    const ssize_t r = read(fd[0], p + got, sizeof row - got);
-    if (r <= 0) break;
-    got += size_t(r);
-  }
-  close(fd[0]);
-  int status = 0;
-  waitpid(pid, &status, 0);
-  if (got != sizeof row) std::snprintf(row.error, sizeof row.error, "child died (status %d)", status);
+  const std::string died = bench::runIsolated(row, [&](Row& r) { measure(model, n, samples, r); });
+  if (!died.empty()) std::snprintf(row.error, sizeof row.error, "%s", died.c_str());
   return row;
 }
 
@@ -204,7 +180,10 @@ std::vector<int> parseList(const std::string& s) {
 int main(int argc, char** argv) {
   std::vector<int> resolutions = {17, 33, 65, 129, 257};
   size_t samples = 50000;
-  bool big = false;
+  bool big = false, scenesOnly = false, meshesOnly = false;
+  bench::SceneTableOptions sceneOptions;
+  sceneOptions.gltfDir = GIM_SOURCE_DIR "/../shared/data/gltf";
+  std::vector<std::string> files;
   std::string modelsDir = GIM_SOURCE_DIR "/../shared/data/models";
   std::vector<Model> models = {
       {"figure4 (sub 4)", [] { return scenes::figure4Patch(4); }},
@@ -227,14 +206,24 @@ int main(int argc, char** argv) {
     else if (a == "--models" && i + 1 < argc) modelsDir = argv[++i];
     else if (a == "--big") big = true;
     else if (a == "--samples" && i + 1 < argc) samples = size_t(std::stoul(argv[++i]));
-    else if (a == "--help" || a == "-h") {
-      std::printf("usage: gim_bench [--resolutions 17,33,65,129,257] [--samples K] [--models DIR] [--big] [MESH ...]\n");
+    else if (a == "--scenes") scenesOnly = true;
+    else if (a == "--no-scenes") meshesOnly = true;
+    else if (a == "--budgets" && i + 1 < argc) {
+      sceneOptions.budgets.clear();
+      for (int b : parseList(argv[++i])) sceneOptions.budgets.push_back(size_t(std::max(b, 1)));
+    } else if (a == "--help" || a == "-h") {
+      std::printf("usage: gim_bench [--resolutions 17,33,65,129,257] [--samples K] [--models DIR] [--big] [--no-scenes] "
+                  "[MESH ...]\n       gim_bench --scenes [--budgets 1024,4096,16384,262144] [--samples K] [SCENE ...]\n");
       return 0;
-    } else {
-      const std::string path = a;
-      models.push_back({std::filesystem::path(path).filename().string(), [path] { return readMesh(path); }});
-    }
+    } else files.push_back(a);
   }
+  sceneOptions.samples = samples;
+  for (const std::string& path : files) {
+    const std::string ext = std::filesystem::path(path).extension().string();
+    if (scenesOnly || ext == ".gltf" || ext == ".glb" || ext == ".GLTF" || ext == ".GLB") sceneOptions.files.push_back(path);
+    else models.push_back({std::filesystem::path(path).filename().string(), [path] { return readMesh(path); }});
+  }
+  if (scenesOnly) return bench::printSceneTable(sceneOptions);
 
   for (const char* name : {"fandisk.off", "block.off", "trimesh_plate_holes.obj", "trimesh_round.obj",
                            "rocker_arm_2500.off", "sharp_sphere.off", "bunny.off", "spot.obj"}) {
@@ -282,5 +271,6 @@ int main(int argc, char** argv) {
       std::fflush(stdout);
     }
   }
+  if (!meshesOnly) bench::printSceneTable(sceneOptions);
   return 0;
 }
