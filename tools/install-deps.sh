@@ -24,3 +24,4 @@ else
 fi
 # The Khronos glTF validator (npm), which the tests run on every glTF gim writes.
 bash "$(dirname "$0")/install-gltf-validator.sh"
+bash "$(dirname "$0")/install-gltfpack.sh"
