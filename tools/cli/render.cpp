@@ -7,10 +7,12 @@
 #include <optional>
 #include <string>
 
+#include "attrib/attrib.h"
 #include "cli/args.h"
 #include "cli/common.h"
 #include "core/error.h"
 #include "format/format.h"
+#include "io/input_scene.h"
 #include "io/io.h"
 #include "vk/renderer.h"
 
@@ -131,7 +133,10 @@ int runRender(int argc, char** argv) {
   cli::checkOutputFolder(output);
 
   const bool isScene = cli::isGeometryImage(input);
+  const std::string inputExt = lower(input);
+  const bool isGltf = !isScene && (cli::endsWith(inputExt, ".gltf") || cli::endsWith(inputExt, ".glb"));
   Scene scene;
+  InputScene gltf;
   RenderMesh mesh;
   Bounds bounds{};
   if (isScene) {
@@ -140,6 +145,22 @@ int runRender(int argc, char** argv) {
     greyPlainWhites(scene);
     bounds = checkedBounds(input, scene.worldBounds());
     if (!up) up = vk::upAxisOf(scene);
+  } else if (isGltf) {
+    // A glTF scene as it is: every instance with its transform, material factor and texture.
+    gltf = readScene(input);
+    bounds = boundsOf({});
+    const auto world = gltf.worldTransforms();
+    for (size_t n = 0; n < gltf.nodes.size(); ++n) {
+      if (gltf.nodes[n].mesh < 0) continue;
+      for (const InputPrimitive& p : gltf.meshes[size_t(gltf.nodes[n].mesh)].primitives)
+        for (const Vec3& q : p.points) {
+          const glm::vec3 w(world[n] * glm::dvec4(q, 1.0));
+          bounds = merge(bounds, {w, w});
+        }
+    }
+    if (!isValid(bounds)) throw Error(ErrorKind::EmptyMesh, input + ": no triangles to render");
+    bounds = checkedBounds(input, bounds);
+    if (!up) up = vk::UpAxis::Y;
   } else {
     mesh = readTriangleSoup(input);
     if (mesh.positions.empty() || mesh.indices.empty()) throw Error(ErrorKind::EmptyMesh, input + ": no triangles to render");
@@ -160,6 +181,56 @@ int runRender(int argc, char** argv) {
     rendered = renderer.render(upload.draws(), camera, options);
     what = "image-driven path, " + std::to_string(scene.charts.size()) + " chart" + (scene.charts.size() == 1 ? "" : "s") +
            ", " + std::to_string(upload.draws().size()) + " draw" + (upload.draws().size() == 1 ? "" : "s");
+  } else if (isGltf) {
+    std::vector<vk::Draw> draws;
+    std::vector<std::vector<vk::MeshHandle>> handles(gltf.meshes.size());
+    for (size_t m = 0; m < gltf.meshes.size(); ++m)
+      for (const InputPrimitive& p : gltf.meshes[m].primitives) {
+        if (p.triangles.empty()) {
+          handles[m].emplace_back();
+          continue;
+        }
+        // One vertex per corner: face normals where the file has none.
+        const bool known = p.material >= 0 && size_t(p.material) < gltf.materials.size();
+        const InputMaterial* mat = known ? &gltf.materials[size_t(p.material)] : nullptr;
+        const InputTexture* tex = mat && mat->baseColorTexture.texture >= 0 &&
+                                          size_t(mat->baseColorTexture.texture) < gltf.textures.size() &&
+                                          !gltf.textures[size_t(mat->baseColorTexture.texture)].image.empty() && !p.texcoords.empty()
+                                      ? &gltf.textures[size_t(mat->baseColorTexture.texture)]
+                                      : nullptr;
+        RenderMesh rm;
+        for (const Triangle& t : p.triangles) {
+          const Vec3 fn = glm::cross(p.points[t[1]] - p.points[t[0]], p.points[t[2]] - p.points[t[0]]);
+          const double len = glm::length(fn);
+          for (uint32_t i : t) {
+            rm.indices.push_back(uint32_t(rm.positions.size()));
+            rm.positions.emplace_back(p.points[i]);
+            rm.normals.push_back(!p.normals.empty() && glm::length(p.normals[i]) > 0 ? glm::normalize(p.normals[i])
+                                 : len > 0                                         ? glm::vec3(fn / len)
+                                                                                    : glm::vec3(0, 0, 1));
+            if (tex) rm.texcoords.emplace_back(transformTexcoord(mat->baseColorTexture, Vec2(p.texcoords[i])));
+          }
+        }
+        handles[m].push_back(renderer.uploadMesh(rm, tex ? &tex->image : nullptr));
+      }
+    const auto world = gltf.worldTransforms();
+    for (size_t n = 0; n < gltf.nodes.size(); ++n) {
+      const int m = gltf.nodes[n].mesh;
+      if (m < 0) continue;
+      const auto& prims = gltf.meshes[size_t(m)].primitives;
+      for (size_t k = 0; k < prims.size(); ++k) {
+        if (prims[k].triangles.empty()) continue;
+        const bool known = prims[k].material >= 0 && size_t(prims[k].material) < gltf.materials.size();
+        glm::vec4 factor = known ? gltf.materials[size_t(prims[k].material)].factors.baseColorFactor : glm::vec4(1.0f);
+        const bool textured = known && gltf.materials[size_t(prims[k].material)].baseColorTexture.texture >= 0;
+        if (!textured && factor == glm::vec4(1.0f)) factor = vk::kDefaultBaseColor;
+        draws.push_back(vk::Draw{handles[size_t(m)][k], glm::mat4(world[n]), factor});
+      }
+    }
+    if (draws.empty()) throw Error(ErrorKind::EmptyMesh, input + ": no node holds a mesh: nothing to render");
+    rendered = renderer.render(draws, camera, options);
+    what = "conventional path, " + std::to_string(draws.size()) + " draw" + (draws.size() == 1 ? "" : "s") +
+           " with the file's materials and textures";
   } else {
     rendered = renderer.renderMesh(mesh, camera, options);
     what = "conventional path";
