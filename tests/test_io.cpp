@@ -730,6 +730,26 @@ TEST_CASE("polygons of more than 4 corners are ear-clipped, not fanned") {
   CHECK(sum == doctest::Approx(starArea).epsilon(1e-6));
   CHECK(readMesh(starPath).boundaryLoops().size() == 1);
 
+  // A clockwise comb of 300 teeth (half its corners reflex, long ears along its back): every
+  // triangle clockwise too, the areas add up to the comb's, 10 * 300 / 2 + 300 * 1.
+  std::vector<glm::dvec2> comb;
+  for (int i = 0; i < 300; ++i) {
+    comb.push_back({i, 0});
+    comb.push_back({i + 0.5, 10});
+  }
+  for (const glm::dvec2 p : {glm::dvec2(300, 0), glm::dvec2(300, -1), glm::dvec2(0, -1)}) comb.push_back(p);
+  const RenderMesh combSoup = readTriangleSoup(tmp.write("comb.obj", polygonObj(comb)));
+  REQUIRE(combSoup.indices.size() == 3 * (comb.size() - 2));
+  double combSum = 0;
+  size_t combWrong = 0;
+  for (size_t t = 0; t < comb.size() - 2; ++t) {
+    const double a = doubleAreaZ(combSoup, t);
+    combWrong += a >= 0;
+    combSum += a;
+  }
+  CHECK(combWrong == 0);
+  CHECK(combSum == doctest::Approx(-2 * (10 * 300 / 2.0 + 300)).epsilon(1e-9));
+
   // A regular 1000-gon (the planar cap that failed to bake): on a circle every triangulation has
   // the same smallest angle (180/n degrees, at each ear), so what matters is how the triangles
   // are arranged. The fan gives corner 0 all 998 triangles; ear clipping spreads them.

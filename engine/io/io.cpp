@@ -103,22 +103,44 @@ bool earClip(const std::vector<Vec3>& p, std::vector<std::array<uint32_t, 3>>& o
     return e.x * f.y - e.y * f.x;
   };
   // Collinear corners count as reflex: they are never ears, and they block an ear whose
-  // triangle they touch.
-  std::vector<uint32_t> reflexCorners;
+  // triangle they touch. Reflex corners are kept in a uniform grid over the polygon's box
+  // (about one per cell), so an ear test looks at the corners near the ear only.
+  uint32_t reflexCount = 0;
   for (uint32_t i = 0; i < n; ++i) {
     reflex[i] = orient(prev[i], i, next[i]) <= 0;
-    if (reflex[i]) reflexCorners.push_back(i);
+    reflexCount += reflex[i];
   }
+  glm::dvec2 lo = q[0], hi = q[0];
+  for (const glm::dvec2& x : q) {
+    lo = glm::min(lo, x);
+    hi = glm::max(hi, x);
+  }
+  const int side = std::clamp(int(std::sqrt(double(reflexCount))), 1, 1024);
+  const glm::dvec2 cellScale = double(side) / glm::max(hi - lo, glm::dvec2(1e-300));
+  auto cellOf = [&](glm::dvec2 x) {
+    const glm::dvec2 c = glm::clamp((x - lo) * cellScale, glm::dvec2(0), glm::dvec2(side - 1));
+    return glm::ivec2(c);
+  };
+  std::vector<std::vector<uint32_t>> grid(size_t(side) * size_t(side));
+  auto addReflex = [&](uint32_t i) {
+    const glm::ivec2 c = cellOf(q[i]);
+    grid[size_t(c.y) * size_t(side) + size_t(c.x)].push_back(i);
+  };
+  for (uint32_t i = 0; i < n; ++i)
+    if (reflex[i]) addReflex(i);
   // Only a reflex corner can lie inside an ear of a simple polygon. A corner at the same place
   // as one of the ear's (a polygon that touches itself) does not block it.
   auto isEar = [&](uint32_t i) {
     if (reflex[i]) return false;
     const uint32_t a = prev[i], c = next[i];
-    for (uint32_t r : reflexCorners) {
-      if (!alive[r] || !reflex[r] || r == a || r == i || r == c) continue;
-      if (q[r] == q[a] || q[r] == q[i] || q[r] == q[c]) continue;
-      if (orient(a, i, r) >= 0 && orient(i, c, r) >= 0 && orient(c, a, r) >= 0) return false;
-    }
+    const glm::ivec2 c0 = cellOf(glm::min(q[a], glm::min(q[i], q[c]))), c1 = cellOf(glm::max(q[a], glm::max(q[i], q[c])));
+    for (int y = c0.y; y <= c1.y; ++y)
+      for (int x = c0.x; x <= c1.x; ++x)
+        for (uint32_t r : grid[size_t(y) * size_t(side) + size_t(x)]) {
+          if (!alive[r] || !reflex[r] || r == a || r == i || r == c) continue;
+          if (q[r] == q[a] || q[r] == q[i] || q[r] == q[c]) continue;
+          if (orient(a, i, r) >= 0 && orient(i, c, r) >= 0 && orient(c, a, r) >= 0) return false;
+        }
     return true;
   };
   // cos of the ear's largest angle (in 3D), which is opposite its longest side: larger is better.
@@ -156,7 +178,7 @@ bool earClip(const std::vector<Vec3>& p, std::vector<std::array<uint32_t, 3>>& o
       // polygon is not simple; it must then block ears again.
       const bool wasReflex = reflex[j];
       reflex[j] = orient(prev[j], j, next[j]) <= 0;
-      if (reflex[j] && !wasReflex) reflexCorners.push_back(j);
+      if (reflex[j] && !wasReflex) addReflex(j);
       if (isEar(j)) {
         heap.push_back({quality(j), j, version[j]});
         std::push_heap(heap.begin(), heap.end());

@@ -68,7 +68,7 @@ struct FanPolygon {
 // caps (angles near 180 degrees) appear; the same n - 2 triangle slots, labels and corner normals
 // are kept. A polygon that is not simple in that plane (no ear left), has no area, or has more
 // than kMaxEarClipCorners corners keeps its fan. Every vertex index must be valid.
-inline constexpr uint32_t kMaxEarClipCorners = 20000;  // ear clipping is O(n^2) in the worst case
+inline constexpr uint32_t kMaxEarClipCorners = 10000;  // ear clipping is O(n^2) in the worst case
 void triangulatePolygons(Soup& soup, const std::vector<FanPolygon>& polygons);
 
 // Coordinates are stored as floats in geometry images: a file coordinate whose magnitude exceeds
