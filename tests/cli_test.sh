@@ -100,6 +100,9 @@ if "$gim" --help | grep -q "render IN"; then
   expect_error "$gim" render "$tmp/box.gim.exr" -o "$tmp/r.png" --shading glossy
   expect_error "$gim" render "$tmp/fake.gim.exr" -o "$tmp/r.png"
   VK_ICD_FILENAMES=/nonexistent.json VK_DRIVER_FILES=/nonexistent.json expect_error "$gim" render "$tmp/box.gim.exr" -o "$tmp/r.png"
+  expect_error "$gim" render "$tmp/box.gim.exr" -o "$tmp/r.png" --azimuth nan
+  expect_error "$gim" render "$tmp/box.gim.exr" -o "$tmp/r.png" --up w
+  expect_error "$gim" render "$tmp/box.gim.exr" -o "$tmp/nodir/r.png"
   [ ! -e "$tmp/r.png" ] && ok || bad "failed render left a file"
 fi
 
