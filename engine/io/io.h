@@ -1,6 +1,7 @@
 #pragma once
-// Mesh files. Readers: OBJ, OFF, PLY (ASCII and binary), glTF 2.0 (.gltf/.glb). Polygons are
-// fan-triangulated; vertices are welded by exact position (glTF and STL-like data split vertices
+// Mesh files. Readers: OBJ, OFF, PLY (ASCII and binary), glTF 2.0 (.gltf/.glb). Inputs must be
+// regular files of at most 4 GiB. Polygons of more than 4 corners are ear-clipped in their
+// best-fit plane (quads fanned); vertices are welded by exact position (glTF and STL-like data split vertices
 // at normal and uv seams). Writers: OBJ and binary glTF (.glb) with normals. Every failure is a
 // gim::Error whose message starts with the path as given and names the place in the file's own
 // numbering: "line N" for OBJ, polygon "face N" (0-based) for OFF/PLY, "mesh M primitive P
