@@ -234,18 +234,33 @@ namespace {
 
 using io::Soup;
 
+}  // namespace
+
+namespace io {
+
 std::string lowerExtension(const std::string& path) {
   std::string ext = std::filesystem::path(path).extension().string();
   for (char& ch : ext) ch = char(std::tolower(static_cast<unsigned char>(ch)));
   return ext;
 }
 
-Soup parseFile(const std::string& path) {
+std::string meshExtension(const std::string& path) {
   const std::string ext = lowerExtension(path);
   if (ext != ".obj" && ext != ".off" && ext != ".ply" && ext != ".gltf" && ext != ".glb")
     io::fail(ErrorKind::InvalidArgument, path,
              (ext.empty() ? std::string("no file extension") : "unknown mesh file extension '" + ext + "'") +
                  " (expected .obj, .off, .ply, .gltf or .glb)");
+  return ext;
+}
+
+}  // namespace io
+
+namespace {
+
+using io::lowerExtension;
+
+Soup parseFile(const std::string& path) {
+  const std::string ext = io::meshExtension(path);
   const std::string bytes = io::readFileBytes(path);
   if (ext == ".obj") return io::parseObj(path, bytes);
   if (ext == ".off") return io::parseOff(path, bytes);

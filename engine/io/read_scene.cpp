@@ -28,12 +28,6 @@ std::vector<glm::dmat4> InputScene::worldTransforms() const {
 
 namespace {
 
-std::string lowerExtension(const std::string& path) {
-  std::string ext = std::filesystem::path(path).extension().string();
-  for (char& ch : ext) ch = char(std::tolower(static_cast<unsigned char>(ch)));
-  return ext;
-}
-
 // One point per distinct (file vertex, file normal) pair, so per-point normals keep the file's
 // per-corner normals (OBJ "f v//vn").
 InputPrimitive primitiveOf(const io::Soup& soup) {
@@ -68,11 +62,7 @@ InputPrimitive primitiveOf(const io::Soup& soup) {
 }  // namespace
 
 InputScene readScene(const std::string& path, const SceneReadOptions& options) {
-  const std::string ext = lowerExtension(path);
-  if (ext != ".obj" && ext != ".off" && ext != ".ply" && ext != ".gltf" && ext != ".glb")
-    io::fail(ErrorKind::InvalidArgument, path,
-             (ext.empty() ? std::string("no file extension") : "unknown mesh file extension '" + ext + "'") +
-                 " (expected .obj, .off, .ply, .gltf or .glb)");
+  const std::string ext = io::meshExtension(path);
   const std::string bytes = io::readFileBytes(path);
   if (ext == ".gltf" || ext == ".glb")
     return io::parseGltfScene(path, bytes, ext == ".glb", std::filesystem::path(path).parent_path().string(),

@@ -56,6 +56,11 @@ inline constexpr uint64_t kMaxFileBytes = uint64_t(4) << 30;
 // larger than the 4 GiB limit", "cannot open file (...)", "read error (...)").
 std::string readFileBytes(const std::string& path);
 
+// The extension in lower case (".obj"), and the same after checking it names a mesh format
+// (Error(InvalidArgument) naming the path otherwise).
+std::string lowerExtension(const std::string& path);
+std::string meshExtension(const std::string& path);
+
 // A polygon of more than 4 corners that a parser has stored as the fan soup.triangles[first],
 // ..., soup.triangles[first + corners - 3] (corner 0 with corners k and k + 1), with its labels
 // and, where the soup has them, its corner normals.

@@ -14,6 +14,15 @@ namespace gim {
 
 namespace {
 
+void add(RepairStats& total, const RepairStats& s) {
+  total.inputVertices += s.inputVertices, total.inputTriangles += s.inputTriangles;
+  total.weldedVertices += s.weldedVertices, total.degenerateFaces += s.degenerateFaces;
+  total.duplicateFaces += s.duplicateFaces, total.nonManifoldEdges += s.nonManifoldEdges;
+  total.nonManifoldVertices += s.nonManifoldVertices, total.reorientedFaces += s.reorientedFaces;
+  total.flippedComponents += s.flippedComponents, total.components += s.components;
+  total.tinyComponents += s.tinyComponents, total.droppedFaces += s.droppedFaces;
+}
+
 double seconds(std::chrono::steady_clock::time_point since) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
 }
@@ -198,13 +207,7 @@ Scene bakeScene(const InputScene& input, const SceneBakeOptions& options, SceneB
         note(std::string(e.what()).substr(input.source.size() + 2));
         continue;
       }
-      RepairStats& r = report.repair;
-      r.inputVertices += stats.inputVertices, r.inputTriangles += stats.inputTriangles;
-      r.weldedVertices += stats.weldedVertices, r.degenerateFaces += stats.degenerateFaces;
-      r.duplicateFaces += stats.duplicateFaces, r.nonManifoldEdges += stats.nonManifoldEdges;
-      r.nonManifoldVertices += stats.nonManifoldVertices, r.reorientedFaces += stats.reorientedFaces;
-      r.flippedComponents += stats.flippedComponents, r.components += stats.components;
-      r.tinyComponents += stats.tinyComponents, r.droppedFaces += stats.droppedFaces;
+      add(report.repair, stats);
       // Normal seams per component; normals that are continuous everywhere (a writer that
       // averages normals, as many do) say nothing about intent: Auto then uses the dihedral rule.
       std::vector<std::vector<std::pair<uint32_t, uint32_t>>> seams(comps.size());
@@ -414,12 +417,7 @@ SurfaceMesh repairedWorldMesh(const InputScene& input, RepairStats* statsOut) {
       } catch (const Error&) {
         continue;  // nothing left of this primitive
       }
-      total.weldedVertices += stats.weldedVertices, total.degenerateFaces += stats.degenerateFaces;
-      total.duplicateFaces += stats.duplicateFaces, total.nonManifoldEdges += stats.nonManifoldEdges;
-      total.nonManifoldVertices += stats.nonManifoldVertices, total.reorientedFaces += stats.reorientedFaces;
-      total.flippedComponents += stats.flippedComponents, total.components += stats.components;
-      total.tinyComponents += stats.tinyComponents, total.droppedFaces += stats.droppedFaces;
-      total.inputVertices += stats.inputVertices, total.inputTriangles += stats.inputTriangles;
+      add(total, stats);
       for (const RepairedComponent& c : comps) {
         const uint32_t base = uint32_t(points.size());
         points.insert(points.end(), c.mesh.positions().begin(), c.mesh.positions().end());
