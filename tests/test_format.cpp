@@ -306,6 +306,18 @@ TEST_CASE("damaged and foreign files are refused with the file name and the prob
     REQUIRE(out->close());
     checkError(bad, ErrorKind::Format, "not a gim geometry image (no gim:version attribute)");
   }
+  SUBCASE("a tiled EXR") {
+    // OpenEXR sizes a tiled part's offset tables by its levels and tiles: refused from the raw header.
+    OIIO::ImageSpec spec(8, 8, 3, OIIO::TypeDesc::FLOAT);
+    spec.tile_width = spec.tile_height = 4;
+    spec.attribute("gim:version", kFormatVersion);
+    std::vector<float> rgb(8 * 8 * 3, 0.5f);
+    auto out = OIIO::ImageOutput::create(bad);
+    REQUIRE(out->open(bad, spec));
+    REQUIRE(out->write_image(OIIO::TypeDesc::FLOAT, rgb.data()));
+    REQUIRE(out->close());
+    checkError(bad, ErrorKind::Format, "a tiled part (gim files hold scanline images only)");
+  }
   SUBCASE("a future version") {
     rewrite(good, bad, [](OIIO::ImageSpec& s, auto&) { s.attribute("gim:version", kFormatVersion + 1); });
     checkError(bad, ErrorKind::Format, "unsupported gim:version 3");
@@ -642,6 +654,18 @@ std::string withDataWindow(std::string bytes, int part, int width, int height) {
   return bytes;
 }
 
+// `bytes` with the chunkCount attribute of part `part` set to `count`.
+std::string withChunkCount(std::string bytes, int part, int32_t count) {
+  const std::string key("chunkCount\0int\0\x04\0\0\0", 19);
+  size_t at = 0;
+  for (int i = 0; i <= part; ++i) {
+    at = bytes.find(key, i == 0 ? 0 : at + 1);
+    REQUIRE(at != std::string::npos);
+  }
+  std::memcpy(&bytes[at + key.size()], &count, sizeof(count));
+  return bytes;
+}
+
 long maxRssMiB() {
   rusage usage{};
   getrusage(RUSAGE_SELF, &usage);
@@ -966,6 +990,15 @@ TEST_CASE("damaged scene files are refused naming the file and the part, in boun
     // 1200 x 1200 x 31 channels is 170 MiB, under the per-part limit: only the file size gives it away.
     spit(bad, withDataWindow(slurp(good), 1, 1200, 1200));
     checkSceneError(bad, ErrorKind::Format, "part 1 (chart 1): the headers describe ");
+  }
+  SUBCASE("a chunk count no file of this size can index") {
+    // OpenEXR sizes a multi-part file's offset tables by chunkCount when it opens the file.
+    spit(bad, withChunkCount(slurp(good), 2, 0x7fffffff));
+    checkSceneError(bad, ErrorKind::Format, "part 2 (chart 1 base colour): the header claims 2147483647 chunks, more than a file of ");
+  }
+  SUBCASE("a negative chunk count") {
+    spit(bad, withChunkCount(slurp(good), 0, -2));
+    checkSceneError(bad, ErrorKind::Format, "part 0 (chart 0): negative chunkCount -2 (damaged header)");
   }
   SUBCASE("readGeometryImage of a damaged file") {
     spit(bad, withDataWindow(slurp(good), 0, 8000, 8000));

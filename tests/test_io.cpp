@@ -150,6 +150,17 @@ std::string binaryPly(bool big) {
 
 }  // namespace
 
+TEST_CASE("namingOutOfMemory turns an allocation failure into a Resource error naming where") {
+  CHECK(namingOutOfMemory("a.obj: ", "reading its vertices and faces", [] { return 7; }) == 7);
+  try {
+    namingOutOfMemory("a.obj: ", "reading its vertices and faces", []() -> int { throw std::bad_alloc(); });
+    FAIL("no error");
+  } catch (const Error& e) {
+    CHECK(e.kind() == ErrorKind::Resource);
+    CHECK(std::string(e.what()) == "a.obj: out of memory reading its vertices and faces");
+  }
+}
+
 TEST_CASE("obj: quads, every index style and negative indices give the exact cube") {
   TempDir tmp;
   // Index styles i, i/t, i//n, i/t/n and relative indices; lines that must be ignored (mtllib,

@@ -198,6 +198,9 @@ TEST_CASE("glTF scene: errors name the file and the element, one line") {
   tmp.write("outside.bin", triangleBuffer());
   expectError(tmp.write("sub/escape.gltf", gltfWith("", "../outside.bin")), ErrorKind::Io, {"outside the model's folder"});
   expectError(tmp.write("dot.gltf", gltfWith("", ".")), ErrorKind::Io, {"not a regular file"});
+  // A data URI that is not base64 names itself, not a missing file.
+  expectError(tmp.write("plain.gltf", gltfWith("", "data:text/plain,hello")), ErrorKind::Io,
+              {"data URI 'data:text/plain,hello' is not base64-encoded"});
   // A texture that is not an image; a missing texture file.
   tmp.write("fake.png", "this is not a png");
   expectError(tmp.write("fake.gltf", gltfWith(R"(,"images":[{"uri":"fake.png"}])", buf)), ErrorKind::Parse, {"image 0", "fake.png"});

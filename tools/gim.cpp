@@ -415,7 +415,8 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "gim %s: %s\n", printable(command).c_str(), printable(e.what()).c_str());
     return 1;
   } catch (const std::bad_alloc&) {
-    std::fprintf(stderr, "gim %s: out of memory\n", command.c_str());
+    std::fprintf(stderr, "gim %s: out of memory (the input or the requested size is too large for this machine)\n",
+                 printable(command).c_str());
     return 1;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "gim %s: %s\n", printable(command).c_str(), printable(e.what()).c_str());

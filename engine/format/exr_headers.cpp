@@ -1,5 +1,6 @@
 #include "format/exr_headers.h"
 
+#include <algorithm>
 #include <cstring>
 #include <fstream>
 
@@ -82,6 +83,21 @@ uint64_t channelBytes(Reader& r, const std::vector<unsigned char>& list) {
 
 }  // namespace
 
+uint64_t offsetTableEntries(const ExrPartHeader& h) {
+  if (h.chunkCount) return uint64_t(std::max(*h.chunkCount, 0));
+  if (h.height < 1) return 0;
+  // Scanlines per block (OpenEXR's compression enum): NONE, RLE, ZIPS 1; ZIP, PXR24 16;
+  // PIZ, B44, B44A, DWAA 32; DWAB 256.
+  uint64_t lines = 1;
+  switch (h.compression) {
+    case 3: case 5: lines = 16; break;
+    case 4: case 6: case 7: case 8: lines = 32; break;
+    case 9: lines = 256; break;
+    default: break;
+  }
+  return (uint64_t(h.height) + lines - 1) / lines;
+}
+
 std::vector<ExrPartHeader> readExrHeaders(const std::string& path, uint64_t fileBytes) {
   Reader r(path, fileBytes);
   unsigned char magic[4];
@@ -112,11 +128,23 @@ std::vector<ExrPartHeader> readExrHeaders(const std::string& path, uint64_t file
         r.read(list.data(), list.size());
         h.pixelBytes = channelBytes(r, list);
       } else if ((attribute == "gim:version" || attribute == "gim:chart") && type == "int" && size == 4) {
+        if (attribute == "gim:version") h.hasVersion = true;
         (attribute == "gim:version" ? h.version : h.chart) = r.int32();
+      } else if (attribute == "chunkCount" && type == "int" && size == 4) {
+        h.chunkCount = r.int32();
+      } else if (attribute == "compression" && type == "compression" && size == 1) {
+        unsigned char c;
+        r.read(&c, 1);
+        h.compression = c;
+      } else if (attribute == "type" && type == "string" && size <= 64) {
+        h.type.resize(size_t(size));
+        r.read(h.type.data(), h.type.size());
       } else if (attribute == "gim:content" && type == "string" && size <= 64) {
         h.content.resize(size_t(size));
         r.read(h.content.data(), h.content.size());
       } else {
+        if (attribute == "gim:version") h.hasVersion = true;
+        if (attribute == "tiles") h.tiled = true;
         r.skip(uint64_t(size));
       }
     }

@@ -121,32 +121,58 @@ struct Budget {
   }
 };
 
+// A header's type string as it may appear in a one-line message (control bytes escaped).
+std::string printableType(const std::string& type) {
+  std::string out;
+  for (const char c : type) {
+    if (c >= 0x20 && c < 0x7f) {
+      out.push_back(c);
+    } else {
+      static const char* kHex = "0123456789abcdef";
+      out += "\\x";
+      out.push_back(kHex[(unsigned char)c >> 4]);
+      out.push_back(kHex[(unsigned char)c & 15]);
+    }
+  }
+  return "\"" + out + "\"";
+}
+
 std::string partWhere(const std::string& path, size_t part, PartKind kind, uint32_t chart) {
   return path + ": part " + std::to_string(part) + " (chart " + std::to_string(chart) +
          (kind == PartKind::BaseColor ? " base colour" : "") + "): ";
 }
 
-// The sizes the raw headers of a gim file claim, checked before OpenImageIO (and OpenEXR) sizes
-// anything by them: per part kMaxSide and kMaxPartBytes, all parts together the Budget.
-void checkClaimedSizes(const std::string& path, const std::vector<format::ExrPartHeader>& headers, uint64_t fileBytes) {
-  const int version = headers[0].version;
-  if (version != kLegacyVersion && version != kFormatVersion) return;  // openFile reports it
+// The raw headers of a gim file, checked before OpenImageIO (and OpenEXR) sizes anything by
+// them: a gim:version on part 0; per part a scanline image (OpenEXR sizes a tiled part's tables
+// by its levels and tiles), channels, an offset table the file can hold, kMaxSide and
+// kMaxPartBytes; all parts together the Budget.
+void checkRawHeaders(const std::string& path, const std::vector<format::ExrPartHeader>& headers, uint64_t fileBytes) {
+  if (!headers[0].hasVersion) formatError(path + ": ", "not a gim geometry image (no gim:version attribute)");
+  const bool legacy = headers[0].version == kLegacyVersion;
   Budget budget{fileBytes, availableMemory()};
-  const size_t count = version == kLegacyVersion ? 1 : headers.size();
-  for (size_t i = 0; i < count; ++i) {
+  for (size_t i = 0; i < headers.size(); ++i) {
     const format::ExrPartHeader& h = headers[i];
     std::string where = path + ": ";
-    if (version != kLegacyVersion) {
+    if (!legacy || headers.size() > 1) {
       where += "part " + std::to_string(i) + ": ";
       if (h.chart >= 0 && h.content == format::contentName(PartKind::Geometry))
         where = partWhere(path, i, PartKind::Geometry, uint32_t(h.chart));
       else if (h.chart >= 0 && h.content == format::contentName(PartKind::BaseColor))
         where = partWhere(path, i, PartKind::BaseColor, uint32_t(h.chart));
     }
+    if (h.tiled || (!h.type.empty() && h.type != "scanlineimage"))
+      formatError(where, "a " + (h.type.empty() ? std::string("tiled") : printableType(h.type)) +
+                             " part (gim files hold scanline images only)");
     if (h.width < 1 || h.height < 1)
       formatError(where, "empty or missing data window (" + std::to_string(h.width) + " x " + std::to_string(h.height) + ")");
+    if (h.pixelBytes == 0) formatError(where, "no channels");
     if (std::string problem = format::sizeLimitProblem(h.width, h.height, h.pixelBytes); !problem.empty())
       formatError(where, problem);
+    if (h.chunkCount && *h.chunkCount < 0)
+      formatError(where, "negative chunkCount " + std::to_string(*h.chunkCount) + " (damaged header)");
+    if (const uint64_t entries = format::offsetTableEntries(h); entries > fileBytes / 8)
+      formatError(where, "the header claims " + std::to_string(entries) + " chunks, more than a file of " +
+                             std::to_string(fileBytes) + " bytes can index (damaged header)");
     budget.add(uint64_t(h.width) * uint64_t(h.height) * h.pixelBytes, where);
   }
 }
@@ -171,7 +197,7 @@ File openFile(const std::string& path) {
     if (ec) throw Error(ErrorKind::Io, path + ": cannot read the file size: " + ec.message());
   }
   f.headers = format::readExrHeaders(path, f.bytes);
-  checkClaimedSizes(path, f.headers, f.bytes);
+  checkRawHeaders(path, f.headers, f.bytes);
   // Always the OpenEXR reader: a renamed PNG is a foreign file, not something to decode.
   f.in = OIIO::ImageInput::create("openexr");
   if (!f.in) throw Error(ErrorKind::Io, path + ": no OpenEXR reader in OpenImageIO: " + oneLine(OIIO::geterror()));
@@ -185,7 +211,7 @@ File openFile(const std::string& path) {
   return f;
 }
 
-// OpenImageIO's view of part `i` must be the size its raw header claims (checkClaimedSizes).
+// OpenImageIO's view of part `i` must be the size its raw header claims (checkRawHeaders).
 void checkSameSize(const File& f, size_t i, const OIIO::ImageSpec& spec, const std::string& where) {
   const format::ExrPartHeader& h = f.headers[i];
   if (spec.width != h.width || spec.height != h.height)
@@ -198,7 +224,7 @@ GeometryImage readLegacy(const std::string& path, File& f) {
   format::checkLayout(f.first, where);
   checkSameSize(f, 0, f.first, where);
   format::GeometryHeader header = format::readGeometryHeader(f.first, true, where);
-  format::readGeometryPixels(*f.in, 0, f.first, header.image, where);
+  namingOutOfMemory(where, "reading the pixels", [&] { format::readGeometryPixels(*f.in, 0, f.first, header.image, where); });
   f.in->close();
   return std::move(header.image);
 }
@@ -282,12 +308,14 @@ Scene readVersion2(const std::string& path, File& f, bool oneChart) {
   for (size_t i = 0; i < parts.size(); ++i) {
     Part& p = parts[i];
     Chart& chart = scene.charts[p.chart];
-    if (p.kind == PartKind::Geometry) {
-      chart.image = std::move(p.geometry.image);
-      format::readGeometryPixels(*f.in, int(i), p.spec, chart.image, p.where);
-    } else {
-      chart.baseColor = format::readBaseColorPixels(*f.in, int(i), p.spec, p.where);
-    }
+    namingOutOfMemory(p.where, "reading the pixels", [&] {
+      if (p.kind == PartKind::Geometry) {
+        chart.image = std::move(p.geometry.image);
+        format::readGeometryPixels(*f.in, int(i), p.spec, chart.image, p.where);
+      } else {
+        chart.baseColor = format::readBaseColorPixels(*f.in, int(i), p.spec, p.where);
+      }
+    });
   }
   f.in->close();
   return scene;

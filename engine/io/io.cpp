@@ -53,7 +53,8 @@ std::string readFileBytes(const std::string& path) {
   auto tooLarge = [&] { fail(ErrorKind::Io, path, "is larger than the 4 GiB limit of the mesh readers"); };
   if (uint64_t(st.st_size) > kMaxFileBytes) tooLarge();
   // The size is a hint: a file that grows while it is read is read up to the limit.
-  std::string bytes(size_t(st.st_size), '\0');
+  std::string bytes = namingOutOfMemory(path + ": ", "holding the file's " + std::to_string(st.st_size) + " bytes",
+                                       [&] { return std::string(size_t(st.st_size), '\0'); });
   size_t done = 0;
   for (;;) {
     if (done == bytes.size()) {

@@ -5,7 +5,11 @@
 // space; it never decodes images, so textures cannot fail a mesh load.
 // File access is confined: external buffers and images must be regular files inside the model's
 // folder (or below it), at most kMaxExternalBytes each; anything else is an error naming the uri.
+#include <fcntl.h>
 #include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
 
 #include <cstring>
 #include <filesystem>
@@ -55,54 +59,99 @@ void record(Confinement& c, const std::string& problem, bool outside) {
   }
 }
 
-bool confined(const std::string& path, Confinement& c, std::filesystem::path* resolved = nullptr) {
-  std::error_code ec;
-  const std::filesystem::path p = std::filesystem::weakly_canonical(std::filesystem::path(path), ec);
-  if (ec) {
-    record(c, "'" + path + "' cannot be resolved", false);
-    return false;
-  }
-  const auto [rootEnd, pEnd] = std::mismatch(c.root.begin(), c.root.end(), p.begin(), p.end());
-  if (rootEnd != c.root.end()) {
-    record(c, "'" + path + "' is outside the model's folder", true);
-    return false;
-  }
-  struct stat st {};
-  if (::stat(p.c_str(), &st) != 0) {
-    record(c, "'" + path + "' not found", false);
-    return false;
-  }
+// A uri tinygltf could not decode as a base64 data URI reaches the file callbacks joined to the
+// base folder ("dir/data:text/plain,..."): it names no file.
+bool isDataUri(const std::string& path) {
+  const size_t at = path.find("data:");
+  return at != std::string::npos && (at == 0 || path[at - 1] == '/');
+}
+
+std::string shortened(const std::string& text) { return text.size() <= 60 ? text : text.substr(0, 57) + "..."; }
+
+// Checks that `path` is inside the root and that `st` (the file's status) is a regular file of at
+// most kMaxExternalBytes; records why not.
+bool acceptable(const std::string& path, const struct stat& st, Confinement& c) {
   if (!S_ISREG(st.st_mode)) {
-    record(c, "'" + path + "' is not a regular file", false);
+    record(c, "external file '" + path + "' is not a regular file", false);
     return false;
   }
   if (uint64_t(st.st_size) > kMaxExternalBytes) {
-    record(c, "'" + path + "' is larger than 2 GiB", false);
+    record(c, "external file '" + path + "' is larger than 2 GiB", false);
     return false;
   }
-  if (resolved) *resolved = p;
   return true;
 }
 
-bool fsFileExists(const std::string& path, void* user) { return confined(path, *static_cast<Confinement*>(user)); }
-
-std::string fsExpand(const std::string& path, void*) { return path; }
-
-bool fsRead(std::vector<unsigned char>* out, std::string* err, const std::string& path, void* user) {
-  Confinement& c = *static_cast<Confinement*>(user);
-  std::filesystem::path p;
-  if (!confined(path, c, &p)) {
-    if (err) *err += c.problem + "\n";
+// Resolves `path` and checks that it lies inside the root; on failure records why.
+bool inside(const std::string& path, Confinement& c, std::filesystem::path& resolved) {
+  if (isDataUri(path)) {
+    const std::string uri = path.substr(path.find("data:"));
+    record(c, "data URI '" + shortened(uri) + "' is not base64-encoded (glTF reads ';base64,' data URIs only)", false);
     return false;
   }
-  std::ifstream f(p, std::ios::binary);
-  out->assign(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
-  if (!f.good() && !f.eof()) {
-    record(c, "'" + path + "' read error", false);
-    if (err) *err += c.problem + "\n";
+  std::error_code ec;
+  resolved = std::filesystem::weakly_canonical(std::filesystem::path(path), ec);
+  if (ec) {
+    record(c, "external file '" + path + "' cannot be resolved", false);
+    return false;
+  }
+  const auto [rootEnd, pEnd] = std::mismatch(c.root.begin(), c.root.end(), resolved.begin(), resolved.end());
+  if (rootEnd != c.root.end()) {
+    record(c, "external file '" + path + "' is outside the model's folder", true);
     return false;
   }
   return true;
+}
+
+bool fsFileExists(const std::string& path, void* user) {
+  Confinement& c = *static_cast<Confinement*>(user);
+  std::filesystem::path p;
+  if (!inside(path, c, p)) return false;
+  struct stat st {};
+  if (::stat(p.c_str(), &st) != 0) {
+    record(c, "external file '" + path + "' not found", false);
+    return false;
+  }
+  return acceptable(path, st, c);
+}
+
+std::string fsExpand(const std::string& path, void*) { return path; }
+
+// Opens first, then checks what was opened (fstat), so that the file read is the file checked.
+bool fsRead(std::vector<unsigned char>* out, std::string* err, const std::string& path, void* user) {
+  Confinement& c = *static_cast<Confinement*>(user);
+  const auto failed = [&] {
+    if (err) *err += c.problem + "\n";
+    return false;
+  };
+  std::filesystem::path p;
+  if (!inside(path, c, p)) return failed();
+  // O_NONBLOCK: opening a FIFO must not wait for a writer (it is refused as not a regular file);
+  // O_NOFOLLOW: p is resolved, so a link here appeared after the check.
+  const int fd = ::open(p.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK | O_NOFOLLOW);
+  if (fd < 0) {
+    record(c, "external file '" + path + "' " + (errno == ENOENT ? "not found" : "cannot be opened"), false);
+    return failed();
+  }
+  struct stat st {};
+  bool ok = ::fstat(fd, &st) == 0 && acceptable(path, st, c);
+  if (ok) {
+    out->resize(size_t(st.st_size));
+    size_t got = 0;
+    while (got < out->size()) {
+      const ssize_t n = ::read(fd, out->data() + got, out->size() - got);
+      if (n < 0 && errno == EINTR) continue;
+      if (n <= 0) break;
+      got += size_t(n);
+    }
+    if (got != out->size()) {
+      record(c, "external file '" + path + "' read error (" + std::to_string(got) + " of " +
+                    std::to_string(out->size()) + " bytes)", false);
+      ok = false;
+    }
+  }
+  ::close(fd);
+  return ok ? true : failed();
 }
 
 bool fsWrite(std::string* err, const std::string&, const std::vector<unsigned char>&, void*) {
@@ -435,12 +484,15 @@ struct GltfReader {
     for (size_t m = 0; m < model.meshes.size(); ++m) {
       InputMesh mesh;
       mesh.name = model.meshes[m].name;
-      for (size_t p = 0; p < model.meshes[m].primitives.size(); ++p) readPrimitive(int(m), int(p), mesh);
+      for (size_t p = 0; p < model.meshes[m].primitives.size(); ++p)
+        namingOutOfMemory(source + ": mesh " + std::to_string(m) + " primitive " + std::to_string(p) + ": ",
+                          "reading its accessors", [&] { readPrimitive(int(m), int(p), mesh); });
       scene.meshes.push_back(std::move(mesh));
     }
     readMaterials();
     if (decodeImages)
-      for (size_t t = 0; t < model.textures.size(); ++t) decodeTexture(t);
+      for (size_t t = 0; t < model.textures.size(); ++t)
+        namingOutOfMemory(source + ": texture " + std::to_string(t) + ": ", "decoding its image", [&] { decodeTexture(t); });
 
     // The scene's roots; only nodes reachable from them are kept (renumbered in depth-first order).
     std::vector<int> roots;
@@ -510,7 +562,7 @@ void loadModel(const std::string& source, const std::string& bytes, bool binary,
                                                        unsigned(bytes.size()), baseDir)
                          : loader.LoadASCIIFromString(&model, &err, &warn, bytes.data(), unsigned(bytes.size()), baseDir);
   if (!ok) {
-    if (!confinement.problem.empty()) fail(ErrorKind::Io, source, "external file " + confinement.problem);
+    if (!confinement.problem.empty()) fail(ErrorKind::Io, source, confinement.problem);
     fail(ErrorKind::Parse, source, firstLine(err));
   }
 }
@@ -520,7 +572,8 @@ void loadModel(const std::string& source, const std::string& bytes, bool binary,
 InputScene parseGltfScene(const std::string& source, const std::string& bytes, bool binary, const std::string& baseDir,
                           int sceneIndex, bool decodeImages) {
   tinygltf::Model model;
-  loadModel(source, bytes, binary, baseDir, model);
+  namingOutOfMemory(source + ": ", "parsing the glTF (JSON, buffers, images)",
+                    [&] { loadModel(source, bytes, binary, baseDir, model); });
   GltfReader reader{source, model, decodeImages, {}};
   reader.run(sceneIndex);
   return std::move(reader.scene);

@@ -68,8 +68,9 @@ InputScene readScene(const std::string& path, const SceneReadOptions& options) {
     return io::parseGltfScene(path, bytes, ext == ".glb", std::filesystem::path(path).parent_path().string(),
                               options.scene, true);
   if (options.scene > 0) io::fail(ErrorKind::InvalidArgument, path, "has one scene only (scene 0)");
-  const io::Soup soup = ext == ".obj" ? io::parseObj(path, bytes) : ext == ".off" ? io::parseOff(path, bytes)
-                                                                                   : io::parsePly(path, bytes);
+  const io::Soup soup = namingOutOfMemory(path + ": ", "reading its vertices and faces", [&] {
+    return ext == ".obj" ? io::parseObj(path, bytes) : ext == ".off" ? io::parseOff(path, bytes) : io::parsePly(path, bytes);
+  });
   for (size_t i = 0; i < soup.points.size(); ++i)
     if (!io::isFinite(soup.points[i]))
       io::fail(ErrorKind::NonFinite, path, soup.vertexLabel(uint32_t(i)) + ": non-finite coordinate");

@@ -135,7 +135,8 @@ int runBake(int argc, char** argv) {
   }
 
   SceneBakeReport report;
-  const Scene baked = bakeScene(scene, options, &report, say);
+  const Scene baked = namingOutOfMemory(input + ": ", "while baking (try a smaller --budget or --resolution)",
+                                        [&] { return bakeScene(scene, options, &report, say); });
   const auto t1 = std::chrono::steady_clock::now();
   writeSceneFile(output, baked);
   {
