@@ -25,6 +25,7 @@
 #include "remesh/remesh.h"
 #include "scenes/scenes.h"
 #include "vk/check.h"
+#include "vk/golden.h"
 #include "vk/renderer.h"
 
 using namespace gim;
@@ -162,27 +163,12 @@ size_t drawnPixels(const vk::Image& image) {
   return drawn;
 }
 
-bool updatingGolden() { return std::getenv("GIM_UPDATE_GOLDEN") && std::string(std::getenv("GIM_UPDATE_GOLDEN")) == "1"; }
-
-// Compares `rendered` with tests/golden/<name>.png. With GIM_UPDATE_GOLDEN=1: reports the
-// difference to the previous golden (if any), writes the new one and fails.
-void checkGolden(const std::string& name, const vk::Image& rendered) {
-  const std::string path = std::string(GIM_SOURCE_DIR) + "/tests/golden/" + name + ".png";
-  CAPTURE(path);
-  const bool exists = std::filesystem::exists(path);
-  if (updatingGolden()) {
-    if (exists) {
-      const vk::ImageDiff diff = vk::compareImages(rendered, vk::readPng(path));
-      MESSAGE("previous golden: max difference " << diff.maxAbsDiff << ", PSNR " << diff.psnr << " dB");
-    }
-    vk::writePng(path, rendered);
-    FAIL_CHECK("regenerated " << path << " (GIM_UPDATE_GOLDEN=1): review it, then rerun without GIM_UPDATE_GOLDEN");
-    return;
-  }
-  REQUIRE_MESSAGE(exists, "missing golden image; regenerate with GIM_UPDATE_GOLDEN=1");
-  const vk::ImageDiff diff = vk::compareImages(rendered, vk::readPng(path));
-  CHECK(diff.psnr >= 40.0);
-  CHECK(diff.maxAbsDiff <= 64);
+// Compares `rendered` with tests/golden/<name>.png through the library's checkGolden (PSNR >= 40
+// dB, no channel off by more than 64); on failure the .actual and .diff PNGs lie beside it.
+void expectGolden(const std::string& name, const vk::Image& rendered) {
+  const vk::GoldenResult golden =
+      vk::checkGolden(std::string(GIM_SOURCE_DIR) + "/tests/golden/" + name + ".png", rendered, {40.0, 64});
+  CHECK_MESSAGE(golden.passed, golden.message);
 }
 
 // `image` with model applied on the CPU: positions by model, normals by its inverse transpose.
@@ -492,7 +478,7 @@ TEST_CASE("golden images: baked scenes, lit and normals") {
   for (const char* name : {"figure4", "openbox"}) {
     const GeometryImage image = bakedScene(name);
     for (auto [shading, mode] : {std::pair{vk::Shading::Lit, "lit"}, std::pair{vk::Shading::Normals, "normals"}})
-      checkGolden(std::string("vk_") + name + "_" + mode, gpu().renderGeometryImage(image, vk::frame(image.bounds), small(shading)));
+      expectGolden(std::string("vk_") + name + "_" + mode, gpu().renderGeometryImage(image, vk::frame(image.bounds), small(shading)));
   }
   CHECK(gpu().validationMessages() == 0);
 }
@@ -582,7 +568,7 @@ TEST_CASE("chart base colour: attribute images land on the chart's domain, texel
     }, &probes);
     CHECK(tintWorst <= 3);
     gpu().release(chart);
-    checkGolden("vk_chart_basecolor_" + std::to_string(colours.width) + "x" + std::to_string(colours.height), image);
+    expectGolden("vk_chart_basecolor_" + std::to_string(colours.width) + "x" + std::to_string(colours.height), image);
   }
   CHECK(gpu().validationMessages() == 0);
 }
@@ -872,5 +858,76 @@ TEST_CASE("writePng: atomic write and read back") {
     CHECK(e.kind() == ErrorKind::Io);
     CHECK(std::string(e.what()).rfind(dir + "/missing/dir/x.png: ", 0) == 0);
     CHECK(std::string(e.what()).find(".tmp") == std::string::npos);  // the temporary is never named
+  }
+}
+
+TEST_CASE("checkGolden: passes, fails with .actual and .diff beside the golden, updates on request") {
+  namespace fs = std::filesystem;
+  const std::string dir = std::string(GIM_BINARY_DIR) + "/test_vk_golden";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string golden = dir + "/square.png";
+  const vk::Image image{2, 2, {10, 20, 30, 255, 40, 50, 60, 255, 70, 80, 90, 255, 100, 110, 120, 255}};
+  // The test runs without GIM_UPDATE_GOLDEN and gives back what the caller had.
+  struct RestoreUpdate {
+    std::optional<std::string> saved;
+    RestoreUpdate() {
+      if (const char* v = std::getenv("GIM_UPDATE_GOLDEN")) saved = v;
+      unsetenv("GIM_UPDATE_GOLDEN");
+    }
+    ~RestoreUpdate() {
+      if (saved) setenv("GIM_UPDATE_GOLDEN", saved->c_str(), 1);
+    }
+  } restore;
+  CHECK(vk::besideGolden(golden, "actual") == dir + "/square.actual.png");
+
+  SUBCASE("no golden: fails and writes the actual image") {
+    const vk::GoldenResult r = vk::checkGolden(golden, image);
+    CHECK_FALSE(r.passed);
+    CHECK(r.message == golden + ": no golden image; wrote " + dir +
+                           "/square.actual.png (GIM_UPDATE_GOLDEN=1 makes the rendered image the golden)");
+    CHECK(vk::readPng(dir + "/square.actual.png").rgba == image.rgba);
+    CHECK_FALSE(fs::exists(golden));
+  }
+  SUBCASE("identical: passes, writes nothing") {
+    vk::writePng(golden, image);
+    const vk::GoldenResult r = vk::checkGolden(golden, image);
+    CHECK(r.passed);
+    CHECK(std::isinf(r.psnr));
+    CHECK(r.maxAbsDiff == 0);
+    CHECK_FALSE(fs::exists(dir + "/square.actual.png"));
+  }
+  SUBCASE("one channel off by 10: PSNR 10 log10(255^2 * 12 / 100) = 37.9 dB fails 40 dB, passes 35") {
+    vk::Image other = image;
+    other.rgba[5] += 10;
+    vk::writePng(golden, other);
+    CHECK(vk::checkGolden(golden, image, {35.0, 255}).passed);
+    CHECK_FALSE(vk::checkGolden(golden, image, {35.0, 9}).passed);  // max difference 10 > 9
+    const vk::GoldenResult r = vk::checkGolden(golden, image);
+    CHECK_FALSE(r.passed);
+    CHECK(r.psnr == doctest::Approx(10.0 * std::log10(255.0 * 255.0 * 12.0 / 100.0)));
+    CHECK(r.maxAbsDiff == 10);
+    CHECK(r.message.find("; wrote " + dir + "/square.actual.png and " + dir + "/square.diff.png") != std::string::npos);
+    const vk::Image diff = vk::readPng(dir + "/square.diff.png");
+    CHECK(diff.rgba[5] == 40);  // 4 x 10
+    CHECK(diff.rgba[4] == 0);
+    CHECK(diff.rgba[3] == 255);
+  }
+  SUBCASE("a golden of another size fails") {
+    vk::writePng(golden, vk::Image{1, 1, {0, 0, 0, 255}});
+    const vk::GoldenResult r = vk::checkGolden(golden, image);
+    CHECK_FALSE(r.passed);
+    CHECK(r.message.find("golden is 1x1, rendered 2x2") != std::string::npos);
+  }
+  SUBCASE("GIM_UPDATE_GOLDEN=1 writes the golden and still fails") {
+    vk::writePng(golden, vk::Image{2, 2, std::vector<uint8_t>(16, 255)});
+    setenv("GIM_UPDATE_GOLDEN", "1", 1);
+    const vk::GoldenResult r = vk::checkGolden(golden, image);
+    unsetenv("GIM_UPDATE_GOLDEN");
+    CHECK_FALSE(r.passed);
+    CHECK(r.updated);
+    CHECK(r.message.find("updated (GIM_UPDATE_GOLDEN=1), PSNR to the previous golden") != std::string::npos);
+    CHECK(vk::readPng(golden).rgba == image.rgba);
+    CHECK(vk::checkGolden(golden, image).passed);
   }
 }

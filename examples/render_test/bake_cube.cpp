@@ -8,7 +8,7 @@
 
 #include <gim/gim.h>
 
-#include "golden_check.h"
+#include "coverage.h"
 
 namespace {
 
@@ -48,7 +48,7 @@ int main(int argc, char** argv) {
     const gim::vk::ImageDiff paths = gim::vk::compareImages(chart, mesh3d);
     ok &= check(paths.psnr >= 40.0, "image-driven vs remesh()'s mesh: PSNR " + std::to_string(paths.psnr) + " dB (>= 40)");
 
-    const rt::GoldenResult golden = rt::checkGolden(std::string(argv[2]) + "/cube.png", chart, 40.0);
+    const gim::vk::GoldenResult golden = gim::vk::checkGolden(std::string(argv[2]) + "/cube.png", chart, {.minPsnr = 40.0});
     ok &= check(golden.passed, golden.message);
     return ok ? 0 : 1;
   } catch (const std::exception& e) {

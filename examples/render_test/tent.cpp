@@ -10,7 +10,7 @@
 
 #include <gim/gim_render.h>
 
-#include "golden_check.h"
+#include "coverage.h"
 
 namespace {
 
@@ -81,7 +81,7 @@ int main(int argc, char** argv) {
     for (const auto& [colour, count] : colours) large += count * 10 >= coveredPixels;
     ok &= check(large == 2, "flat colours covering >= 10% of the tent each: " + std::to_string(large) + " (2)");
 
-    const rt::GoldenResult golden = rt::checkGolden(std::string(argv[1]) + "/tent.png", rendered, 40.0);
+    const gim::vk::GoldenResult golden = gim::vk::checkGolden(std::string(argv[1]) + "/tent.png", rendered, {.minPsnr = 40.0});
     ok &= check(golden.passed, golden.message);
     return ok ? 0 : 1;
   } catch (const std::exception& e) {
