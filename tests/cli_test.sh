@@ -25,6 +25,13 @@ expect_error() {
 "$gim" bake "$src/scenes/open_box.obj" -o "$tmp/box.gim.exr" --resolution 33 >"$tmp/log" 2>&1 && ok || { bad "bake"; cat "$tmp/log"; }
 grep -q "4 corners" "$tmp/log" && ok || bad "bake report names the 4 corners"
 "$gim" remesh "$tmp/box.gim.exr" -o "$tmp/box.obj" >/dev/null && ok || bad "remesh to obj"
+# A regular 950-gon stored as one face: its first (Floater) map folds 220 triangles by round-off
+# (mean-value weights beside near-180-degree angles), so its stretch is infinite; the bake keeps
+# that map rather than dividing the weights by the stretch (which left a column of the system
+# without coefficients: "STRUCTURALLY SINGULAR"). Folds of such maps: issue 9.
+awk 'BEGIN { n = 950; pi = atan2(0, -1); for (i = 0; i < n; i++) printf "v %.17g %.17g 0\n", cos(2 * pi * i / n), sin(2 * pi * i / n);
+             printf "f"; for (i = 1; i <= n; i++) printf " %d", i; printf "\n" }' >"$tmp/gon950.obj"
+"$gim" bake "$tmp/gon950.obj" -o "$tmp/gon950.gim.exr" --resolution 65 >"$tmp/log" 2>&1 && ok || { bad "bake of a one-face 950-gon"; cat "$tmp/log"; }
 "$gim" remesh "$tmp/box.gim.exr" -o "$tmp/box.glb" >/dev/null && ok || bad "remesh to glb"
 "$gim" info "$tmp/box.gim.exr" --json | grep -q '"resolution": 33' && ok || bad "info --json on a geometry image"
 "$gim" info "$src/scenes/open_box.obj" | grep -q "a disk" && ok || bad "info on a mesh"

@@ -443,7 +443,10 @@ void param_detail::solveInterior(Parameterization& result, const ParamOptions& o
   result.stretchFloater = l2Stretch(mesh, result.uv);
   result.stretchFinal = result.stretchFloater;
   result.iterations = 0;
-  if (system.numUnknowns() == 0) return;
+  // A Floater map with a degenerate or flipped triangle (round-off on needle triangles) has an
+  // infinite stretch: per-vertex stretch is then not defined, and dividing weights by it would
+  // zero or poison whole rows (a singular system). Keep the convex-combination map as it is.
+  if (system.numUnknowns() == 0 || !std::isfinite(result.stretchFloater)) return;
 
   // Yoshizawa, Belyaev, Seidel 2004: w_ij <- w_ij / sigma_j. The neighbour's stretch, not the
   // vertex's own: dividing a whole row by sigma_i would leave its solution unchanged. A high-
@@ -452,6 +455,7 @@ void param_detail::solveInterior(Parameterization& result, const ParamOptions& o
   std::vector<Vec2> current = result.uv;
   for (int it = 1; it <= options.stretchIterations; ++it) {
     const std::vector<double> sigma = vertexStretch(mesh, current);
+    if (!std::all_of(sigma.begin(), sigma.end(), [](double x) { return std::isfinite(x) && x > 0; })) break;
     for (uint32_t h = 0; h < mesh.numHalfedges(); ++h)
       if (weight[h] != 0) weight[h] /= sigma[mesh.toVertex(Halfedge(h)).idx];
     for (size_t v = 0; v < scale.size(); ++v) scale[v] *= sigma[v];
