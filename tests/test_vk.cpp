@@ -612,6 +612,47 @@ TEST_CASE("mesh texture: sampled at texcoords, the same picture as the chart's a
   CHECK(gpu().validationMessages() == 0);
 }
 
+TEST_CASE("mesh texture: repeat, mirrored repeat and clamp to edge outside [0, 1], nearest texels") {
+  // The unit square with texcoords 0..2: 4 texel columns and rows across it, which the wrap mode
+  // maps back to the 2 x 2 image (repeat 0 1 0 1, mirror 0 1 1 0, clamp 0 1 1 1).
+  const GeometryImage image = flatSquare(5);
+  RemeshResult cpu = remesh(image);
+  for (const glm::vec3& p : cpu.mesh.positions) cpu.mesh.texcoords.push_back(2.0f * glm::vec2(p));
+  const Rgba8Image colours = fourColours();
+  const vk::Camera camera = topCamera();
+  const vk::RenderOptions options = small(vk::Shading::Lit);
+  const struct {
+    vk::TextureWrap wrap;
+    int texel[4];
+  } cases[] = {{vk::TextureWrap::Repeat, {0, 1, 0, 1}},
+               {vk::TextureWrap::MirroredRepeat, {0, 1, 1, 0}},
+               {vk::TextureWrap::ClampToEdge, {0, 1, 1, 1}}};
+  for (const auto& c : cases) {
+    CAPTURE(int(c.wrap));
+    const vk::MeshHandle mesh = gpu().uploadMesh(cpu.mesh, &colours, {c.wrap, c.wrap, true});
+    const vk::Draw draw{mesh, glm::mat4(1.0f), glm::vec4(1.0f)};
+    const vk::Image rendered = gpu().render({&draw, 1}, camera, options);
+    gpu().release(mesh);
+    int worst = 0, probes = 0;
+    for (int py = 0; py < rendered.height; ++py)
+      for (int px = 0; px < rendered.width; ++px) {
+        const glm::dvec2 uv = planePoint(camera, rendered.width, rendered.height, px, py);
+        const double x = 4.0 * uv.x, y = 4.0 * uv.y;  // texel columns and rows before wrapping
+        if (uv.x < 0.01 || uv.y < 0.01 || uv.x > 0.99 || uv.y > 0.99) continue;
+        if (std::abs(x - std::round(x)) < 0.1 || std::abs(y - std::round(y)) < 0.1) continue;  // texel borders
+        const int tx = c.texel[int(x)], ty = c.texel[int(y)];
+        const glm::dvec3 want = glm::dvec3(colours.rgba[size_t(ty * 2 + tx) * 4], colours.rgba[size_t(ty * 2 + tx) * 4 + 1],
+                                           colours.rgba[size_t(ty * 2 + tx) * 4 + 2]) * topLight();
+        const uint8_t* got = &rendered.rgba[(size_t(py) * size_t(rendered.width) + size_t(px)) * 4];
+        for (int k = 0; k < 3; ++k) worst = std::max(worst, std::abs(int(got[k]) - int(std::lround(want[k]))));
+        ++probes;
+      }
+    CHECK(probes > 1000);
+    CHECK(worst <= 3);
+  }
+  CHECK(gpu().validationMessages() == 0);
+}
+
 TEST_CASE("upload once, render twice: identical images; released handles are refused") {
   const vk::ChartHandle chart = gpu().uploadChart(tentImage());
   RenderMesh quad;

@@ -9,13 +9,25 @@ namespace gim::vk {
 
 namespace {
 
-OwnedSampler createSampler(const Device& device, VkFilter filter) {
+VkSamplerAddressMode addressMode(TextureWrap wrap) {
+  switch (wrap) {
+    case TextureWrap::Repeat: return VK_SAMPLER_ADDRESS_MODE_REPEAT;
+    case TextureWrap::MirroredRepeat: return VK_SAMPLER_ADDRESS_MODE_MIRRORED_REPEAT;
+    case TextureWrap::ClampToEdge: break;
+  }
+  return VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE;
+}
+
+OwnedSampler createSampler(const Device& device, VkFilter filter, TextureWrap wrapU = TextureWrap::ClampToEdge,
+                           TextureWrap wrapV = TextureWrap::ClampToEdge) {
   VkSamplerCreateInfo info{};
   info.sType = VK_STRUCTURE_TYPE_SAMPLER_CREATE_INFO;
   info.magFilter = filter;
   info.minFilter = filter;
   info.mipmapMode = VK_SAMPLER_MIPMAP_MODE_NEAREST;
-  info.addressModeU = info.addressModeV = info.addressModeW = VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE;
+  info.addressModeU = addressMode(wrapU);
+  info.addressModeV = addressMode(wrapV);
+  info.addressModeW = VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE;
   OwnedSampler sampler;
   VK_CREATE(sampler, device.device, vkCreateSampler, device.device, &info, nullptr);
   return sampler;
@@ -34,6 +46,10 @@ OwnedSetLayout createSetLayout(const Device& device, const VkDescriptorSetLayout
 void createLayouts(Pipelines& p, const Device& device) {
   p.nearest = createSampler(device, VK_FILTER_NEAREST);
   p.linear = createSampler(device, VK_FILTER_LINEAR);
+  for (int u = 0; u < 3; ++u)
+    for (int v = 0; v < 3; ++v)
+      for (int n = 0; n < 2; ++n)
+        p.mesh[u][v][n] = createSampler(device, n ? VK_FILTER_NEAREST : VK_FILTER_LINEAR, TextureWrap(u), TextureWrap(v));
 
   const VkDescriptorSetLayoutBinding frame{GIM_BINDING_FRAME, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 1,
                                            VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, nullptr};

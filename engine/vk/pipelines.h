@@ -8,6 +8,7 @@
 #include <vulkan/vulkan.h>
 
 #include "vk/device.h"
+#include "vk/renderer.h"
 #include "vk/resources.h"
 
 namespace gim::vk {
@@ -43,6 +44,11 @@ static_assert(sizeof(FrameUniform) == 96, "FrameUniform must match shaders/gim_b
 struct Pipelines {
   OwnedSampler nearest;  // geometry images: texelFetch only
   OwnedSampler linear;   // base colour: linear, clamp to edge
+  // Mesh textures: [wrap U][wrap V][nearest], TextureWrap order.
+  OwnedSampler mesh[3][3][2];
+  VkSampler meshSampler(const TextureSampling& s) const {
+    return mesh[size_t(s.wrapU)][size_t(s.wrapV)][s.nearest ? 1 : 0];
+  }
   OwnedSetLayout frameLayout, chartLayout, colorLayout;
   OwnedPipelineLayout layout;
   OwnedRenderPass renderPass;

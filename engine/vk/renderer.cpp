@@ -365,9 +365,9 @@ ChartHandle Renderer::uploadChart(const GeometryImage& image, const Rgba8Image* 
   return ChartHandle{id};
 }
 
-MeshHandle Renderer::uploadMesh(const RenderMesh& mesh, const Rgba8Image* texture) {
+MeshHandle Renderer::uploadMesh(const RenderMesh& mesh, const Rgba8Image* texture, const TextureSampling& sampling) {
   Impl& r = *impl_;
-  GpuMesh gpu = vk::uploadMesh(r.context(), mesh, texture);
+  GpuMesh gpu = vk::uploadMesh(r.context(), mesh, texture, sampling);
   const uint32_t id = r.nextId++;
   r.meshes.emplace(id, std::move(gpu));
   return MeshHandle{id};
@@ -412,7 +412,7 @@ Image Renderer::renderMesh(const RenderMesh& mesh, const Rgba8Image* texture, co
   checkOptions(options);
   checkCamera(camera);
   impl_->checkWire(options);
-  const GpuMesh gpu = vk::uploadMesh(impl_->context(), mesh, texture);
+  const GpuMesh gpu = vk::uploadMesh(impl_->context(), mesh, texture, {});
   const Resolved draw = resolveMesh(gpu, glm::mat4(1.0f), texture ? glm::vec4(1.0f) : kDefaultBaseColor, "draw 0");
   return impl_->render({&draw, 1}, camera, options);
 }
@@ -445,7 +445,7 @@ Renderer::DrawTimes Renderer::drawTimes(const GeometryImage& image, const Render
   if (r.device.timestampValidBits == 0 || r.device.properties.limits.timestampComputeAndGraphics == VK_FALSE)
     throw Error(ErrorKind::Vulkan, std::string(r.device.properties.deviceName) + " has no timestamp queries");
 
-  const GpuMesh gpuMesh = vk::uploadMesh(r.context(), mesh, nullptr);
+  const GpuMesh gpuMesh = vk::uploadMesh(r.context(), mesh, nullptr, {});
   DrawTimes times;
   const OwnedQueryPool streamQueries = r.createQueries(VK_QUERY_TYPE_TIMESTAMP, 2);
   const GpuChart chart = vk::uploadChart(r.context(), image, nullptr, streamQueries);

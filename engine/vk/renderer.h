@@ -117,6 +117,14 @@ struct Draw {
   glm::vec4 baseColorFactor{1.0f};   // rgb multiplies the base colour image; alpha unused
 };
 
+// How a mesh texture is read between texels and outside [0, 1] (a glTF sampler's filters and
+// wrap modes). Chart attribute images are always linear and clamped to their edges.
+enum class TextureWrap : uint8_t { ClampToEdge, Repeat, MirroredRepeat };
+struct TextureSampling {
+  TextureWrap wrapU = TextureWrap::ClampToEdge, wrapV = TextureWrap::ClampToEdge;
+  bool nearest = false;  // nearest texel, else bilinear
+};
+
 class Renderer {
 public:
   explicit Renderer(const RendererOptions& options = {});
@@ -129,8 +137,9 @@ public:
   // base colour image, gim::Error(Resource) where the largest vertex id exceeds the device's
   // index range (not on lavapipe or any device with fullDrawIndexUint32).
   ChartHandle uploadChart(const GeometryImage& image, const Rgba8Image* baseColor = nullptr);
-  // Uploads `mesh` (and `texture`, nullable, sampled at mesh.texcoords, which it then needs).
-  MeshHandle uploadMesh(const RenderMesh& mesh, const Rgba8Image* texture = nullptr);
+  // Uploads `mesh` (and `texture`, nullable, sampled at mesh.texcoords, which it then needs, as
+  // `sampling` says).
+  MeshHandle uploadMesh(const RenderMesh& mesh, const Rgba8Image* texture = nullptr, const TextureSampling& sampling = {});
   // Frees the device resources; an unknown handle throws gim::Error(InvalidArgument).
   void release(ChartHandle chart);
   void release(MeshHandle mesh);

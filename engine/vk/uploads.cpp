@@ -85,8 +85,8 @@ VkDescriptorSet allocateSet(const Device& device, VkDescriptorPool pool, VkDescr
   return set;
 }
 
-void writeColorSet(const UploadContext& c, VkDescriptorSet set, const Texture& texture) {
-  const VkDescriptorImageInfo image{c.pipelines.linear, texture.view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
+void writeColorSet(const UploadContext& c, VkDescriptorSet set, const Texture& texture, VkSampler sampler) {
+  const VkDescriptorImageInfo image{sampler, texture.view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
   VkWriteDescriptorSet write{};
   write.sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET;
   write.dstSet = set;
@@ -260,7 +260,7 @@ GpuChart uploadChart(const UploadContext& c, const GeometryImage& image, const R
   chart.chartSet = allocateSet(device, chart.pool, c.pipelines.chartLayout);
   chart.colorSet = allocateSet(device, chart.pool, c.pipelines.colorLayout);
   writeChartSet(c, chart);
-  writeColorSet(c, chart.colorSet, baseColor ? chart.baseColor : c.white);
+  writeColorSet(c, chart.colorSet, baseColor ? chart.baseColor : c.white, c.pipelines.linear);
 
   const ChartStaging staging = stageChart(device, image, baseColor);
   beginCommands(c.commands, device.device);
@@ -277,7 +277,8 @@ GpuChart uploadChart(const UploadContext& c, const GeometryImage& image, const R
   return chart;
 }
 
-GpuMesh uploadMesh(const UploadContext& c, const RenderMesh& mesh, const Rgba8Image* texture) {
+GpuMesh uploadMesh(const UploadContext& c, const RenderMesh& mesh, const Rgba8Image* texture,
+                   const TextureSampling& sampling) {
   checkMesh(mesh, texture);
   GpuMesh gpu;
   // Host-visible vertex buffers: the benchmark measures the draw, and on a CPU device (the
@@ -298,7 +299,8 @@ GpuMesh uploadMesh(const UploadContext& c, const RenderMesh& mesh, const Rgba8Im
   if (texture) gpu.baseColor = uploadColorImage(c, *texture, "mesh texture");
   gpu.pool = createPool(c.device, 1, 0, 1);
   gpu.colorSet = allocateSet(c.device, gpu.pool, c.pipelines.colorLayout);
-  writeColorSet(c, gpu.colorSet, texture ? gpu.baseColor : c.white);
+  writeColorSet(c, gpu.colorSet, texture ? gpu.baseColor : c.white,
+                texture ? c.pipelines.meshSampler(sampling) : c.pipelines.linear);
   return gpu;
 }
 

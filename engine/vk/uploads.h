@@ -9,6 +9,7 @@
 
 #include "gimage/gimage.h"
 #include "gimage/scene.h"
+#include "vk/renderer.h"
 #include "vk/device.h"
 #include "vk/pipelines.h"
 #include "vk/resources.h"
@@ -52,7 +53,8 @@ uint32_t fromDeviceId(uint32_t id, uint32_t n);
 GpuChart uploadChart(const UploadContext& context, const GeometryImage& image, const Rgba8Image* baseColor,
                      VkQueryPool queries = VK_NULL_HANDLE);
 // `texture` needs mesh.texcoords (one per position).
-GpuMesh uploadMesh(const UploadContext& context, const RenderMesh& mesh, const Rgba8Image* texture);
+GpuMesh uploadMesh(const UploadContext& context, const RenderMesh& mesh, const Rgba8Image* texture,
+                   const TextureSampling& sampling);
 // An RGBA8 image as a sampled kBaseColorFormat texture, rows in order (row 0 at t = 0).
 Texture uploadColorImage(const UploadContext& context, const Rgba8Image& image, const char* what);
 

@@ -24,6 +24,16 @@ constexpr const char* kRenderUsage =
     "gim render IN -o OUT.png [--width W] [--height H] [--shading lit|normals|flat] [--wireframe] "
     "[--azimuth DEG] [--elevation DEG] [--distance D] [--up x|y|z] [--validate]";
 
+// The glTF sampler of a mesh texture as the renderer takes it (its magnification filter for both).
+vk::TextureSampling sampling(const InputTexture& t) {
+  const auto wrap = [](int mode) {
+    return mode == kWrapClamp ? vk::TextureWrap::ClampToEdge
+           : mode == kWrapMirror ? vk::TextureWrap::MirroredRepeat
+                                 : vk::TextureWrap::Repeat;
+  };
+  return {wrap(t.wrapS), wrap(t.wrapT), t.magFilter == kFilterNearest};
+}
+
 std::string lower(std::string s) {
   std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return char(std::tolower(c)); });
   return s;
@@ -211,7 +221,7 @@ int runRender(int argc, char** argv) {
             if (tex) rm.texcoords.emplace_back(transformTexcoord(mat->baseColorTexture, Vec2(p.texcoords[i])));
           }
         }
-        handles[m].push_back(renderer.uploadMesh(rm, tex ? &tex->image : nullptr));
+        handles[m].push_back(renderer.uploadMesh(rm, tex ? &tex->image : nullptr, tex ? sampling(*tex) : vk::TextureSampling{}));
       }
     const auto world = gltf.worldTransforms();
     for (size_t n = 0; n < gltf.nodes.size(); ++n) {
