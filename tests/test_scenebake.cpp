@@ -94,6 +94,15 @@ TEST_CASE("budget: one chart takes the whole budget, equal charts share it, the 
   o.resolution = 0;
   o.budget = 100;
   CHECK(distributeBudget({1.0, 1.0, 1.0}, {0.0, 0.0, 0.0}, o) == std::vector<int>{9, 9, 9});
+  // What rounding leaves over goes to the chart furthest below its share while it fits: shares
+  // 238313 and 23831 cells of 512^2 round to 513 and 129, over the budget; the first steps down
+  // to 257 (65536 + 16384 cells), and then the second fits at 257 (131072 cells; 513 would not).
+  o.budget = 512 * 512;
+  CHECK(distributeBudget({10.0, 1.0}, {0.0, 0.0}, o) == std::vector<int>{257, 257});
+  o.resolution = 129;  // the cap holds for the fill too
+  CHECK(distributeBudget({10.0, 1.0}, {0.0, 0.0}, o) == std::vector<int>{129, 129});
+  o.resolution = 0;
+  o.budget = 100;
   // One chart with --resolution: exactly that N, even when not 2^k + 1.
   o.resolution = 100;
   CHECK(distributeBudget({1.0}, {0.0}, o) == std::vector<int>{100});

@@ -161,6 +161,22 @@ std::vector<int> distributeBudget(const std::vector<double>& area, const std::ve
     n[worst] = (n[worst] - 1) / 2 + 1;
     total += cells(n[worst]);
   }
+  // What the rounding left over goes to the chart furthest below its share whose next size still
+  // fits (ties: lowest index), until none fits: sizes step by 4x in cells, so a step down of a
+  // large chart can leave room for smaller ones. Charts at or above their share keep their size.
+  for (;;) {
+    size_t best = count;
+    double bestRatio = 0;
+    for (size_t i = 0; i < count; ++i) {
+      const int up = 2 * n[i] - 1;
+      if (up > capped.maxResolution || total - cells(n[i]) + cells(up) > S || !(cells(n[i]) < share[i])) continue;
+      const double ratio = std::max(share[i], 1e-300) / cells(n[i]);
+      if (best == count || ratio > bestRatio) best = i, bestRatio = ratio;
+    }
+    if (best == count) break;
+    total += cells(2 * n[best] - 1) - cells(n[best]);
+    n[best] = 2 * n[best] - 1;
+  }
   return n;
 }
 

@@ -17,7 +17,8 @@
 // over the world-space surface: area / h^2 for the surface plus sharp length / h for its creases
 // (area and sharp length of the mesh times the largest scale of its instances, squared and
 // linear). h solves sum(A)/h^2 + sum(L)/h = budget. Each chart takes the N whose (N-1)^2 is
-// nearest its share (in log scale); the largest over-share charts step down until the total fits.
+// nearest its share (in log scale); the largest over-share charts step down until the total fits,
+// then the charts furthest below their share step up while the total still fits (the rest).
 // `resolution` > 0: an input of one chart gets exactly that N (any N >= 3, today's meaning of
 // `gim bake --resolution`); with several charts it is the cap instead of maxResolution.
 #include <functional>
