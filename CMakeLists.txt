@@ -22,6 +22,7 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(TinyGLTF REQUIRED)
 find_package(OpenImageIO REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
+find_package(meshoptimizer REQUIRED)  # EXT_meshopt_compression in the glTF reader; the benchmark's peer
 # Debian 12's OpenImageIO config names /usr/include/opencv4 even when OpenCV is not installed:
 # drop include directories that do not exist.
 get_target_property(_oiio_inc OpenImageIO::OpenImageIO INTERFACE_INCLUDE_DIRECTORIES)
@@ -58,7 +59,7 @@ target_link_libraries(gim_core INTERFACE glm::glm)
 
 gim_module(gimage   DEPS gim_core)   # leaf: GeometryImage, RenderMesh, Scene (GLM only)
 gim_module(mesh     DEPS gim_core)
-gim_module(io       DEPS gim_mesh gim_gimage TinyGLTF::TinyGLTF)
+gim_module(io       DEPS gim_mesh gim_gimage TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json meshoptimizer::meshoptimizer)
 gim_module(features DEPS gim_mesh)
 gim_module(scenes   DEPS gim_mesh)   # meshes generated in code (tests, default scene, benchmark)
 gim_module(param    DEPS gim_mesh Eigen3::Eigen)
@@ -124,14 +125,9 @@ endif()
 
 file(GLOB bench_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/*.cpp)
 if(bench_srcs)
-  find_package(meshoptimizer QUIET)
   add_executable(gim_bench ${bench_srcs})
-  target_link_libraries(gim_bench PRIVATE gim_engine)
-  target_compile_definitions(gim_bench PRIVATE GIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  if(meshoptimizer_FOUND)
-    target_link_libraries(gim_bench PRIVATE meshoptimizer::meshoptimizer)
-    target_compile_definitions(gim_bench PRIVATE GIM_HAVE_MESHOPT=1)
-  endif()
+  target_link_libraries(gim_bench PRIVATE gim_engine meshoptimizer::meshoptimizer)
+  target_compile_definitions(gim_bench PRIVATE GIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}" GIM_HAVE_MESHOPT=1)
 endif()
 
 if(GIM_BUILD_TESTS)

@@ -12,7 +12,7 @@
 #                needs nothing else on the consumer's machine).
 #   gim::bake    meshes and scenes to geometry images: readers (io), repair, the baking stages,
 #                scene baking and the .gim.exr format (adds Eigen, TinyGLTF, nlohmann_json,
-#                Threads, CHOLMOD when gim was built with it).
+#                meshoptimizer, Threads, CHOLMOD when gim was built with it).
 #   gim::gim     everything (every engine module and the renderer).
 #   gim::cli     the gim program (imported executable).
 #   gim::gim_<module>  each engine module on its own.
@@ -168,9 +168,10 @@ set(GIM_PC_REQUIRES "glm eigen3 tinygltf OpenImageIO nlohmann_json")
 if(TARGET gim_vk)
   string(APPEND GIM_PC_REQUIRES " vulkan")
 endif()
-set(GIM_PC_EXTRA_LIBS "")
+# meshoptimizer ships no pkg-config file.
+set(GIM_PC_EXTRA_LIBS " -lmeshoptimizer")
 if(GIM_HAVE_CHOLMOD)
-  set(GIM_PC_EXTRA_LIBS " -lcholmod -lsuitesparseconfig")
+  string(APPEND GIM_PC_EXTRA_LIBS " -lcholmod -lsuitesparseconfig")
 endif()
 file(RELATIVE_PATH GIM_PC_PREFIX_FROM_PCFILEDIR "/p/${CMAKE_INSTALL_LIBDIR}/pkgconfig" "/p")
 configure_file(${CMAKE_CURRENT_LIST_DIR}/gim.pc.in ${PROJECT_BINARY_DIR}/gim.pc @ONLY)
@@ -191,7 +192,8 @@ set(CPACK_DEBIAN_PACKAGE_SECTION libdevel)
 # Static libraries: a consumer links gim's dependencies itself, so their -dev packages (which
 # pull in the shared libraries); lavapipe for headless rendering without a GPU. The gim
 # program's own shared libraries come from dpkg-shlibdeps.
-set(_gim_deb_depends libglm-dev "libeigen3-dev (>= 3.4)" libtinygltf-dev libopenimageio-dev nlohmann-json3-dev)
+set(_gim_deb_depends libglm-dev "libeigen3-dev (>= 3.4)" libtinygltf-dev libopenimageio-dev nlohmann-json3-dev
+                     libmeshoptimizer-dev)
 if(TARGET gim_vk)
   list(APPEND _gim_deb_depends libvulkan-dev mesa-vulkan-drivers)
   set(CPACK_DEBIAN_PACKAGE_RECOMMENDS "vulkan-validationlayers")

@@ -60,3 +60,11 @@ endif()
 if(TRUE)
   add_test(NAME "cli: end to end" COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:gim> ${PROJECT_SOURCE_DIR})
 endif()
+# gltfpack's EXT_meshopt_compression (tools/install-gltfpack.sh) on the bundled scenes; skipped
+# (77) when Node.js or gltfpack is not installed.
+if(NOT EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/gltfpack_test.sh)
+  message(FATAL_ERROR "tests/gltfpack_test.sh is missing")
+endif()
+add_test(NAME "io: gltfpack -c / -cc scenes read as the uncompressed ones"
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/gltfpack_test.sh $<TARGET_FILE:gim> ${PROJECT_SOURCE_DIR})
+set_tests_properties("io: gltfpack -c / -cc scenes read as the uncompressed ones" PROPERTIES SKIP_RETURN_CODE 77)

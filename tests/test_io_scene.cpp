@@ -8,8 +8,11 @@
 
 #include <unistd.h>
 
+#include <meshoptimizer.h>
+
 #include "core/error.h"
 #include "io/input_scene.h"
+#include "io/io.h"
 
 using namespace gim;
 
@@ -239,4 +242,108 @@ TEST_CASE("OBJ as a scene: one node, one mesh, per-corner normals kept as split 
   CHECK(p.normals.size() == 6);
   CHECK(p.triangles.size() == 2);
   CHECK(s.meshes[0].name == "fold");
+}
+
+// ---- EXT_meshopt_compression ----
+
+namespace {
+
+std::string glb(const std::string& json, const std::string& bin) {
+  auto u32 = [](uint32_t v) { return std::string(reinterpret_cast<const char*>(&v), 4); };
+  std::string j = json, b = bin;
+  while (j.size() % 4) j += ' ';
+  while (b.size() % 4) b += '\0';
+  std::string out = "glTF" + u32(2) + u32(uint32_t(12 + 8 + j.size() + (b.empty() ? 0 : 8 + b.size())));
+  out += u32(uint32_t(j.size())) + "JSON" + j;
+  if (!b.empty()) out += u32(uint32_t(b.size())) + std::string("BIN\0", 4) + b;
+  return out;
+}
+
+// A unit quad as gltfpack -c writes it: positions (float, ATTRIBUTES), normals (normalized bytes,
+// OCTAHEDRAL filter), u16 indices (TRIANGLES), all in buffer 0 compressed; buffer 1 the fallback.
+struct CompressedQuad {
+  std::string bin;     // the compressed views, one after the other, 4-byte aligned
+  std::string json;
+  size_t positionsAt = 0, positionsBytes = 0;
+};
+
+CompressedQuad compressedQuad(const std::string& buffer0 = "") {
+  const float positions[12] = {0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0};
+  const float normals[16] = {0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1, 0};
+  const unsigned int indices[6] = {0, 1, 2, 0, 2, 3};
+  CompressedQuad q;
+  auto add = [&](std::vector<unsigned char> encoded, size_t size) {
+    while (q.bin.size() % 4) q.bin += '\0';
+    const size_t at = q.bin.size();
+    q.bin.append(reinterpret_cast<const char*>(encoded.data()), size);
+    return std::make_pair(at, size);
+  };
+  std::vector<unsigned char> e(meshopt_encodeVertexBufferBound(4, 12));
+  const auto [pAt, pSize] = add(e, meshopt_encodeVertexBuffer(e.data(), e.size(), positions, 4, 12));
+  int8_t oct[16];
+  meshopt_encodeFilterOct(oct, 4, 4, 8, normals);
+  e.assign(meshopt_encodeVertexBufferBound(4, 4), 0);
+  const auto [nAt, nSize] = add(e, meshopt_encodeVertexBuffer(e.data(), e.size(), oct, 4, 4));
+  e.assign(meshopt_encodeIndexBufferBound(6, 4), 0);
+  const auto [iAt, iSize] = add(e, meshopt_encodeIndexBuffer(e.data(), e.size(), indices, 6));
+  q.positionsAt = pAt, q.positionsBytes = pSize;
+  auto view = [](size_t fallbackOffset, size_t length, size_t stride, size_t at, size_t size, const char* mode,
+                 const char* filter, bool attribute) {
+    return "{\"buffer\":1,\"byteOffset\":" + std::to_string(fallbackOffset) + ",\"byteLength\":" + std::to_string(length) +
+           (attribute ? ",\"byteStride\":" + std::to_string(stride) : std::string()) +
+           ",\"extensions\":{\"EXT_meshopt_compression\":{\"buffer\":0,\"byteOffset\":" + std::to_string(at) +
+           ",\"byteLength\":" + std::to_string(size) + ",\"byteStride\":" + std::to_string(stride) +
+           ",\"count\":" + std::to_string(length / stride) + ",\"mode\":\"" + mode + "\",\"filter\":\"" + filter + "\"}}}";
+  };
+  q.json = R"({"asset":{"version":"2.0"},"extensionsUsed":["EXT_meshopt_compression"],
+  "extensionsRequired":["EXT_meshopt_compression"],"scene":0,"scenes":[{"nodes":[0]}],"nodes":[{"mesh":0}],
+  "meshes":[{"primitives":[{"attributes":{"POSITION":0,"NORMAL":1},"indices":2}]}],
+  "accessors":[{"bufferView":0,"componentType":5126,"count":4,"type":"VEC3","min":[0,0,0],"max":[1,1,0]},
+               {"bufferView":1,"componentType":5120,"normalized":true,"count":4,"type":"VEC3"},
+               {"bufferView":2,"componentType":5123,"count":6,"type":"SCALAR"}],
+  "bufferViews":[)" + view(0, 48, 12, pAt, pSize, "ATTRIBUTES", "NONE", true) + "," +
+           view(48, 16, 4, nAt, nSize, "ATTRIBUTES", "OCTAHEDRAL", true) + "," +
+           view(64, 12, 2, iAt, iSize, "TRIANGLES", "NONE", false) + R"(],
+  "buffers":[{"byteLength":)" + std::to_string(q.bin.size()) + buffer0 + R"(},
+             {"byteLength":76,"extensions":{"EXT_meshopt_compression":{"fallback":true}}}]})";
+  return q;
+}
+
+void checkQuad(const InputScene& s) {
+  REQUIRE(s.meshes.size() == 1);
+  REQUIRE(s.meshes[0].primitives.size() == 1);
+  const InputPrimitive& p = s.meshes[0].primitives[0];
+  CHECK(p.points == std::vector<Vec3>{{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}});
+  CHECK(p.triangles == std::vector<Triangle>{{0, 1, 2}, {0, 2, 3}});
+  REQUIRE(p.normals.size() == 4);
+  for (const glm::vec3& n : p.normals) CHECK(glm::length(n - glm::vec3(0, 0, 1)) < 1.0f / 64);
+}
+
+}  // namespace
+
+TEST_CASE("EXT_meshopt_compression: decoded views (vertex codec, octahedral filter, index codec), .glb and .gltf") {
+  TempDir tmp;
+  const CompressedQuad q = compressedQuad();
+  checkQuad(readScene(tmp.write("quad.glb", glb(q.json, q.bin))));
+  // The same as .gltf with the compressed bytes in an external file.
+  const CompressedQuad external = compressedQuad(R"(,"uri":"quad.bin")");
+  tmp.write("quad.bin", external.bin);
+  checkQuad(readScene(tmp.write("quad.gltf", external.json)));
+  // readMesh's view agrees.
+  CHECK(readMesh(tmp.dir.string() + "/quad.glb").numFaces() == 2);
+
+  // Damaged compressed bytes, a view past its buffer, a count no memory holds: one-line errors.
+  std::string damaged = q.bin;
+  for (size_t i = q.positionsAt; i < q.positionsAt + q.positionsBytes; ++i) damaged[i] = char(0xff);
+  expectError(tmp.write("damaged.glb", glb(q.json, damaged)), ErrorKind::Parse,
+              {"bufferView 0: EXT_meshopt_compression: the ATTRIBUTES data does not decode"});
+  std::string past = q.json;
+  replaceOnce(past, "\"extensions\":{\"EXT_meshopt_compression\":{\"buffer\":0,\"byteOffset\":0,", "\"extensions\":{\"EXT_meshopt_compression\":{\"buffer\":0,\"byteOffset\":4000,");
+  expectError(tmp.write("past.glb", glb(past, q.bin)), ErrorKind::Parse, {"bufferView 0: EXT_meshopt_compression: bytes 4000 + "});
+  std::string huge = q.json;
+  replaceOnce(huge, "\"count\":4,\"mode\":\"ATTRIBUTES\",\"filter\":\"NONE\"", "\"count\":4000000000,\"mode\":\"ATTRIBUTES\",\"filter\":\"NONE\"");
+  expectError(tmp.write("huge.glb", glb(huge, q.bin)), ErrorKind::Resource, {"bufferView 0: EXT_meshopt_compression: 4000000000 elements"});
+  std::string mode = q.json;
+  replaceOnce(mode, "\"mode\":\"TRIANGLES\"", "\"mode\":\"STRIPS\"");
+  expectError(tmp.write("mode.glb", glb(mode, q.bin)), ErrorKind::Parse, {"bufferView 2: EXT_meshopt_compression: unknown mode \"STRIPS\""});
 }

@@ -24,6 +24,7 @@
 #include <glm/gtc/type_ptr.hpp>
 #include <tiny_gltf.h>
 
+#include "io/gltf_meshopt.h"
 #include "io/soup.h"
 
 namespace gim::io {
@@ -198,6 +199,7 @@ struct AccessorView {
 
 // Extensions whose meaning this reader keeps (KHR_mesh_quantization only widens accessor types,
 // which AccessorView reads anyway); a file that requires any other is refused.
+// (EXT_meshopt_compression is decoded before tinygltf reads the file: gltf_meshopt.h.)
 const std::set<std::string> kSupportedRequired = {"KHR_texture_transform", "KHR_mesh_quantization",
                                                   "KHR_materials_emissive_strength"};
 
@@ -557,10 +559,21 @@ void loadModel(const std::string& source, const std::string& bytes, bool binary,
   Confinement confinement;
   confinement.root = std::filesystem::weakly_canonical(baseDir.empty() ? std::filesystem::path(".") : std::filesystem::path(baseDir), ec);
   loader.SetFsCallbacks({fsFileExists, fsExpand, fsRead, fsWrite, &confinement});
+  // EXT_meshopt_compression: decoded first, into a plain GLB (external buffers read confined).
+  const std::optional<std::string> decoded = decodeMeshopt(source, bytes, binary, [&](const std::string& uri) {
+    std::vector<unsigned char> out;
+    std::string ignored;
+    if (!fsRead(&out, &ignored, baseDir.empty() ? uri : baseDir + "/" + uri, &confinement))
+      fail(ErrorKind::Io, source, confinement.problem);
+    return out;
+  });
+  const std::string& input = decoded ? *decoded : bytes;
+  if (input.size() > 0xffffffffull) fail(ErrorKind::Resource, source, "glTF files of 4 GiB or more are not supported");
   std::string err, warn;
-  const bool ok = binary ? loader.LoadBinaryFromMemory(&model, &err, &warn, reinterpret_cast<const unsigned char*>(bytes.data()),
-                                                       unsigned(bytes.size()), baseDir)
-                         : loader.LoadASCIIFromString(&model, &err, &warn, bytes.data(), unsigned(bytes.size()), baseDir);
+  const bool ok = binary || decoded
+                      ? loader.LoadBinaryFromMemory(&model, &err, &warn, reinterpret_cast<const unsigned char*>(input.data()),
+                                                    unsigned(input.size()), baseDir)
+                      : loader.LoadASCIIFromString(&model, &err, &warn, input.data(), unsigned(input.size()), baseDir);
   if (!ok) {
     if (!confinement.problem.empty()) fail(ErrorKind::Io, source, confinement.problem);
     fail(ErrorKind::Parse, source, firstLine(err));

@@ -22,7 +22,8 @@ add_test(NAME tent COMMAND tent ${CMAKE_CURRENT_SOURCE_DIR}/golden)
 add_test(NAME bake_cube COMMAND bake_cube ${CMAKE_CURRENT_SOURCE_DIR}/cube.obj ${CMAKE_CURRENT_SOURCE_DIR}/golden)
 
 # find_package(gim COMPONENTS render) needs nothing but GLM, Vulkan and OpenImageIO: configure
-# and build render_only/ (the tent program again) with Eigen, TinyGLTF and nlohmann_json hidden.
+# and build render_only/ (the tent program again) with Eigen, TinyGLTF, nlohmann_json,
+# meshoptimizer and Threads hidden.
 add_test(NAME render_component_alone
-         COMMAND sh -c "\"$0\" -S \"$1\" -B \"$2\" -Dgim_DIR=\"$3\" -DCMAKE_DISABLE_FIND_PACKAGE_Eigen3=ON -DCMAKE_DISABLE_FIND_PACKAGE_TinyGLTF=ON -DCMAKE_DISABLE_FIND_PACKAGE_nlohmann_json=ON -DCMAKE_DISABLE_FIND_PACKAGE_Threads=ON && \"$0\" --build \"$2\""
+         COMMAND sh -c "\"$0\" -S \"$1\" -B \"$2\" -Dgim_DIR=\"$3\" -DCMAKE_DISABLE_FIND_PACKAGE_Eigen3=ON -DCMAKE_DISABLE_FIND_PACKAGE_TinyGLTF=ON -DCMAKE_DISABLE_FIND_PACKAGE_nlohmann_json=ON -DCMAKE_DISABLE_FIND_PACKAGE_meshoptimizer=ON -DCMAKE_DISABLE_FIND_PACKAGE_Threads=ON && \"$0\" --build \"$2\""
                  ${CMAKE_COMMAND} ${CMAKE_CURRENT_SOURCE_DIR}/render_only ${CMAKE_CURRENT_BINARY_DIR}/render_only ${gim_DIR})

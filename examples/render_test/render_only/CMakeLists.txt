@@ -1,6 +1,6 @@
 # The tent render test linked with gim::render only, from find_package(gim COMPONENTS render):
 # configured and built by the parent's render_component_alone test with Eigen, TinyGLTF,
-# nlohmann_json and Threads hidden, so it proves the render component does not need them.
+# nlohmann_json, meshoptimizer and Threads hidden, so it proves the render component does not need them.
 cmake_minimum_required(VERSION 3.25)
 project(gim_render_only LANGUAGES CXX)
 find_package(gim 0.1 CONFIG REQUIRED COMPONENTS render)
