@@ -517,8 +517,8 @@ TEST_CASE("bad input: every failure names the file and where") {
                                         "\"componentType\":5125},\"values\":{\"bufferView\":0}}}],\"meshes\":[{\"primitives\":"
                                         "[{\"attributes\":{\"POSITION\":0}}]}],\"nodes\":[{\"mesh\":0}],"
                                         "\"bufferViews\":[{\"buffer\":0,\"byteLength\":12}],\"buffers\":[{\"byteLength\":12,"
-                                        "\"uri\":\"data:application/octet-stream;base64,AAAAAAAAAAAAAAAA\"}]}"),
-                  ErrorKind::Parse, {"sparse"});
+                                        "\"uri\":\"data:application/octet-stream;base64,BQAAAAAAAAAAAAAA\"}]}"),
+                  ErrorKind::Parse, {"accessor 0: sparse index 5 (entry 0) is not below 1"});
 }
 
 TEST_CASE("writers: bad meshes and unwritable paths fail cleanly") {

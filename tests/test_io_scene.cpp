@@ -347,3 +347,37 @@ TEST_CASE("EXT_meshopt_compression: decoded views (vertex codec, octahedral filt
   replaceOnce(mode, "\"mode\":\"TRIANGLES\"", "\"mode\":\"STRIPS\"");
   expectError(tmp.write("mode.glb", glb(mode, q.bin)), ErrorKind::Parse, {"bufferView 2: EXT_meshopt_compression: unknown mode \"STRIPS\""});
 }
+
+TEST_CASE("sparse accessors: a base with elements replaced, and zeros with every element given") {
+  TempDir tmp;
+  std::string b;
+  auto put = [&](auto v) { b.append(reinterpret_cast<const char*>(&v), sizeof v); };
+  for (float v : {0.f, 0.f, 0.f, 1.f, 0.f, 0.f, 0.f, 1.f, 0.f}) put(v);     // 0: base positions
+  for (uint16_t i : {uint16_t(2), uint16_t(0)}) put(i);                      // 36: sparse index 2 (+ pad)
+  for (float v : {0.f, 2.f, 0.f}) put(v);                                    // 40: its value
+  for (uint8_t i : {uint8_t(0), uint8_t(1), uint8_t(2), uint8_t(0)}) put(i); // 52: indices 0 1 2 (+ pad)
+  for (float v : {0.f, 0.f, 5.f, 1.f, 0.f, 5.f, 0.f, 1.f, 5.f}) put(v);     // 56: all three values
+  const std::string json = R"({"asset":{"version":"2.0"},"scene":0,"scenes":[{"nodes":[0,1]}],"nodes":[{"mesh":0},{"mesh":1}],
+  "meshes":[{"primitives":[{"attributes":{"POSITION":0}}]},{"primitives":[{"attributes":{"POSITION":1}}]}],
+  "accessors":[{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3","min":[0,0,0],"max":[1,2,0],
+                "sparse":{"count":1,"indices":{"bufferView":1,"componentType":5123},"values":{"bufferView":2}}},
+               {"componentType":5126,"count":3,"type":"VEC3","min":[0,0,5],"max":[1,1,5],
+                "sparse":{"count":3,"indices":{"bufferView":3,"componentType":5121},"values":{"bufferView":4}}}],
+  "bufferViews":[{"buffer":0,"byteLength":36},{"buffer":0,"byteOffset":36,"byteLength":2},
+                 {"buffer":0,"byteOffset":40,"byteLength":12},{"buffer":0,"byteOffset":52,"byteLength":3},
+                 {"buffer":0,"byteOffset":56,"byteLength":36}],
+  "buffers":[{"byteLength":92,"uri":"data:application/octet-stream;base64,)" + base64(b) + R"("}]})";
+  const InputScene s = readScene(tmp.write("sparse.gltf", json));
+  REQUIRE(s.meshes.size() == 2);
+  CHECK(s.meshes[0].primitives[0].points == std::vector<Vec3>{{0, 0, 0}, {1, 0, 0}, {0, 2, 0}});
+  CHECK(s.meshes[1].primitives[0].points == std::vector<Vec3>{{0, 0, 5}, {1, 0, 5}, {0, 1, 5}});
+  // Sparse indices past their buffer view.
+  std::string bad = json;
+  replaceOnce(bad, R"("count":3,"indices":{"bufferView":3,"componentType":5121})", R"("count":3,"indices":{"bufferView":3,"byteOffset":1,"componentType":5121})");
+  expectError(tmp.write("bad.gltf", bad), ErrorKind::Parse, {"accessor 1: sparse indices: 3 elements run past the end of buffer view 3"});
+  // A sparse index past the accessor's count.
+  b[36] = 7;
+  std::string seven = json;
+  replaceOnce(seven, json.substr(json.find("base64,") + 7), base64(b) + R"("}]})");
+  expectError(tmp.write("seven.gltf", seven), ErrorKind::Parse, {"accessor 0: sparse index 7 (entry 0) is not below 3"});
+}

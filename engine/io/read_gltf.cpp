@@ -15,6 +15,7 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <memory>
 #include <set>
 #include <string>
 
@@ -175,6 +176,7 @@ uint32_t readU32(const std::string& s, size_t at) {
 // A typed, strided window onto a buffer, checked against the buffer's size.
 struct AccessorView {
   const unsigned char* data = nullptr;  // null: the accessor has no buffer view (all zeros)
+  std::shared_ptr<const std::vector<unsigned char>> owned;  // sparse accessors: the dense elements
   size_t stride = 0;
   size_t count = 0;
   int componentType = 0;
@@ -216,7 +218,6 @@ struct GltfReader {
       error(ErrorKind::Parse, what + ": accessor " + std::to_string(index) + " does not exist");
     const tinygltf::Accessor& a = model.accessors[size_t(index)];
     const std::string where = what + ": accessor " + std::to_string(index);
-    if (a.sparse.isSparse) error(ErrorKind::Parse, where + ": sparse accessors are not supported");
     if (a.type != type) error(ErrorKind::Parse, where + ": unexpected element type");
     AccessorView v;
     v.count = a.count;
@@ -231,27 +232,69 @@ struct GltfReader {
       // All zeros: glTF allows it, but no real file needs more elements than its bytes could hold.
       if (v.count > 16 * model.accessors.size() + (uint64_t(1) << 24))
         error(ErrorKind::Parse, where + ": " + std::to_string(v.count) + " elements without a buffer view");
-      return v;
+    } else {
+      const size_t stride = model.bufferViews.size() > size_t(a.bufferView) && model.bufferViews[size_t(a.bufferView)].byteStride
+                                ? model.bufferViews[size_t(a.bufferView)].byteStride
+                                : elementSize;
+      if (stride < elementSize) error(ErrorKind::Parse, where + ": byte stride smaller than an element");
+      v.data = bytes(a.bufferView, a.byteOffset, v.count, stride, elementSize, where);
+      v.stride = stride;
     }
-    if (size_t(a.bufferView) >= model.bufferViews.size())
-      error(ErrorKind::Parse, where + ": buffer view " + std::to_string(a.bufferView) + " does not exist");
-    const tinygltf::BufferView& bv = model.bufferViews[size_t(a.bufferView)];
+    if (a.sparse.isSparse) densify(a, v, elementSize, where);
+    return v;
+  }
+
+  // `count` elements of `elementSize` bytes, `stride` apart, at `offset` in buffer view `index`,
+  // checked against the view and its buffer.
+  const unsigned char* bytes(int index, size_t offset, size_t count, size_t stride, size_t elementSize,
+                             const std::string& where) const {
+    if (index < 0 || size_t(index) >= model.bufferViews.size())
+      error(ErrorKind::Parse, where + ": buffer view " + std::to_string(index) + " does not exist");
+    const tinygltf::BufferView& bv = model.bufferViews[size_t(index)];
     if (bv.buffer < 0 || size_t(bv.buffer) >= model.buffers.size())
       error(ErrorKind::Parse, where + ": buffer " + std::to_string(bv.buffer) + " does not exist");
     const std::vector<unsigned char>& buffer = model.buffers[size_t(bv.buffer)].data;
     if (bv.byteOffset > buffer.size() || bv.byteLength > buffer.size() - bv.byteOffset)
-      error(ErrorKind::Parse, where + ": buffer view " + std::to_string(a.bufferView) + " runs past the end of its buffer");
-    v.stride = bv.byteStride ? bv.byteStride : elementSize;
-    if (v.stride < elementSize) error(ErrorKind::Parse, where + ": byte stride smaller than an element");
-    if (v.count > 0) {
+      error(ErrorKind::Parse, where + ": buffer view " + std::to_string(index) + " runs past the end of its buffer");
+    if (count > 0) {
       const size_t available = bv.byteLength;
-      if (a.byteOffset > available || elementSize > available - a.byteOffset ||
-          (v.count - 1) > (available - a.byteOffset - elementSize) / v.stride)
-        error(ErrorKind::Parse, where + ": " + std::to_string(v.count) + " elements run past the end of buffer view " +
-                                    std::to_string(a.bufferView));
+      if (offset > available || elementSize > available - offset || (count - 1) > (available - offset - elementSize) / stride)
+        error(ErrorKind::Parse, where + ": " + std::to_string(count) + " elements run past the end of buffer view " +
+                                    std::to_string(index));
     }
-    v.data = buffer.data() + bv.byteOffset + a.byteOffset;
-    return v;
+    return buffer.data() + bv.byteOffset + offset;
+  }
+
+  // A sparse accessor as dense elements: the base (or zeros), then each listed element replaced.
+  void densify(const tinygltf::Accessor& a, AccessorView& v, size_t elementSize, const std::string& where) const {
+    const std::string at = where + ": sparse";
+    if (a.sparse.count < 0 || size_t(a.sparse.count) > v.count)
+      error(ErrorKind::Parse, at + " count " + std::to_string(a.sparse.count) + " is not 0.." + std::to_string(v.count));
+    const int indexType = a.sparse.indices.componentType;
+    const size_t indexSize = indexType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE    ? 1
+                             : indexType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT ? 2
+                             : indexType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT   ? 4
+                                                                                   : 0;
+    if (indexSize == 0) error(ErrorKind::Parse, at + " indices: component type " + std::to_string(indexType) + " is not unsigned");
+    const size_t n = size_t(a.sparse.count);
+    const unsigned char* indices = bytes(a.sparse.indices.bufferView, size_t(std::max(a.sparse.indices.byteOffset, 0)), n,
+                                         indexSize, indexSize, at + " indices");
+    const unsigned char* values = bytes(a.sparse.values.bufferView, size_t(std::max(a.sparse.values.byteOffset, 0)), n,
+                                        elementSize, elementSize, at + " values");
+    auto dense = std::make_shared<std::vector<unsigned char>>(v.count * elementSize, 0);
+    if (v.data)
+      for (size_t i = 0; i < v.count; ++i) std::memcpy(dense->data() + i * elementSize, v.data + i * v.stride, elementSize);
+    for (size_t k = 0; k < n; ++k) {
+      uint32_t index = 0;
+      std::memcpy(&index, indices + k * indexSize, indexSize);  // little-endian, as glTF
+      if (index >= v.count)
+        error(ErrorKind::Parse, at + " index " + std::to_string(index) + " (entry " + std::to_string(k) + ") is not below " +
+                                    std::to_string(v.count));
+      std::memcpy(dense->data() + size_t(index) * elementSize, values + k * elementSize, elementSize);
+    }
+    v.data = dense->data();
+    v.stride = elementSize;
+    v.owned = std::move(dense);
   }
 
   static int componentType(int t) {
