@@ -189,6 +189,38 @@ TEST_CASE("glTF scene: hierarchy, a mesh instanced three times, materials, textu
   CHECK(q.y == doctest::Approx(1));
 }
 
+TEST_CASE("glTF scene: the texcoord set the base colour texture names (texCoord, or KHR_texture_transform's)") {
+  TempDir tmp;
+  tmp.write("buf.bin", triangleBuffer());
+  tmp.write("tex.png", onePixelPng());
+  // TEXCOORD_1 is the real uv (accessor 1: (0,0) (1,0) (0,1)); TEXCOORD_0 reads the positions'
+  // floats as pairs: (0,0) (0,1) (0,0).
+  std::string base = gltfWith(R"(,"images":[{"uri":"tex.png"}])", "buf.bin");
+  replaceOnce(base, R"("TEXCOORD_0":1)", R"("TEXCOORD_0":3,"TEXCOORD_1":1)");
+  replaceOnce(base, R"({"bufferView":2,"componentType":5123,"count":3,"type":"SCALAR"}])",
+              R"({"bufferView":2,"componentType":5123,"count":3,"type":"SCALAR"},{"bufferView":0,"componentType":5126,"count":3,"type":"VEC2"}])");
+  {
+    const InputScene s = readScene(tmp.write("set0.gltf", base));
+    CHECK(s.meshes[0].primitives[0].texcoords[1] == glm::vec2(0, 1));  // no texCoord: TEXCOORD_0
+  }
+  std::string one = base;
+  replaceOnce(one, R"("baseColorTexture":{"index":0,)", R"("baseColorTexture":{"index":0,"texCoord":1,)");
+  {
+    const InputScene s = readScene(tmp.write("set1.gltf", one));
+    CHECK(s.meshes[0].primitives[0].texcoords[1] == glm::vec2(1, 0));
+    CHECK(s.materials[0].baseColorTexture.texture == 0);
+    CHECK(s.materials[0].baseColorTexture.texCoord == 1);
+    CHECK(s.notes.size() == 1);  // only the lines primitive's
+  }
+  std::string transform = base;
+  replaceOnce(transform, R"("scale":[2,2]})", R"("scale":[2,2],"texCoord":1})");
+  CHECK(readScene(tmp.write("khr.gltf", transform)).meshes[0].primitives[0].texcoords[1] == glm::vec2(1, 0));
+  // A set the primitive does not have: no texcoords (the texture is then not sampled).
+  std::string missing = base;
+  replaceOnce(missing, R"("baseColorTexture":{"index":0,)", R"("baseColorTexture":{"index":0,"texCoord":4,)");
+  CHECK(readScene(tmp.write("set4.gltf", missing)).meshes[0].primitives[0].texcoords.empty());
+}
+
 TEST_CASE("glTF scene: errors name the file and the element, one line") {
   TempDir tmp;
   const std::string buf = "data:application/octet-stream;base64," + base64(triangleBuffer());

@@ -28,7 +28,7 @@ struct InputTexture {
 // A texture reference with KHR_texture_transform (uv' = T * R * S * uv, glTF's order).
 struct TextureRef {
   int texture = -1;      // index into InputScene::textures, -1 for none
-  int texCoord = 0;      // only TEXCOORD_0 is read; a reference to another set is reported and ignored
+  int texCoord = 0;      // the set it reads: InputPrimitive::texcoords holds TEXCOORD_<texCoord>
   glm::vec2 offset{0.0f}, scale{1.0f};
   float rotation = 0.0f;
   glm::vec2 transform(glm::vec2 uv) const;  // defined in engine/attrib/texture.cpp (with its conventions)
@@ -47,7 +47,7 @@ struct InputPrimitive {
   std::vector<Vec3> points;
   std::vector<Triangle> triangles;   // counter-clockwise
   std::vector<glm::vec3> normals;    // per point, or empty
-  std::vector<glm::vec2> texcoords;  // TEXCOORD_0 per point, or empty
+  std::vector<glm::vec2> texcoords;  // per point, or empty: the set its base colour texture reads (TEXCOORD_0 without one)
   std::vector<glm::vec4> colors;     // COLOR_0 per point (RGBA, linear), or empty
   int material = -1;                 // index into InputScene::materials, -1 for the default
 };

@@ -354,7 +354,9 @@ struct GltfReader {
       p.normals.resize(v.count);
       for (size_t i = 0; i < v.count; ++i) p.normals[i] = glm::vec3(v.component(i, 0), v.component(i, 1), v.component(i, 2));
     }
-    if (const AccessorView v = attribute(prim, "TEXCOORD_0", {TINYGLTF_TYPE_VEC2}, positions.count, label); v.count) {
+    // The texcoord set the primitive's base colour texture reads (TEXCOORD_0 without one).
+    const std::string uvSet = "TEXCOORD_" + std::to_string(std::max(0, baseColorSet(prim.material)));
+    if (const AccessorView v = attribute(prim, uvSet.c_str(), {TINYGLTF_TYPE_VEC2}, positions.count, label); v.count) {
       p.texcoords.resize(v.count);
       for (size_t i = 0; i < v.count; ++i) p.texcoords[i] = glm::vec2(v.component(i, 0), v.component(i, 1));
     }
@@ -433,12 +435,22 @@ struct GltfReader {
       if (t.Has("rotation") && t.Get("rotation").IsNumber()) ref.rotation = float(t.Get("rotation").GetNumberAsDouble());
       if (t.Has("texCoord") && t.Get("texCoord").IsInt()) ref.texCoord = t.Get("texCoord").GetNumberAsInt();
     }
-    if (ref.texCoord != 0) {
-      scene.notes.push_back(where + ": base colour uses TEXCOORD_" + std::to_string(ref.texCoord) +
-                            ", which is not read: texture ignored");
-      ref.texture = -1;
-    }
+    if (ref.texCoord < 0) error(ErrorKind::Parse, where + ": texCoord " + std::to_string(ref.texCoord) + " is negative");
     return ref;
+  }
+
+  // The texcoord set (n of TEXCOORD_n) the base colour texture of `material` reads, 0 without
+  // one; KHR_texture_transform's texCoord overrides the texture info's.
+  int baseColorSet(int material) const {
+    if (material < 0 || size_t(material) >= model.materials.size()) return 0;
+    const tinygltf::TextureInfo& info = model.materials[size_t(material)].pbrMetallicRoughness.baseColorTexture;
+    if (info.index < 0) return 0;
+    int set = info.texCoord;
+    const auto ext = info.extensions.find("KHR_texture_transform");
+    if (ext != info.extensions.end() && ext->second.IsObject() && ext->second.Has("texCoord") &&
+        ext->second.Get("texCoord").IsInt())
+      set = ext->second.Get("texCoord").GetNumberAsInt();
+    return set;
   }
 
   void readMaterials() {
