@@ -77,7 +77,8 @@ public:
       const std::string where = "buffer " + std::to_string(i);
       if (!b.is_object()) fail(where, "not an object");
       const uint64_t length = count(b, "byteLength", where);
-      if (b.contains("extensions") && b["extensions"].contains(kExtension) &&
+      // A fallback buffer stands in for the decoded data of old readers: no bytes unless it names some.
+      if (!b.contains("uri") && b.contains("extensions") && b["extensions"].contains(kExtension) &&
           b["extensions"][kExtension].value("fallback", false)) {
         fallback[i] = 1;
         continue;
