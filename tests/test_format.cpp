@@ -1000,6 +1000,26 @@ TEST_CASE("damaged scene files are refused naming the file and the part, in boun
     spit(bad, withChunkCount(slurp(good), 0, -2));
     checkSceneError(bad, ErrorKind::Format, "part 0 (chart 0): negative chunkCount -2 (damaged header)");
   }
+  SUBCASE("a name longer than the version field allows") {
+    // Without OpenEXR's long-names flag a name has at most 31 bytes; OpenEXR would read a longer
+    // one as two fields and everything after it out of step (the fuzzer's 2 GB string).
+    std::string bytes = slurp(good);
+    const std::string from("gim:octants\0", 12);
+    const size_t at = bytes.find(from);
+    REQUIRE(at != std::string::npos);
+    bytes.replace(at, from.size(), std::string("gim:octants_and_a_name_over_31_bytes\0", 37));
+    spit(bad, bytes);
+    checkSceneError(bad, ErrorKind::Format, "part 0 (chart 0): attribute name or type longer than 31 bytes (damaged or foreign header)");
+  }
+  SUBCASE("an attribute type gim files do not hold") {
+    std::string bytes = slurp(good);
+    const std::string from("gim:flags\0string\0", 17);
+    const size_t at = bytes.find(from);
+    REQUIRE(at != std::string::npos);
+    bytes.replace(at, from.size(), std::string("gim:flags\0stringvector\0", 23));
+    spit(bad, bytes);
+    checkSceneError(bad, ErrorKind::Format, "part 0 (chart 0): attribute gim:flags of type stringvector, which gim files do not hold");
+  }
   SUBCASE("readGeometryImage of a damaged file") {
     spit(bad, withDataWindow(slurp(good), 0, 8000, 8000));
     checkError(bad, ErrorKind::Format, "part 0 (chart 0): 8000 x 8000 pixels");

@@ -19,6 +19,10 @@ struct ExrPartHeader {
   std::string type;               // the part's "type" attribute ("scanlineimage", "tiledimage", ...), "" when absent
   bool tiled = false;             // a "tiles" attribute: a tiled (or mipmapped) part
   std::optional<int32_t> chunkCount;  // the "chunkCount" attribute (multi-part files)
+  // "" or the first thing in this header OpenEXR would read differently from this parser or size
+  // by a count inside a value (a name too long for the version field, a type gim files do not
+  // hold, a fixed-size type with another size, a channel list not ending at its size).
+  std::string layoutProblem;
   int compression = -1;           // the "compression" attribute's value, -1 when absent
 };
 

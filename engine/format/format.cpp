@@ -160,6 +160,7 @@ void checkRawHeaders(const std::string& path, const std::vector<format::ExrPartH
       else if (h.chart >= 0 && h.content == format::contentName(PartKind::BaseColor))
         where = partWhere(path, i, PartKind::BaseColor, uint32_t(h.chart));
     }
+    if (!h.layoutProblem.empty()) formatError(where, h.layoutProblem + " (damaged or foreign header)");
     if (h.tiled || (!h.type.empty() && h.type != "scanlineimage"))
       formatError(where, "a " + (h.type.empty() ? std::string("tiled") : printableType(h.type)) +
                              " part (gim files hold scanline images only)");
