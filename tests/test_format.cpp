@@ -654,6 +654,14 @@ std::string withDataWindow(std::string bytes, int part, int width, int height) {
   return bytes;
 }
 
+// `bytes` with the first occurrence of `from` replaced by `to`.
+std::string withBytesReplaced(std::string bytes, const std::string& from, const std::string& to) {
+  const size_t at = bytes.find(from);
+  REQUIRE(at != std::string::npos);
+  bytes.replace(at, from.size(), to);
+  return bytes;
+}
+
 // `bytes` with the chunkCount attribute of part `part` set to `count`.
 std::string withChunkCount(std::string bytes, int part, int32_t count) {
   const std::string key("chunkCount\0int\0\x04\0\0\0", 19);
@@ -1003,21 +1011,13 @@ TEST_CASE("damaged scene files are refused naming the file and the part, in boun
   SUBCASE("a name longer than the version field allows") {
     // Without OpenEXR's long-names flag a name has at most 31 bytes; OpenEXR would read a longer
     // one as two fields and everything after it out of step (the fuzzer's 2 GB string).
-    std::string bytes = slurp(good);
-    const std::string from("gim:octants\0", 12);
-    const size_t at = bytes.find(from);
-    REQUIRE(at != std::string::npos);
-    bytes.replace(at, from.size(), std::string("gim:octants_and_a_name_over_31_bytes\0", 37));
-    spit(bad, bytes);
+    spit(bad, withBytesReplaced(slurp(good), std::string("gim:octants\0", 12),
+                                std::string("gim:octants_and_a_name_over_31_bytes\0", 37)));
     checkSceneError(bad, ErrorKind::Format, "part 0 (chart 0): attribute name or type longer than 31 bytes (damaged or foreign header)");
   }
   SUBCASE("an attribute type gim files do not hold") {
-    std::string bytes = slurp(good);
-    const std::string from("gim:flags\0string\0", 17);
-    const size_t at = bytes.find(from);
-    REQUIRE(at != std::string::npos);
-    bytes.replace(at, from.size(), std::string("gim:flags\0stringvector\0", 23));
-    spit(bad, bytes);
+    spit(bad, withBytesReplaced(slurp(good), std::string("gim:flags\0string\0", 17),
+                                std::string("gim:flags\0stringvector\0", 23)));
     checkSceneError(bad, ErrorKind::Format, "part 0 (chart 0): attribute gim:flags of type stringvector, which gim files do not hold");
   }
   SUBCASE("readGeometryImage of a damaged file") {
