@@ -65,9 +65,9 @@ const Scene& testScene() {
   static const Scene scene = [] {
     Scene s;
     s.source = "test scene";
-    s.charts.push_back(Chart{bakeAt(scenes::tetrahedron(), "tetrahedron"), 0, 0, {}});
-    s.charts.push_back(Chart{bakeAt(scenes::figure4Patch(1, 0.25), "figure4"), 1, 1, {}});
-    s.charts.push_back(Chart{bakeAt(scenes::flatGrid(2), "grid"), 1, 0, checkerboard()});
+    s.charts.push_back(Chart{bakeAt(scenes::tetrahedron(), "tetrahedron"), 0, 0, {}, {}});
+    s.charts.push_back(Chart{bakeAt(scenes::figure4Patch(1, 0.25), "figure4"), 1, 1, {}, {}});
+    s.charts.push_back(Chart{bakeAt(scenes::flatGrid(2), "grid"), 1, 0, checkerboard(), {}});
     s.meshes = {SceneMesh{"tetrahedron", {0}}, SceneMesh{"patch and grid", {1, 2}}};
     Material red;
     red.name = "red";

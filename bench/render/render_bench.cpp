@@ -70,7 +70,7 @@ Scene instancedScene(int n, int k) {
   scene.source = "instanced";
   for (const char* name : {"openbox", "wavy"}) {
     scene.meshes.push_back(SceneMesh{name, {uint32_t(scene.charts.size())}});
-    scene.charts.push_back(Chart{sceneImage(name, n), uint32_t(scene.charts.size()), uint32_t(scene.charts.size()), {}});
+    scene.charts.push_back(Chart{sceneImage(name, n), uint32_t(scene.charts.size()), uint32_t(scene.charts.size()), {}, {}});
     Material material{name};
     material.baseColorFactor = scene.charts.size() == 1 ? glm::vec4(0.9f, 0.6f, 0.3f, 1.0f) : glm::vec4(0.4f, 0.6f, 0.9f, 1.0f);
     scene.materials.push_back(material);

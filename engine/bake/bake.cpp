@@ -7,6 +7,8 @@
 
 #include "core/error.h"
 #include "cut/cut.h"
+#include "eval/lod_bounds.h"
+#include "lod/lod.h"
 #include "seam/seam.h"
 
 namespace gim {
@@ -122,12 +124,27 @@ Features findFeatures(const SurfaceMesh& mesh, const BakeOptions& options, BakeR
 // Cut -> seamless square boundary -> interior parameterization -> snapping with mates ->
 // sampling with the seam post-process.
 GeometryImage bakeCut(const SurfaceMesh& input, const BakeOptions& options, BakeReport& report, Stopwatch& watch,
-                      Parameterization* paramOut) {
+                      Parameterization* paramOut, LodChain* lod) {
   const Features inputFeatures = findFeatures(input, options, report);
   CutGraph graph = computeCut(input, inputFeatures);
   watch.lap("cut");
 
-  SeamLayout layout = layoutSeams(input, inputFeatures, cutAlong(input, graph), options.resolution);
+  // A chain lays the cut nodes out on the tiles' grid, so that every level has samples there.
+  int layoutN = options.resolution;
+  SeamLayout layout;
+  if (lod) {
+    for (int tiles = kLodTiles;; tiles *= 2) {
+      layoutN = tiles + 1;
+      try {
+        layout = layoutSeams(input, inputFeatures, cutAlong(input, graph), layoutN);
+        break;
+      } catch (const Error& e) {
+        if (e.kind() != ErrorKind::InvalidArgument || 2 * tiles + 1 > options.resolution) throw;
+      }
+    }
+  } else {
+    layout = layoutSeams(input, inputFeatures, cutAlong(input, graph), layoutN);
+  }
   Parameterization param = parameterizeWithBoundary(layout.disk, layout.boundaryUv, options.param);
   watch.lap("parameterize");
 
@@ -141,7 +158,7 @@ GeometryImage bakeCut(const SurfaceMesh& input, const BakeOptions& options, Bake
     if (!augmentCut(input, inputFeatures, trial, worst)) break;
     SeamLayout trialLayout;
     try {
-      trialLayout = layoutSeams(input, inputFeatures, cutAlong(input, trial), options.resolution);
+      trialLayout = layoutSeams(input, inputFeatures, cutAlong(input, trial), layoutN);
     } catch (const Error&) {
       break;  // too many segments for the border at this resolution
     }
@@ -172,17 +189,34 @@ GeometryImage bakeCut(const SurfaceMesh& input, const BakeOptions& options, Bake
   const Features features = detectFeatures(mesh, diskOptions);
   watch.lap("features");
 
-  SeamInfo& seams = layout.seams;
-  const SampleGrid grid = options.snap ? alignGrid(mesh, features, param.uv, options.resolution, {}, &seams)
+  // Level 0 (and each level of a chain): snapping with mates, sampling with the seam post-process.
+  SeamLayout level0 = layoutN == options.resolution ? std::move(layout) : refineLayout(layout, options.resolution);
+  SeamInfo& seams = level0.seams;
+  SnapOptions snapOptions;
+  snapOptions.tiles = lod ? layoutN - 1 : 0;  // tile borders: the same curves at every level
+  const SampleGrid grid = options.snap ? alignGrid(mesh, features, param.uv, options.resolution, snapOptions, &seams)
                                        : regularGrid(options.resolution);
   report.snap = grid.stats;
-  finishSeams(input, layout, grid, seams);
-  report.seams = seams;
-  report.seams.vertexNormal.clear();
+  finishSeams(input, level0, grid, seams);
   watch.lap("snap");
 
   GeometryImage image = sampleGeometryImage(mesh, features, param.uv, grid, options.snap, &report.sample, &seams);
+  report.seams = seams;
+  report.seams.vertexNormal.clear();
   watch.lap("sample");
+  if (lod) {
+    lod->tiles = layoutN - 1;
+    const std::vector<int> sizes = lodLevelSizes(options.resolution, options.levels, std::max(kLodMinSize, layoutN));
+    for (size_t l = 1; l < sizes.size(); ++l) {
+      SeamLayout level = refineLayout(layout, sizes[l]);
+      const SampleGrid g = options.snap ? alignGrid(mesh, features, param.uv, sizes[l], snapOptions, &level.seams)
+                                        : regularGrid(sizes[l]);
+      report.lodSnap.push_back(g.stats);
+      finishSeams(input, level, g, level.seams);
+      lod->levels.push_back(sampleGeometryImage(mesh, features, param.uv, g, options.snap, nullptr, &level.seams));
+    }
+    watch.lap("levels");
+  }
   report.vertices = mesh.numVertices();
   report.faces = mesh.numFaces();
   if (paramOut) *paramOut = std::move(param);
@@ -192,47 +226,80 @@ GeometryImage bakeCut(const SurfaceMesh& input, const BakeOptions& options, Bake
 }  // namespace
 
 GeometryImage bake(const SurfaceMesh& input, const BakeOptions& options, BakeReport* reportOut,
-                   const std::function<void(const StageTime&)>& progress, Parameterization* paramOut) {
+                   const std::function<void(const StageTime&)>& progress, Parameterization* paramOut, LodChain* lodOut) {
   checkResolution(options.resolution);
+  LodChain* lod = options.levels != 1 ? lodOut : nullptr;
+  if (options.levels < 0)
+    throw Error(ErrorKind::InvalidArgument, "levels " + std::to_string(options.levels) + " is negative");
+  if (lod) {
+    const int m = options.resolution - 1;
+    if (options.resolution < kLodMinSize || (m & (m - 1)) != 0)
+      throw Error(ErrorKind::InvalidArgument, "a LOD chain needs resolution 2^k + 1 >= " + std::to_string(kLodMinSize) +
+                                                  " (got " + std::to_string(options.resolution) + ")");
+    *lod = LodChain{};
+  }
   BakeReport report;
   Stopwatch watch(report, progress);
+  GeometryImage image;
   if (!isDisk(input)) {
-    GeometryImage image = bakeCut(input, options, report, watch, paramOut);
-    image.sharpAngleDeg = options.sharpAngleDeg;
-    image.snapped = options.snap;
-    image.source = options.source;
-    if (reportOut) *reportOut = std::move(report);
-    return image;
+    image = bakeCut(input, options, report, watch, paramOut, lod);
+  } else {
+    // The parameterization may split edges so that no triangle lies along a side of the square;
+    // features are found on the mesh it returns (the splits keep the geometry exactly).
+    Parameterization param = parameterizeDisk(input, options.param);
+    const SurfaceMesh& mesh = param.mesh;
+    report.splitEdges = param.splitEdges;
+    report.stretchFloater = param.stretchFloater;
+    report.stretchFinal = param.stretchFinal;
+    report.flipped = countFlipped(mesh, param.uv);
+    watch.lap("parameterize");
+
+    const Features features = findFeatures(mesh, options, report);
+    watch.lap("features");
+
+    SnapOptions snapOptions;
+    snapOptions.tiles = lod ? kLodTiles : 0;  // tile borders: the same curves at every level
+    const auto gridAt = [&](int n) {
+      return options.snap ? alignGrid(mesh, features, param.uv, n, snapOptions) : regularGrid(n);
+    };
+    const SampleGrid grid = gridAt(options.resolution);
+    report.snap = grid.stats;
+    watch.lap("snap");
+
+    image = sampleGeometryImage(mesh, features, param.uv, grid, options.snap, &report.sample);
+    watch.lap("sample");
+    if (lod) {
+      lod->tiles = kLodTiles;
+      const std::vector<int> sizes = lodLevelSizes(options.resolution, options.levels, kLodMinSize);
+      for (size_t l = 1; l < sizes.size(); ++l) {
+        const SampleGrid g = gridAt(sizes[l]);
+        report.lodSnap.push_back(g.stats);
+        lod->levels.push_back(sampleGeometryImage(mesh, features, param.uv, g, options.snap));
+      }
+      watch.lap("levels");
+    }
+    report.vertices = mesh.numVertices();
+    report.faces = mesh.numFaces();
+    if (paramOut) *paramOut = std::move(param);
   }
-
-  // The parameterization may split edges so that no triangle lies along a side of the square;
-  // features are found on the mesh it returns (the splits keep the geometry exactly).
-  Parameterization param = parameterizeDisk(input, options.param);
-  const SurfaceMesh& mesh = param.mesh;
-  report.splitEdges = param.splitEdges;
-  report.stretchFloater = param.stretchFloater;
-  report.stretchFinal = param.stretchFinal;
-  report.flipped = countFlipped(mesh, param.uv);
-  watch.lap("parameterize");
-
-  const Features features = findFeatures(mesh, options, report);
-  watch.lap("features");
-
-  const SampleGrid grid =
-      options.snap ? alignGrid(mesh, features, param.uv, options.resolution) : regularGrid(options.resolution);
-  report.snap = grid.stats;
-  watch.lap("snap");
-
-  GeometryImage image = sampleGeometryImage(mesh, features, param.uv, grid, options.snap, &report.sample);
   image.sharpAngleDeg = options.sharpAngleDeg;
   image.snapped = options.snap;
   image.source = options.source;
-  watch.lap("sample");
-
-  report.vertices = mesh.numVertices();
-  report.faces = mesh.numFaces();
+  if (lod) {
+    for (GeometryImage& level : lod->levels) {
+      level.sharpAngleDeg = options.sharpAngleDeg;
+      level.snapped = options.snap;
+      level.source = options.source;
+    }
+    if (lod->levels.empty()) {
+      *lod = LodChain{};
+    } else {
+      lod->bounds = lodTileBounds(image, *lod);
+      report.lodTiles = lod->tiles;
+      watch.lap("bounds");
+    }
+  }
   if (reportOut) *reportOut = std::move(report);
-  if (paramOut) *paramOut = std::move(param);
   return image;
 }
 

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "features/features.h"
+#include "gimage/scene.h"
 #include "mesh/mesh.h"
 #include "param/param.h"
 #include "sample/sample.h"
@@ -24,6 +25,9 @@ struct BakeOptions {
   std::vector<std::pair<uint32_t, uint32_t>> userEdges;  // extra sharp edges (vertex indices)
   ParamOptions param;
   int cutAugmentations = 3;           // cut meshes: at most this many Gu et al. cut extensions (0: none)
+  // Level-of-detail chain (gimage/scene.h LodChain): 1 none, K > 1 at most K levels, 0 every level
+  // down to lod.h kLodMinSize. Needs resolution = 2^k + 1 >= 9.
+  int levels = 1;
   std::string source;                 // recorded in the file's metadata
 };
 
@@ -46,6 +50,8 @@ struct BakeReport {
   size_t flipped = 0;                 // parameter triangles with non-positive area (must be 0)
   SnapStats snap;
   SampleStats sample;
+  std::vector<SnapStats> lodSnap;     // snapping of levels 1..L-1 of the chain
+  int lodTiles = 0;                   // tiles per side of the chain (0: none)
   std::vector<StageTime> times;
   double totalSeconds() const;
 };
@@ -61,8 +67,16 @@ void checkResolution(int n);
 // `param`, when set, receives the parameterization the image was sampled from (the disk mesh:
 // the input cut open and with some edges split, geometry unchanged; its uv): what attribute
 // images are sampled with (engine/attrib).
-// Throws gim::Error(Topology) for a mesh of several connected components.
+// `lod`, when set and options.levels != 1, receives the chain: every level from the same cut and
+// parameterization, snapped and sampled on its own (corners, then the two edge passes), cut
+// nodes on the border at samples of a (tiles + 1)^2 grid so that seams match on every level
+// (tiles = lod.h kLodTiles, doubled while the cut's segments do not fit), and the tile bounds
+// of eval/lod_bounds.h. The image returned is level 0. A chain changes level 0 of a cut mesh
+// (its cut nodes sit on that coarser grid), so a chain bake differs from a plain one.
+// Throws gim::Error(Topology) for a mesh of several connected components,
+// gim::Error(InvalidArgument) for levels != 1 without resolution 2^k + 1 >= 9 or levels < 0.
 GeometryImage bake(const SurfaceMesh& mesh, const BakeOptions& options, BakeReport* report = nullptr,
-                   const std::function<void(const StageTime&)>& progress = {}, Parameterization* param = nullptr);
+                   const std::function<void(const StageTime&)>& progress = {}, Parameterization* param = nullptr,
+                   LodChain* lod = nullptr);
 
 }  // namespace gim

@@ -1,5 +1,7 @@
 #include "gimage/scene.h"
 
+#include <cmath>
+
 #include <glm/gtc/matrix_transform.hpp>
 
 namespace gim {
@@ -121,7 +123,7 @@ Scene singleMeshScene(std::vector<GeometryImage> images, const std::string& sour
   s.meshes.push_back(SceneMesh{source, {}});
   for (GeometryImage& image : images) {
     s.meshes[0].charts.push_back(uint32_t(s.charts.size()));
-    s.charts.push_back(Chart{std::move(image), 0, 0, {}});
+    s.charts.push_back(Chart{std::move(image), 0, 0, {}, {}});
   }
   Node node;
   node.name = source;
@@ -129,6 +131,38 @@ Scene singleMeshScene(std::vector<GeometryImage> images, const std::string& sour
   s.nodes.push_back(node);
   s.roots.push_back(0);
   return s;
+}
+
+}  // namespace gim
+
+namespace gim {
+
+std::string lodProblem(const GeometryImage& image, const LodChain& lod) {
+  if (lod.levels.empty())
+    return lod.tiles == 0 && lod.bounds.empty() ? "" : "a chain without levels has tiles or bounds";
+  int n = image.n;
+  for (size_t l = 0; l < lod.levels.size(); ++l) {
+    if (n < 3 || (n - 1) % 2 != 0) return "level " + std::to_string(l) + " of size " + std::to_string(n) + " has no half";
+    n = (n - 1) / 2 + 1;
+    const GeometryImage& level = lod.levels[l];
+    if (level.n != n)
+      return "level " + std::to_string(l + 1) + " has size " + std::to_string(level.n) + ", not " + std::to_string(n);
+    if (const std::string p = sizeProblem(level); !p.empty()) return "level " + std::to_string(l + 1) + ": " + p;
+  }
+  const int t = lod.tiles;
+  if (t < 1 || (t & (t - 1)) != 0 || (n - 1) % t != 0)
+    return "tiles " + std::to_string(t) + " do not divide the coarsest level's " + std::to_string(n - 1) + " quads";
+  if (lod.bounds.size() != lod.levelCount() * size_t(t) * size_t(t))
+    return "chain has " + std::to_string(lod.bounds.size()) + " tile bounds, not " +
+           std::to_string(lod.levelCount() * size_t(t) * size_t(t));
+  for (size_t k = 0; k < lod.bounds.size(); ++k) {
+    const LodTile& b = lod.bounds[k];
+    const bool ok = std::isfinite(b.center.x) && std::isfinite(b.center.y) && std::isfinite(b.center.z) &&
+                    std::isfinite(b.radius) && b.radius >= 0 && std::isfinite(b.error) && b.error >= 0 &&
+                    std::isfinite(b.normalErrorDeg) && b.normalErrorDeg >= 0;
+    if (!ok) return "tile bound " + std::to_string(k) + " is not finite and non-negative";
+  }
+  return "";
 }
 
 }  // namespace gim

@@ -38,6 +38,35 @@ struct Material {
   bool doubleSided = false;
 };
 
+// A chart's level-of-detail chain (docs/lod.md, engine/lod): coarser geometry images of the
+// same cut and parameterization, each snapped and sampled on its own, and per level and tile
+// the bounds the GPU selection reads. Level 0 is Chart::image (n0 = 2^k + 1); level l (1..L-1)
+// is levels[l - 1], of n_l = (n0 - 1) / 2^l + 1 samples per side. The chart is split into
+// tiles x tiles tiles, the same at every level: tile (i, j) covers the level's quads
+// [i q, (i + 1) q) x [j q, (j + 1) q), q = (n_l - 1) / tiles; tile corners lie on samples of
+// every level, and so do the end points of every cut path on the border.
+struct LodTile {
+  glm::vec3 center{0.0f};       // bounding sphere of the level's samples in the tile
+  float radius = 0.0f;
+  float error = 0.0f;           // object space: the largest distance from the level-0 surface in the tile to this level's surface
+  float normalErrorDeg = 0.0f;  // the largest angle between a level-0 face normal in the tile and the nearest face of this level
+};
+struct LodChain {
+  std::vector<GeometryImage> levels;  // levels 1..L-1 (level 0 is the chart's image)
+  int tiles = 0;                      // tiles per side (0 without a chain)
+  std::vector<LodTile> bounds;        // L * tiles * tiles: level-major, tiles row-major (index j * tiles + i)
+  bool empty() const { return levels.empty(); }
+  size_t levelCount() const { return levels.size() + 1; }
+  const LodTile& tile(size_t level, int i, int j) const {
+    return bounds[(level * size_t(tiles) + size_t(j)) * size_t(tiles) + size_t(i)];
+  }
+};
+
+// "" when `lod` fits `image`: empty (no levels, tiles 0, no bounds), or levels of n_l =
+// (n0 - 1) / 2^l + 1 (each passing sizeProblem), tiles a power of two dividing n_{L-1} - 1,
+// L * tiles^2 bounds with finite, non-negative radius and errors; else the first problem.
+std::string lodProblem(const GeometryImage& image, const LodChain& lod);
+
 struct Chart {
   GeometryImage image;
   uint32_t mesh = 0;       // index into Scene::meshes
@@ -45,6 +74,7 @@ struct Chart {
   // Base colour (texture x COLOR_0, without the material's factor) over the chart's domain;
   // empty when the input has neither texture nor vertex colours (the factor alone applies).
   Rgba8Image baseColor;
+  LodChain lod;            // empty unless baked with levels (bake --levels)
 };
 
 struct SceneMesh {

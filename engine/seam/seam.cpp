@@ -122,6 +122,33 @@ Vec3 pointOnPath(const SurfaceMesh& input, const SeamSegment& c, double f) {
   return a < b ? pa + t * (pb - pa) : pb + (1.0 - t) * (pa - pb);
 }
 
+// Border positions of `out` (n, segments set): their segment, mate, the sample across the seam
+// ahead, what may not move.
+void fillBorder(SeamLayout& out) {
+  const int n = out.n;
+  const uint32_t M = 4 * uint32_t(n - 1);
+  const uint32_t S = uint32_t(out.segments.size());
+  SeamInfo& info = out.seams;
+  out.segmentOf.resize(M);
+  info.mate.assign(M, kInvalid);
+  info.ahead.assign(M, kInvalid);
+  info.fixed.assign(M, 0);
+  for (uint32_t i = 0; i < S; ++i) {
+    const SeamSegment& s = out.segments[i];
+    for (uint32_t p = s.start; p < s.start + s.spacings; ++p) {
+      out.segmentOf[p] = i;
+      if (s.mate != kInvalid) {
+        const uint32_t across = (out.segments[s.mate].start + s.spacings - (p - s.start)) % M;
+        info.ahead[p] = across;
+        if (p != s.start) info.mate[p] = across;
+      }
+      if (p == s.start || p % uint32_t(n - 1) == 0) info.fixed[p] = 1;
+    }
+  }
+  for (uint32_t corner = 0; corner < M; corner += uint32_t(n - 1))
+    if (info.mate[corner] != kInvalid) info.fixed[info.mate[corner]] = 1;
+}
+
 }  // namespace
 
 Vec3 seamPoint(const SurfaceMesh& input, const SeamLayout& layout, uint32_t segment, double along) {
@@ -382,27 +409,26 @@ SeamLayout layoutSeams(const SurfaceMesh& input, const Features& features, const
     out.ringSharp[j] = ie != kInvalid && features.sharp[ie];
   }
 
-  // Border positions: their segment, mate, the sample across the seam ahead, what may not move.
-  SeamInfo& info = out.seams;
-  out.segmentOf.resize(M);
-  info.mate.assign(M, kInvalid);
-  info.ahead.assign(M, kInvalid);
-  info.fixed.assign(M, 0);
-  for (uint32_t i = 0; i < S; ++i) {
-    const SeamSegment& s = out.segments[i];
-    for (uint32_t p = s.start; p < s.start + s.spacings; ++p) {
-      out.segmentOf[p] = i;
-      if (s.mate != kInvalid) {
-        const uint32_t across = (out.segments[s.mate].start + s.spacings - (p - s.start)) % M;
-        info.ahead[p] = across;
-        if (p != s.start) info.mate[p] = across;
-      }
-      if (p == s.start || p % uint32_t(n - 1) == 0) info.fixed[p] = 1;
-    }
+  fillBorder(out);
+  out.seams.vertexNormal = out.vertexNormal;
+  return out;
+}
+
+SeamLayout refineLayout(const SeamLayout& coarse, int n) {
+  if (coarse.n < 3 || n < coarse.n || (n - 1) % (coarse.n - 1) != 0)
+    throw Error(ErrorKind::InvalidArgument, "seam layout: cannot refine a layout of size " + std::to_string(coarse.n) +
+                                                " to size " + std::to_string(n));
+  const uint32_t f = uint32_t((n - 1) / (coarse.n - 1));
+  SeamLayout out = coarse;
+  out.n = n;
+  for (SeamSegment& s : out.segments) {
+    s.start *= f;
+    s.spacings *= f;
   }
-  for (uint32_t corner = 0; corner < M; corner += uint32_t(n - 1))
-    if (info.mate[corner] != kInvalid) info.fixed[info.mate[corner]] = 1;
-  info.vertexNormal = out.vertexNormal;
+  for (double& c : out.ringCoordinate) c *= double(f);
+  out.seams = SeamInfo{};
+  fillBorder(out);
+  out.seams.vertexNormal = out.vertexNormal;
   return out;
 }
 

@@ -67,6 +67,11 @@ SeamLayout layoutSeams(const SurfaceMesh& input, const Features& features, const
 // mirrored offsets (along + along' = spacings) with integer offsets give bit-identical points.
 Vec3 seamPoint(const SurfaceMesh& input, const SeamLayout& layout, uint32_t segment, double along);
 
+// `coarse` on an n x n grid, (n - 1) a multiple of (coarse.n - 1): the same disk, uv and cut
+// nodes (segment starts and spacings, ring coordinates scaled), the border arrays for n. What a
+// level-of-detail chain bakes every level with. Throws gim::Error(InvalidArgument) otherwise.
+SeamLayout refineLayout(const SeamLayout& coarse, int n);
+
 // After snapping (grid.n == layout.n): fills seams.position (mates copied from the lower border
 // position, so they are bit-identical even when snapping moved them) and seams.aheadSharp.
 void finishSeams(const SurfaceMesh& input, const SeamLayout& layout, const SampleGrid& grid, SeamInfo& seams);

@@ -105,10 +105,12 @@ struct Hit {
 class Aligner {
 public:
   Aligner(const SurfaceMesh& mesh, const Features& features, const std::vector<Vec2>& uv, SampleGrid& grid,
-          const SeamInfo* seam)
+          const SeamInfo* seam, int tiles)
       : mesh_(mesh), features_(features), uv_(uv), g_(grid), n_(grid.n), seam_(seam),
-        fixed_(size_t(n_) * size_t(n_), 0) {
+        tiled_(tiles > 0), line_(tiles > 0 ? (n_ - 1) / tiles : n_ - 1), fixed_(size_t(n_) * size_t(n_), 0) {
     for (uint32_t s : {index(0, 0), index(n_ - 1, 0), index(0, n_ - 1), index(n_ - 1, n_ - 1)}) fixed_[s] = 1;
+    for (int y = 0; y < n_; y += line_)
+      for (int x = 0; x < n_; x += line_) fixed_[index(x, y)] = 1;
     if (!seam_) return;
     for (uint32_t p = 0; p < seam_->fixed.size(); ++p)
       if (seam_->fixed[p]) fixed_[pixelIndex(p)] = 1;
@@ -130,22 +132,19 @@ private:
     return (x == 0 || x == n_ - 1) && (y == 0 || y == n_ - 1);
   }
 
-  // Whether sample s may be moved to p: not fixed, and a boundary sample only along its side.
+  // Whether sample s may be moved to p: not fixed, and a sample on a line (the square's sides,
+  // and with tiles the tile lattice's lines) only along its line.
   bool canTake(uint32_t s, Vec2 p) const {
     if (fixed_[s]) return false;
     int x = xOf(s), y = yOf(s);
-    if (x == 0 && std::abs(p.x) >= kOnSide) return false;
-    if (x == n_ - 1 && std::abs(p.x - 1.0) >= kOnSide) return false;
-    if (y == 0 && std::abs(p.y) >= kOnSide) return false;
-    if (y == n_ - 1 && std::abs(p.y - 1.0) >= kOnSide) return false;
+    if (x % line_ == 0 && std::abs(p.x - g_.regular(x, y).x) >= kOnSide) return false;
+    if (y % line_ == 0 && std::abs(p.y - g_.regular(x, y).y) >= kOnSide) return false;
     return true;
   }
   Vec2 ontoSide(uint32_t s, Vec2 p) const {
     int x = xOf(s), y = yOf(s);
-    if (x == 0) p.x = 0.0;
-    if (x == n_ - 1) p.x = 1.0;
-    if (y == 0) p.y = 0.0;
-    if (y == n_ - 1) p.y = 1.0;
+    if (x % line_ == 0) p.x = g_.regular(x, y).x;
+    if (y % line_ == 0) p.y = g_.regular(x, y).y;
     return p;
   }
 
@@ -243,7 +242,9 @@ private:
   SampleGrid& g_;
   int n_;
   const SeamInfo* seam_;
-  std::vector<uint8_t> fixed_;  // image corners, seam-fixed samples, snapped samples, moved mates
+  bool tiled_;
+  int line_;                    // samples with x or y a multiple of this lie on a line (sides, tile lattice)
+  std::vector<uint8_t> fixed_;  // image and lattice corners, seam-fixed samples, snapped samples, moved mates
   std::vector<std::pair<double, uint32_t>> borderVertices_;  // (perimeter coordinate, vertex)
 };
 
@@ -265,6 +266,21 @@ void Aligner::corners() {
         double d = glm::distance(q, g_.regular(x, y));
         uint32_t s = index(x, y);
         if (best == kInvalid || d < bestDist || (d == bestDist && s < best)) best = s, bestDist = d;
+      }
+    }
+    if (tiled_ && (isImageCorner(best) || !canTake(best, q))) {
+      // On a tile lattice: the closest of the four that may take it.
+      best = kInvalid;
+      for (int y = y0; y <= std::min(y0 + 1, n_ - 1); ++y)
+        for (int x = x0; x <= std::min(x0 + 1, n_ - 1); ++x) {
+          const uint32_t s = index(x, y);
+          if (isImageCorner(s) || !canTake(s, q)) continue;
+          const double d = glm::distance(q, g_.regular(x, y));
+          if (best == kInvalid || d < bestDist || (d == bestDist && s < best)) best = s, bestDist = d;
+        }
+      if (best == kInvalid) {
+        ++g_.stats.cornersDropped;
+        continue;
       }
     }
     if (isImageCorner(best) || !canTake(best, q)) {
@@ -347,7 +363,10 @@ void Aligner::edgePass(uint8_t pass) {
     double ds = glm::distance(g_.uv[hit.s], hit.p), dt = glm::distance(g_.uv[hit.t], hit.p);
     if ((snapped(hit.s) && ds < kCaptured) || (snapped(hit.t) && dt < kCaptured)) continue;
     uint32_t closer = dt < ds ? hit.t : hit.s, other = closer == hit.s ? hit.t : hit.s;
-    if (!fixed_[closer]) offer(closer, hit);
+    if (tiled_ && !fixed_[closer] && !canTake(closer, hit.p)) {
+      // On a tile lattice a line sample takes only points on its line: the other end may.
+      if (!fixed_[other] && canTake(other, hit.p)) offer(other, hit);
+    } else if (!fixed_[closer]) offer(closer, hit);
     else if (pass == 3 && (g_.pass[closer] == 2 || g_.kind[closer] == SnapKind::Corner)) offer(other, hit);
   }
 
@@ -449,7 +468,10 @@ SampleGrid alignGrid(const SurfaceMesh& mesh, const Features& features, const st
       throw Error(ErrorKind::NonFinite, "alignGrid: vertex " + std::to_string(v) + ": non-finite uv");
 
   SampleGrid grid = regularGrid(n);
-  Aligner aligner(mesh, features, uv, grid, seam);
+  if (options.tiles < 0 || (options.tiles > 0 && (n - 1) % options.tiles != 0))
+    throw Error(ErrorKind::InvalidArgument, "alignGrid: " + std::to_string(options.tiles) + " tiles do not divide " +
+                                                std::to_string(n - 1) + " quads");
+  Aligner aligner(mesh, features, uv, grid, seam, options.tiles);
   if (options.corners) aligner.corners();
   if (options.pass1) aligner.edgePass(2);
   if (options.pass2) aligner.edgePass(3);

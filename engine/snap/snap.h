@@ -43,6 +43,10 @@ struct SnapOptions {
   bool corners = true;
   bool pass1 = true;
   bool pass2 = true;  // pass2 requires pass1
+  // > 0 (a level-of-detail chain): the lines of a tiles x tiles lattice (x or y a multiple of
+  // (n - 1) / tiles) are treated like the square's sides: their samples move only along them
+  // and the lattice corners never move, so tile borders are the same curves at every level.
+  int tiles = 0;
 };
 
 struct SnapStats {
