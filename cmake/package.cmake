@@ -7,7 +7,8 @@
 #
 # Targets (in this build as ALIAS, installed in namespace gim::):
 #   gim::render  the renderer (gim_vk) and what it needs: GeometryImage / RenderMesh / Scene
-#                (gim_gimage), the CPU reconstruction (gim_remesh), PNG through vk::readPng and
+#                (gim_gimage), the CPU reconstruction (gim_remesh), the LOD reference (gim_lod:
+#                selection and crack-free stream, for LOD draws), PNG through vk::readPng and
 #                vk::writePng. GLM, Vulkan and OpenImageIO only (find_package(gim COMPONENTS render)
 #                needs nothing else on the consumer's machine).
 #   gim::bake    meshes and scenes to geometry images: readers (io), repair, the baking stages,
@@ -89,10 +90,10 @@ target_link_libraries(gim_lib INTERFACE gim_engine gim_lib_bake)
 set_target_properties(gim_lib PROPERTIES EXPORT_NAME gim)
 add_library(gim::gim ALIAS gim_lib)
 
-set(_gim_render_roots gim_core gim_gimage gim_remesh)
+set(_gim_render_roots gim_core gim_gimage gim_remesh gim_lod)
 if(TARGET gim_vk)
   add_library(gim_lib_render INTERFACE)
-  target_link_libraries(gim_lib_render INTERFACE gim_vk gim_gimage gim_remesh)
+  target_link_libraries(gim_lib_render INTERFACE gim_vk gim_gimage gim_remesh gim_lod)
   set_target_properties(gim_lib_render PROPERTIES EXPORT_NAME render)
   add_library(gim::render ALIAS gim_lib_render)
   target_link_libraries(gim_lib INTERFACE gim_lib_render)

@@ -37,7 +37,7 @@ add_library(gim_vk STATIC ${gim_vk_srcs} ${gim_spv_headers})
 # installs and exports gim_vk in the gim::render set).
 target_include_directories(gim_vk PUBLIC $<BUILD_INTERFACE:${gim_root}/engine> $<BUILD_INTERFACE:${gim_root}/shaders>
                                   PRIVATE ${gim_spv_dir})
-target_link_libraries(gim_vk PUBLIC gim_gimage gim_remesh Vulkan::Vulkan PRIVATE OpenImageIO::OpenImageIO)
+target_link_libraries(gim_vk PUBLIC gim_gimage gim_remesh gim_lod Vulkan::Vulkan PRIVATE OpenImageIO::OpenImageIO)
 
 file(GLOB gim_render_bench_srcs CONFIGURE_DEPENDS ${gim_root}/bench/render/*.cpp)
 if(gim_render_bench_srcs)

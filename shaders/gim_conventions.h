@@ -116,6 +116,24 @@ GIM_FN uint deviceIdX(uint id, uint xBits) {
   return (id & ((1u << xBits) - 1u)) ^ ((deviceIdY(id, xBits) & 1u) << 7) ^ (deviceIdOctant(id, xBits) << 4);
 }
 
+// Level-of-detail atlas (the renderer's images of a chart with a LodChain, gimage/scene.h):
+// every level of the chain in one image per kind. Level 0 (n0 x n0) at (0, 0), level l >= 1
+// (n_l = ((n0 - 1) >> l) + 1 a side) at x = n0, y = n_1 + ... + n_{l-1}: the coarser levels are
+// stacked in one column beside level 0. The device ids of the LOD stream are
+// deviceVertexId(atlas x, atlas y, octant, xBits).
+GIM_FN uint lodLevelSize(uint n0, uint level) { return ((n0 - 1u) >> level) + 1u; }
+GIM_FN uint lodAtlasX(uint n0, uint level) { return level == 0u ? 0u : n0; }
+GIM_FN uint lodAtlasY(uint n0, uint level) {
+  return level == 0u ? 0u : (level - 1u) + (n0 - 1u) - ((n0 - 1u) >> (level - 1u));
+}
+// The level of atlas pixel (x, y) of a chain of `levels` levels.
+GIM_FN uint lodAtlasLevel(uint x, uint y, uint n0, uint levels) {
+  if (x < n0) return 0u;
+  uint l = 1u;
+  while (l + 1u < levels && y >= lodAtlasY(n0, l + 1u)) ++l;
+  return l;
+}
+
 #ifdef __cplusplus
 }  // namespace gim::conv
 #endif

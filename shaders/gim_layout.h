@@ -23,6 +23,20 @@
 // Set 2, one per chart or mesh: the base colour image (RGBA8 UNORM, linear, clamp to edge).
 #define GIM_SET_COLOR 2
 #define GIM_BINDING_BASE_COLOR 0
+// Set 3, one per LOD draw (a chart with a LodChain drawn with RenderOptions::lod): the buffers
+// of shaders/lod.glsl, all storage buffers. 1..3 belong to the chart, the rest to the draw.
+#define GIM_SET_LOD 3
+#define GIM_LOD_BINDING_PARAMS 0     // LodParams: camera and policy of this draw and frame
+#define GIM_LOD_BINDING_BOUNDS 1     // per level and tile (LodChain::bounds order): 2 vec4
+#define GIM_LOD_BINDING_CORNER_GROUP 2
+#define GIM_LOD_BINDING_EDGE_GROUP 3
+#define GIM_LOD_BINDING_TILE_LEVEL 4
+#define GIM_LOD_BINDING_BORDER_LEVEL 5
+#define GIM_LOD_BINDING_QUAD_INFO 6
+#define GIM_LOD_BINDING_ROW_INFO 7
+#define GIM_LOD_BINDING_STREAM 8
+#define GIM_LOD_BINDING_INDIRECT 9
+#define GIM_LOD_BINDINGS 10
 
 // Push constant `mode`.
 #define GIM_MODE_LIT 0u
@@ -31,9 +45,12 @@
 #define GIM_MODE_WIRE 3u
 // Push constant `flags`.
 #define GIM_DRAW_TEXTURED 1u        // multiply the base colour by the base colour image
+#define GIM_DRAW_LEVELS_SHIFT 8u    // bits 8..15: levels of the chart's atlas (1 without a chain)
 
 // Workgroup sizes of the stream passes: per pixel / quad (square groups), per quad row.
 #define GIM_GROUP_2D 8
 #define GIM_GROUP_ROWS 64
+// LOD passes: per tile (select, border levels), per quad row of a tile.
+#define GIM_GROUP_TILES 64
 
 #endif

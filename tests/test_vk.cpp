@@ -9,12 +9,15 @@
 // (so a regenerating run never passes as a test run); rerun without it.
 #include <doctest/doctest.h>
 
+#include <array>
 #include <bit>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <functional>
+#include <map>
 #include <optional>
+#include <set>
 #include <string>
 
 #include <glm/gtc/matrix_transform.hpp>
@@ -22,6 +25,7 @@
 #include "bake/bake.h"
 #include "core/error.h"
 #include "gim_conventions.h"
+#include "lod/lod.h"
 #include "remesh/remesh.h"
 #include "scenes/scenes.h"
 #include "vk/check.h"
@@ -295,7 +299,7 @@ Scene tentInstances() {
   Material blue{"blue"};
   blue.baseColorFactor = glm::vec4(0.6f, 0.7f, 0.9f, 1.0f);
   scene.materials.push_back(blue);
-  scene.charts.push_back(Chart{tentImage(), 0, 0, {}});
+  scene.charts.push_back(Chart{tentImage(), 0, 0, {}, {}});
   scene.meshes.push_back(SceneMesh{"tent", {0}});
   Node root;
   root.name = "root";
@@ -971,4 +975,261 @@ TEST_CASE("checkGolden: passes, fails with .actual and .diff beside the golden, 
     CHECK(vk::readPng(golden).rgba == image.rgba);
     CHECK(vk::checkGolden(golden, image).passed);
   }
+}
+
+// ---- Level of detail (engine/lod, shaders/lod_*.comp) ---------------------------------------
+
+namespace {
+
+// The octahedral sphere: pixel (x, y) of an n x n image at (u, v) in [-1, 1]^2, the lower
+// half folded out to the corners; the image border is glued to itself (each side's halves
+// mirror each other, the four corners are the south pole), a closed surface. Positions are
+// computed so that glued samples are bit-identical (no -0.0 against +0.0).
+glm::vec3 octahedral(int x, int y, int n) {
+  const float u = float(2 * x - (n - 1)) / float(n - 1), v = float(2 * y - (n - 1)) / float(n - 1);
+  glm::vec3 p(u, v, 1.0f - std::abs(u) - std::abs(v));
+  if (p.z < 0.0f) p = glm::vec3((1.0f - std::abs(v)) * glm::sign(u) + 0.0f, (1.0f - std::abs(u)) * glm::sign(v) + 0.0f, p.z);
+  return glm::normalize(p) + glm::vec3(0.0f);
+}
+
+// Level l (n0 - 1) / 2^l + 1 samples a side of the octahedral sphere, every 2^l-th sample of
+// level 0, diagonals along the folds.
+GeometryImage sphereLevel(int n0, int level) {
+  const int n = (n0 - 1) / (1 << level) + 1, step = 1 << level, half = (n - 1) / 2;
+  return facetedImage(
+      n, [&](int x, int y) { return octahedral(x * step, y * step, n0); },
+      [&](int x, int y) { return (x < half) == (y < half); });
+}
+
+// A synthetic chain (until bake makes real ones): levels 1.. by subsampling, tiles 8, bounds the
+// box of each level's samples in the tile and an error growing with the level (0 at level 0).
+Chart sphereChart(int n0, int levels) {
+  Chart chart;
+  chart.image = sphereLevel(n0, 0);
+  chart.lod.tiles = kLodTiles;
+  for (int l = 1; l < levels; ++l) chart.lod.levels.push_back(sphereLevel(n0, l));
+  const int T = chart.lod.tiles;
+  for (int l = 0; l < levels; ++l) {
+    const GeometryImage& img = lodLevel(chart.image, chart.lod, size_t(l));
+    const int q = (img.n - 1) / T;
+    for (int j = 0; j < T; ++j)
+      for (int i = 0; i < T; ++i) {
+        glm::vec3 lo(INFINITY), hi(-INFINITY);
+        for (int y = j * q; y <= (j + 1) * q; ++y)
+          for (int x = i * q; x <= (i + 1) * q; ++x) {
+            lo = glm::min(lo, img.position[size_t(y) * size_t(img.n) + size_t(x)]);
+            hi = glm::max(hi, img.position[size_t(y) * size_t(img.n) + size_t(x)]);
+          }
+        LodTile t;
+        t.center = 0.5f * (lo + hi);
+        t.radius = 0.5f * glm::length(hi - lo);
+        t.error = 0.01f * float((1 << l) - 1);
+        t.normalErrorDeg = 2.0f * float(l);
+        chart.lod.bounds.push_back(t);
+      }
+  }
+  REQUIRE(lodProblem(chart.image, chart.lod) == "");
+  return chart;
+}
+
+// Open and non-manifold edges of a triangle stream welded by bit-identical position, degenerate
+// triangles (two equal welded corners) dropped; and whether every edge is used once each way.
+struct EdgeCheck {
+  size_t triangles = 0, open = 0, nonManifold = 0, misoriented = 0;
+};
+EdgeCheck weldedEdges(const RenderMesh& mesh) {
+  std::map<std::array<uint32_t, 3>, uint32_t> ids;
+  std::vector<uint32_t> vertex;
+  for (const glm::vec3& p : mesh.positions)
+    vertex.push_back(ids.emplace(std::bit_cast<std::array<uint32_t, 3>>(p), uint32_t(ids.size())).first->second);
+  std::map<std::pair<uint32_t, uint32_t>, int> directed;
+  EdgeCheck out;
+  for (size_t t = 0; t + 2 < mesh.indices.size(); t += 3) {
+    const uint32_t v[3] = {vertex[mesh.indices[t]], vertex[mesh.indices[t + 1]], vertex[mesh.indices[t + 2]]};
+    if (v[0] == v[1] || v[1] == v[2] || v[0] == v[2]) continue;
+    ++out.triangles;
+    for (int k = 0; k < 3; ++k) ++directed[{v[k], v[(k + 1) % 3]}];
+  }
+  std::map<std::pair<uint32_t, uint32_t>, int> undirected;
+  for (const auto& [e, count] : directed) {
+    undirected[{std::min(e.first, e.second), std::max(e.first, e.second)}] += count;
+    if (count > 1) ++out.misoriented;
+  }
+  for (const auto& [e, count] : undirected) {
+    if (count == 1) ++out.open;
+    if (count > 2) ++out.nonManifold;
+  }
+  return out;
+}
+
+std::set<uint8_t> distinct(const std::vector<uint8_t>& levels) { return {levels.begin(), levels.end()}; }
+
+vk::RenderOptions lodOptions(float pixelError) {
+  vk::RenderOptions options = small(vk::Shading::Lit);
+  options.lod.enabled = true;
+  options.lod.pixelError = pixelError;
+  return options;
+}
+
+// A camera at `eye` looking at the origin.
+vk::Camera lookFrom(const glm::vec3& eye) {
+  vk::Camera camera;
+  camera.eye = eye;
+  camera.target = glm::vec3(0.0f);
+  camera.up = glm::vec3(0.0f, 0.0f, 1.0f);
+  camera.zNear = 0.01f;
+  return camera;
+}
+
+}  // namespace
+
+TEST_CASE("LOD: the synthetic sphere chain is closed at every level") {
+  const Chart chart = sphereChart(33, 3);
+  const LodTopology topology = lodTopology(chart.image, chart.lod);
+  for (uint8_t l = 0; l < 3; ++l) {
+    CAPTURE(int(l));
+    const std::vector<uint8_t> levels(64, l);
+    const EdgeCheck e = weldedEdges(lodMesh(chart.image, chart.lod, lodStream(chart.image, chart.lod, topology, levels)));
+    CHECK(e.triangles > 0);
+    CHECK(e.open == 0);
+    CHECK(e.nonManifold == 0);
+    CHECK(e.misoriented == 0);
+  }
+}
+
+TEST_CASE("LOD: GPU stream equals lodStream() for given mixed levels") {
+  const Chart chart = sphereChart(33, 3);
+  const LodTopology topology = lodTopology(chart.image, chart.lod);
+  const vk::ChartHandle handle = gpu().uploadChart(chart.image, nullptr, &chart.lod);
+  CHECK(gpu().lodLevelCount(handle) == 3);
+  std::vector<std::vector<uint8_t>> patterns;
+  std::vector<uint8_t> levels(64);
+  for (int t = 0; t < 64; ++t) levels[size_t(t)] = uint8_t((t % 8 + 2 * (t / 8)) % 3);
+  patterns.push_back(levels);
+  uint32_t state = 12345u;
+  for (uint8_t& l : levels) l = uint8_t((state = state * 1664525u + 1013904223u) >> 30) % 3;
+  patterns.push_back(levels);
+  for (int t = 0; t < 64; ++t) levels[size_t(t)] = (t % 8 == 0 || t / 8 == 7) ? 2 : 0;  // coarse border column and row
+  patterns.push_back(levels);
+  for (const std::vector<uint8_t>& pattern : patterns) {
+    vk::Draw draw{handle, glm::mat4(1.0f), glm::vec4(1.0f), pattern};
+    std::vector<uint8_t> used;
+    const std::vector<LodCorner> got = gpu().lodStream(draw, lookFrom({0, -3, 1}), lodOptions(1.0f), &used);
+    const std::vector<LodCorner> want = lodStream(chart.image, chart.lod, topology, pattern);
+    CHECK(used == pattern);
+    REQUIRE(got.size() == want.size());
+    CHECK(got == want);
+    const EdgeCheck e = weldedEdges(lodMesh(chart.image, chart.lod, got));
+    CHECK(e.open == 0);
+    CHECK(e.nonManifold == 0);
+    CHECK(e.misoriented == 0);
+  }
+  // Refused: levels of another size or beyond the chain.
+  vk::Draw bad{handle, glm::mat4(1.0f), glm::vec4(1.0f), std::vector<uint8_t>(63, 0)};
+  CHECK_THROWS_AS(gpu().lodStream(bad, lookFrom({0, -3, 1}), lodOptions(1.0f)), Error);
+  bad.lodLevels.assign(64, 3);
+  CHECK_THROWS_AS(gpu().render({&bad, 1}, lookFrom({0, -3, 1}), lodOptions(1.0f)), Error);
+  gpu().release(handle);
+  CHECK(gpu().validationMessages() == 0);
+}
+
+TEST_CASE("LOD: the GPU's selection is selectLodLevels(), its stream lodStream(), crack-free, for mixed-level cameras") {
+  const Chart chart = sphereChart(33, 3);
+  const LodTopology topology = lodTopology(chart.image, chart.lod);
+  const vk::ChartHandle handle = gpu().uploadChart(chart.image, nullptr, &chart.lod);
+  const glm::mat4 model = glm::translate(glm::mat4(1.0f), glm::vec3(0.25f, -0.5f, 0.125f)) *
+                          glm::rotate(glm::mat4(1.0f), 0.7f, glm::vec3(0.3f, 0.4f, 0.9f)) *
+                          glm::scale(glm::mat4(1.0f), glm::vec3(1.5f, 1.25f, 1.0f));
+  struct View {
+    const char* name;
+    glm::mat4 model;
+    glm::vec3 eye;
+    float pixelError;
+  } views[] = {{"oblique", glm::mat4(1.0f), {6.0f, 0.4f, 0.15f}, 1.0f},
+               {"inside near a side", glm::mat4(1.0f), {0.0f, -0.85f, 0.1f}, 4.0f},
+               {"transformed", model, {2.5f, -2.0f, 1.0f}, 2.5f}};
+  for (const View& v : views) {
+    CAPTURE(v.name);
+    const vk::Draw draw{handle, v.model, glm::vec4(1.0f), {}};
+    const vk::Camera camera = lookFrom(v.eye);
+    const vk::RenderOptions options = lodOptions(v.pixelError);
+    std::vector<uint8_t> used;
+    const std::vector<LodCorner> got = gpu().lodStream(draw, camera, options, &used);
+    const std::vector<uint8_t> cpu = selectLodLevels(chart.lod, vk::lodView(camera, options, v.model));
+    CHECK(used == cpu);
+    CHECK(distinct(used).size() >= 2);
+    const std::vector<LodCorner> want = lodStream(chart.image, chart.lod, topology, used);
+    REQUIRE(got.size() == want.size());
+    CHECK(got == want);
+    const EdgeCheck e = weldedEdges(lodMesh(chart.image, chart.lod, got));
+    CHECK(e.triangles > 0);
+    CHECK(e.open == 0);
+    CHECK(e.nonManifold == 0);
+    CHECK(e.misoriented == 0);
+  }
+  gpu().release(handle);
+  CHECK(gpu().validationMessages() == 0);
+}
+
+TEST_CASE("LOD: instances select on their own; frame statistics count what was drawn") {
+  const Chart chart = sphereChart(33, 3);
+  const LodTopology topology = lodTopology(chart.image, chart.lod);
+  const vk::ChartHandle handle = gpu().uploadChart(chart.image, nullptr, &chart.lod);
+  const vk::Camera camera = lookFrom({0.0f, -4.0f, 0.5f});
+  const vk::RenderOptions options = lodOptions(0.5f);
+  const std::vector<vk::Draw> draws = {
+      {handle, glm::translate(glm::mat4(1.0f), glm::vec3(-1.2f, -2.0f, 0.0f)), glm::vec4(1.0f), {}},
+      {handle, glm::translate(glm::mat4(1.0f), glm::vec3(1.2f, 6.0f, 0.0f)), glm::vec4(1.0f), {}}};
+  uint64_t expected = 0;
+  std::vector<uint32_t> perLevel(3, 0);
+  std::vector<std::vector<uint8_t>> selections;
+  for (const vk::Draw& d : draws) {
+    selections.push_back(selectLodLevels(chart.lod, vk::lodView(camera, options, d.model)));
+    expected += lodStream(chart.image, chart.lod, topology, selections.back()).size() / 3;
+    for (uint8_t l : selections.back()) ++perLevel[l];
+  }
+  CHECK(selections[0] != selections[1]);  // the far instance is coarser
+  const vk::Image image = gpu().render(draws, camera, options);
+  CHECK(drawnPixels(image) > 100);
+  vk::FrameStats stats = gpu().lastFrameStats();
+  CHECK(stats.lodDraws == 2);
+  CHECK(stats.triangles == expected);
+  CHECK(stats.tilesPerLevel == perLevel);
+  CHECK(stats.wallMs > 0.0);
+  CHECK(stats.selectGpuMs >= 0.0);
+  // The same frame again reuses the slots and draws the same.
+  CHECK(gpu().render(draws, camera, options).rgba == image.rgba);
+  // Without LOD the full chart: 2 x level 0.
+  vk::RenderOptions full = options;
+  full.lod.enabled = false;
+  gpu().render(draws, camera, full);
+  stats = gpu().lastFrameStats();
+  CHECK(stats.lodDraws == 0);
+  CHECK(stats.triangles == 2 * remesh(chart.image).mesh.indices.size() / 3);
+  gpu().release(handle);
+  CHECK(gpu().validationMessages() == 0);
+}
+
+TEST_CASE("LOD: a LOD render looks like the full render") {
+  const Chart chart = sphereChart(65, 4);
+  const vk::ChartHandle handle = gpu().uploadChart(chart.image, nullptr, &chart.lod);
+  const vk::Camera camera = lookFrom({0.0f, -3.5f, 1.5f});
+  const vk::Draw draw{handle, glm::mat4(1.0f), vk::kDefaultBaseColor, {}};
+  vk::RenderOptions options = lodOptions(1.0f);
+  const vk::Image lod = gpu().render({&draw, 1}, camera, options);
+  const vk::FrameStats stats = gpu().lastFrameStats();
+  options.lod.enabled = false;
+  const vk::Image full = gpu().render({&draw, 1}, camera, options);
+  const vk::FrameStats fullStats = gpu().lastFrameStats();
+  CHECK(stats.triangles < fullStats.triangles);
+  CHECK(vk::compareImages(lod, full).psnr >= 25.0);
+  // The full draw of a chart uploaded with a chain is the chart without one.
+  CHECK(full.rgba == gpu().render({&draw, 1}, camera, options).rgba);
+  const vk::ChartHandle plain = gpu().uploadChart(chart.image);
+  const vk::Draw plainDraw{plain, glm::mat4(1.0f), vk::kDefaultBaseColor, {}};
+  CHECK(vk::compareImages(gpu().render({&plainDraw, 1}, camera, options), full).psnr >= 60.0);
+  CHECK_THROWS_AS(gpu().lodStream(plainDraw, camera, options), Error);
+  gpu().release(plain);
+  gpu().release(handle);
+  CHECK(gpu().validationMessages() == 0);
 }

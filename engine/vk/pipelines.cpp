@@ -69,14 +69,20 @@ void createLayouts(Pipelines& p, const Device& device) {
                                            VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, nullptr};
   p.colorLayout = createSetLayout(device, &color, 1);
 
-  VkDescriptorSetLayout sets[3]{};
+  VkDescriptorSetLayoutBinding lod[GIM_LOD_BINDINGS]{};
+  for (uint32_t i = 0; i < GIM_LOD_BINDINGS; ++i)
+    lod[i] = {i, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr};
+  p.lodLayout = createSetLayout(device, lod, GIM_LOD_BINDINGS);
+
+  VkDescriptorSetLayout sets[4]{};
   sets[GIM_SET_FRAME] = p.frameLayout;
   sets[GIM_SET_CHART] = p.chartLayout;
   sets[GIM_SET_COLOR] = p.colorLayout;
+  sets[GIM_SET_LOD] = p.lodLayout;
   const VkPushConstantRange range{kAllStages, 0, sizeof(Push)};
   VkPipelineLayoutCreateInfo info{};
   info.sType = VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO;
-  info.setLayoutCount = 3;
+  info.setLayoutCount = 4;
   info.pSetLayouts = sets;
   info.pushConstantRangeCount = 1;
   info.pPushConstantRanges = &range;
@@ -242,6 +248,12 @@ void createPipelines(Pipelines& p, const Device& device) {
   p.streamRows = createCompute(p, device, Shader::StreamRows);
   p.streamTotal = createCompute(p, device, Shader::StreamTotal);
   p.streamEmit = createCompute(p, device, Shader::StreamEmit);
+  p.lodSelect = createCompute(p, device, Shader::LodSelect);
+  p.lodBorder = createCompute(p, device, Shader::LodBorder);
+  p.lodCount = createCompute(p, device, Shader::LodCount);
+  p.lodRows = createCompute(p, device, Shader::LodRows);
+  p.lodTotal = createCompute(p, device, Shader::LodTotal);
+  p.lodEmit = createCompute(p, device, Shader::LodEmit);
   p.imageFill = createGraphics(p, device, Shader::ImageVert, false, false);
   p.meshFill = createGraphics(p, device, Shader::MeshVert, true, false);
   if (device.fillModeNonSolid) {

@@ -49,10 +49,11 @@ struct Pipelines {
   VkSampler meshSampler(const TextureSampling& s) const {
     return mesh[size_t(s.wrapU)][size_t(s.wrapV)][s.nearest ? 1 : 0];
   }
-  OwnedSetLayout frameLayout, chartLayout, colorLayout;
+  OwnedSetLayout frameLayout, chartLayout, colorLayout, lodLayout;
   OwnedPipelineLayout layout;
   OwnedRenderPass renderPass;
   OwnedPipeline streamCount, streamRows, streamTotal, streamEmit;
+  OwnedPipeline lodSelect, lodBorder, lodCount, lodRows, lodTotal, lodEmit;  // shaders/lod.glsl
   OwnedPipeline imageFill, imageWire, meshFill, meshWire;  // wire: null without fillModeNonSolid
 };
 

@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <deque>
 #include <map>
 #include <optional>
 
@@ -13,6 +14,7 @@
 #include "gim_layout.h"
 #include "vk/check.h"
 #include "vk/device.h"
+#include "vk/lod_draw.h"
 #include "vk/pipelines.h"
 #include "vk/resources.h"
 #include "vk/uploads.h"
@@ -30,11 +32,14 @@ struct Target {
   uint32_t width = 0, height = 0;
 };
 
-// A draw with its resources found and its push constants filled.
+// A draw with its resources found and its push constants filled; `lod` set (by prepareLod) when
+// it goes through the LOD passes.
 struct Resolved {
   const GpuChart* chart = nullptr;
   const GpuMesh* mesh = nullptr;
   Push push;
+  uint32_t chartId = 0;
+  GpuLodDraw* lod = nullptr;
 };
 
 // Optional per-frame queries: timestamps 2i, 2i + 1 around the draws, statistics query i.
@@ -49,6 +54,8 @@ void checkOptions(const RenderOptions& options) {
                                                 std::to_string(options.height) + " out of range (1..16384)");
   if (!std::isfinite(options.background.x) || !std::isfinite(options.background.y) || !std::isfinite(options.background.z))
     throw Error(ErrorKind::InvalidArgument, "render background colour is not finite");
+  if (!(options.lod.pixelError > 0.0f) || !std::isfinite(options.lod.pixelError))
+    throw Error(ErrorKind::InvalidArgument, "LOD pixel error must be a positive finite number");
 }
 
 void checkCamera(const Camera& camera) {
@@ -94,8 +101,8 @@ Push drawPush(const glm::mat4& model, const glm::vec4& factor, const std::string
 Resolved resolveChart(const GpuChart& chart, const glm::mat4& model, const glm::vec4& factor, const std::string& what) {
   Resolved r{&chart, nullptr, drawPush(model, factor, what)};
   r.push.n = chart.n;
-  r.push.idXBits = idXBits(chart.n);
-  r.push.flags = chart.textured ? GIM_DRAW_TEXTURED : 0u;
+  r.push.idXBits = chart.xBits;
+  r.push.flags = (chart.textured ? GIM_DRAW_TEXTURED : 0u) | (chart.levels << GIM_DRAW_LEVELS_SHIFT);
   return r;
 }
 
@@ -120,6 +127,9 @@ struct Renderer::Impl {
   std::map<uint32_t, GpuChart> charts;
   std::map<uint32_t, GpuMesh> meshes;
   uint32_t nextId = 1;
+  std::deque<GpuLodDraw> lodDraws;  // slot k: the k-th LOD draw of a frame (a deque: slots stay put as it grows)
+  OwnedQueryPool frameQueries;       // timestamps: 0, 1 around the LOD passes, 2, 3 around the draws
+  FrameStats stats;
 
   explicit Impl(const RendererOptions& options);
   ~Impl() {
@@ -134,6 +144,10 @@ struct Renderer::Impl {
   const Target& ensureTarget(uint32_t width, uint32_t height);
   void writeFrame(const Camera& camera, const Target& target);
   std::vector<Resolved> resolve(std::span<const Draw> draws) const;
+  // Gives every chart draw with a chain a LOD slot and writes its inputs (when options.lod.enabled).
+  void prepareLod(std::vector<Resolved>& resolved, std::span<const Draw> draws, const Camera& camera,
+                  const RenderOptions& options);
+  void recordLod(VkCommandBuffer cmd, std::span<const Resolved> draws) const;
   void recordFrame(VkCommandBuffer cmd, const Target& target, std::span<const Resolved> draws,
                    const RenderOptions& options, const FrameQueries& queries = {});
   Image render(std::span<const Resolved> draws, const Camera& camera, const RenderOptions& options);
@@ -162,6 +176,8 @@ Renderer::Impl::Impl(const RendererOptions& options) {
   alloc.descriptorSetCount = 1;
   alloc.pSetLayouts = &layout;
   VK_CHECK(vkAllocateDescriptorSets(device.device, &alloc, &frameSet));
+  if (device.timestampValidBits != 0 && device.properties.limits.timestampComputeAndGraphics == VK_TRUE)
+    frameQueries = createQueries(VK_QUERY_TYPE_TIMESTAMP, 4);
   const VkDescriptorBufferInfo buffer{frameUniform.buffer, 0, sizeof(FrameUniform)};
   VkWriteDescriptorSet write{};
   write.sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET;
@@ -242,12 +258,44 @@ std::vector<Resolved> Renderer::Impl::resolve(std::span<const Draw> draws) const
   for (size_t i = 0; i < draws.size(); ++i) {
     const Draw& d = draws[i];
     const std::string what = "draw " + std::to_string(i);
-    if (const ChartHandle* h = std::get_if<ChartHandle>(&d.what))
+    if (const ChartHandle* h = std::get_if<ChartHandle>(&d.what)) {
       out.push_back(resolveChart(chart(*h, what), d.model, d.baseColorFactor, what));
-    else
+      out.back().chartId = h->id;
+    } else
       out.push_back(resolveMesh(mesh(std::get<MeshHandle>(d.what), what), d.model, d.baseColorFactor, what));
   }
   return out;
+}
+
+void Renderer::Impl::prepareLod(std::vector<Resolved>& resolved, std::span<const Draw> draws, const Camera& camera,
+                                const RenderOptions& options) {
+  if (!options.lod.enabled) return;
+  size_t slot = 0;
+  for (size_t i = 0; i < resolved.size(); ++i) {
+    Resolved& r = resolved[i];
+    if (!r.chart || r.chart->levels < 2) continue;
+    const std::vector<uint8_t>& given = draws[i].lodLevels;
+    if (!given.empty()) {
+      const std::string what = "draw " + std::to_string(i) + ": LOD levels";
+      if (given.size() != size_t(r.chart->tiles) * r.chart->tiles)
+        throw Error(ErrorKind::InvalidArgument, what + ": " + std::to_string(given.size()) + " for " +
+                                                    std::to_string(r.chart->tiles * r.chart->tiles) + " tiles");
+      for (size_t t = 0; t < given.size(); ++t)
+        if (given[t] >= r.chart->levels)
+          throw Error(ErrorKind::InvalidArgument, what + ": tile " + std::to_string(t) + " at level " + std::to_string(given[t]) +
+                                                      " of a chain of " + std::to_string(r.chart->levels));
+    }
+    if (slot == lodDraws.size()) lodDraws.emplace_back();
+    GpuLodDraw& d = lodDraws[slot++];
+    if (d.chart != r.chartId) d = createLodDraw(context(), *r.chart, r.chartId);
+    writeLodParams(d, *r.chart, lodView(camera, options, draws[i].model), given);
+    r.lod = &d;
+  }
+}
+
+void Renderer::Impl::recordLod(VkCommandBuffer cmd, std::span<const Resolved> draws) const {
+  for (const Resolved& d : draws)
+    if (d.lod) recordLodPasses(context(), cmd, *d.chart, *d.lod, d.push);
 }
 
 void Renderer::Impl::recordFrame(VkCommandBuffer cmd, const Target& t, std::span<const Resolved> draws,
@@ -287,8 +335,9 @@ void Renderer::Impl::recordFrame(VkCommandBuffer cmd, const Target& t, std::span
         const VkDescriptorSet sets[2] = {d.chart->chartSet, d.chart->colorSet};
         static_assert(GIM_SET_COLOR == GIM_SET_CHART + 1, "chart and colour sets are bound together");
         vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout, GIM_SET_CHART, 2, sets, 0, nullptr);
-        vkCmdBindIndexBuffer(cmd, d.chart->stream.buffer, 0, VK_INDEX_TYPE_UINT32);
-        vkCmdDrawIndexedIndirect(cmd, d.chart->indirect.buffer, 0, 1, sizeof(VkDrawIndexedIndirectCommand));
+        vkCmdBindIndexBuffer(cmd, d.lod ? d.lod->stream.buffer : d.chart->stream.buffer, 0, VK_INDEX_TYPE_UINT32);
+        vkCmdDrawIndexedIndirect(cmd, d.lod ? d.lod->indirect.buffer : d.chart->indirect.buffer, 0, 1,
+                                 sizeof(VkDrawIndexedIndirectCommand));
       } else {
         vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout, GIM_SET_COLOR, 1, &d.mesh->colorSet, 0, nullptr);
         const VkBuffer buffers[3] = {d.mesh->positions.buffer, d.mesh->normals.buffer, d.mesh->texcoords.buffer};
@@ -306,11 +355,18 @@ void Renderer::Impl::recordFrame(VkCommandBuffer cmd, const Target& t, std::span
 }
 
 Image Renderer::Impl::render(std::span<const Resolved> draws, const Camera& camera, const RenderOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
   const Target& t = ensureTarget(uint32_t(options.width), uint32_t(options.height));
   writeFrame(camera, t);
   beginCommands(commands, device.device);
   VkCommandBuffer cmd = commands.cmd;
-  recordFrame(cmd, t, draws, options);
+  if (frameQueries) {
+    vkCmdResetQueryPool(cmd, frameQueries, 0, 2);
+    vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, frameQueries, 0);
+  }
+  recordLod(cmd, draws);
+  if (frameQueries) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, frameQueries, 1);
+  recordFrame(cmd, t, draws, options, FrameQueries{frameQueries, VK_NULL_HANDLE, 1});
   VkBufferImageCopy region{};
   region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
   region.imageExtent = {t.width, t.height, 1};
@@ -323,6 +379,26 @@ Image Renderer::Impl::render(std::span<const Resolved> draws, const Camera& came
   image.height = int(t.height);
   image.rgba.resize(size_t(t.width) * t.height * 4);
   std::memcpy(image.rgba.data(), t.readback.data, image.rgba.size());
+  FrameStats s;
+  for (const Resolved& d : draws) {
+    if (d.mesh) {
+      s.triangles += d.mesh->indexCount / 3;
+    } else if (!d.lod) {
+      s.triangles += d.chart->triangles;
+    } else {
+      s.triangles += readLodIndexCount(*d.lod, *d.chart) / 3;
+      ++s.lodDraws;
+      if (s.tilesPerLevel.size() < d.chart->levels) s.tilesPerLevel.resize(d.chart->levels, 0);
+      for (uint8_t level : readTileLevels(*d.lod, *d.chart)) ++s.tilesPerLevel[level];
+    }
+  }
+  if (frameQueries) {
+    const std::vector<double> ms = intervalsMs(frameQueries, 2);
+    s.selectGpuMs = ms[0];
+    s.drawGpuMs = ms[1];
+  }
+  s.wallMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  stats = std::move(s);
   return image;
 }
 
@@ -357,9 +433,20 @@ Renderer::~Renderer() = default;
 std::string Renderer::deviceName() const { return impl_->device.properties.deviceName; }
 uint32_t Renderer::validationMessages() const { return impl_->device.log->count.load(); }
 
-ChartHandle Renderer::uploadChart(const GeometryImage& image, const Rgba8Image* baseColor) {
+LodView lodView(const Camera& camera, const RenderOptions& options, const glm::mat4& model) {
+  LodView view;
+  view.model = model;
+  view.eye = camera.eye;
+  view.projScale = 1.0f / std::tan(glm::radians(camera.fovYDeg) * 0.5f);
+  view.viewportHeight = float(options.height);
+  view.zNear = camera.zNear;
+  view.pixelError = options.lod.pixelError;
+  return view;
+}
+
+ChartHandle Renderer::uploadChart(const GeometryImage& image, const Rgba8Image* baseColor, const LodChain* lod) {
   Impl& r = *impl_;
-  GpuChart chart = vk::uploadChart(r.context(), image, baseColor);
+  GpuChart chart = vk::uploadChart(r.context(), image, baseColor, lod);
   const uint32_t id = r.nextId++;
   r.charts.emplace(id, std::move(chart));
   return ChartHandle{id};
@@ -375,6 +462,8 @@ MeshHandle Renderer::uploadMesh(const RenderMesh& mesh, const Rgba8Image* textur
 
 void Renderer::release(ChartHandle chart) {
   (void)impl_->chart(chart, "release");
+  for (GpuLodDraw& d : impl_->lodDraws)
+    if (d.chart == chart.id) d = GpuLodDraw{};
   impl_->charts.erase(chart.id);
 }
 
@@ -390,8 +479,33 @@ Image Renderer::render(std::span<const Draw> draws, const Camera& camera, const 
   checkOptions(options);
   checkCamera(camera);
   impl_->checkWire(options);
-  const std::vector<Resolved> resolved = impl_->resolve(draws);
+  std::vector<Resolved> resolved = impl_->resolve(draws);
+  impl_->prepareLod(resolved, draws, camera, options);
   return impl_->render(resolved, camera, options);
+}
+
+FrameStats Renderer::lastFrameStats() const { return impl_->stats; }
+
+uint32_t Renderer::lodLevelCount(ChartHandle chart) const { return impl_->chart(chart, "lodLevelCount").levels; }
+
+std::vector<LodCorner> Renderer::lodStream(const Draw& draw, const Camera& camera, const RenderOptions& options,
+                                           std::vector<uint8_t>* tileLevels) {
+  checkOptions(options);
+  checkCamera(camera);
+  Impl& r = *impl_;
+  const ChartHandle* handle = std::get_if<ChartHandle>(&draw.what);
+  if (!handle) throw Error(ErrorKind::InvalidArgument, "lodStream: the draw is a mesh, not a chart");
+  std::vector<Resolved> resolved = r.resolve({&draw, 1});
+  if (resolved[0].chart->levels < 2)
+    throw Error(ErrorKind::InvalidArgument, "lodStream: chart " + std::to_string(handle->id) + " has no LOD chain");
+  RenderOptions lodOptions = options;
+  lodOptions.lod.enabled = true;
+  r.prepareLod(resolved, {&draw, 1}, camera, lodOptions);
+  beginCommands(r.commands, r.device.device);
+  r.recordLod(r.commands.cmd, resolved);
+  submitAndWait(r.commands, r.device);
+  if (tileLevels) *tileLevels = readTileLevels(*resolved[0].lod, *resolved[0].chart);
+  return readLodStream(r.context(), *resolved[0].lod, *resolved[0].chart);
 }
 
 Image Renderer::renderGeometryImage(const GeometryImage& image, const Camera& camera, const RenderOptions& options) {
@@ -420,14 +534,14 @@ Image Renderer::renderMesh(const RenderMesh& mesh, const Rgba8Image* texture, co
 std::vector<uint32_t> Renderer::triangleStream(const GeometryImage& image) {
   const GpuChart chart = vk::uploadChart(impl_->context(), image, nullptr);
   std::vector<uint32_t> stream = readStream(impl_->context(), chart);
-  for (uint32_t& id : stream) id = fromDeviceId(id, chart.n);
+  for (uint32_t& id : stream) id = fromDeviceId(id, chart.n, chart.xBits);
   return stream;
 }
 
 std::vector<uint32_t> Renderer::triangleStream(ChartHandle handle) {
   const GpuChart& chart = impl_->chart(handle, "triangleStream");
   std::vector<uint32_t> stream = readStream(impl_->context(), chart);
-  for (uint32_t& id : stream) id = fromDeviceId(id, chart.n);
+  for (uint32_t& id : stream) id = fromDeviceId(id, chart.n, chart.xBits);
   return stream;
 }
 
@@ -448,7 +562,7 @@ Renderer::DrawTimes Renderer::drawTimes(const GeometryImage& image, const Render
   const GpuMesh gpuMesh = vk::uploadMesh(r.context(), mesh, nullptr, {});
   DrawTimes times;
   const OwnedQueryPool streamQueries = r.createQueries(VK_QUERY_TYPE_TIMESTAMP, 2);
-  const GpuChart chart = vk::uploadChart(r.context(), image, nullptr, streamQueries);
+  const GpuChart chart = vk::uploadChart(r.context(), image, nullptr, nullptr, streamQueries);
   times.streamGpuMs = r.intervalsMs(streamQueries, 1)[0];
   const Resolved draws[2] = {resolveChart(chart, glm::mat4(1.0f), kDefaultBaseColor, "image"),
                              resolveMesh(gpuMesh, glm::mat4(1.0f), kDefaultBaseColor, "mesh")};

@@ -28,6 +28,16 @@
 // (x, y) / (n - 1); a mesh texture is read at RenderMesh::texcoords (0 and 1 at the image's
 // edges). Both: row 0 at v = 0, linear filter, clamp to edge, bytes taken as UNORM.
 //
+// Level of detail (docs/lod.md, engine/lod/lod.h): a chart uploaded with a LodChain has all its
+// levels on the device (one atlas per image kind, gim_conventions.h lodAtlasX/Y) with its tile
+// bounds and lodTopology(). Drawn with RenderOptions::lod.enabled, each such draw gets, every
+// frame and on the GPU, one level per tile (selectLodLevels' policy in shaders/lod_select.comp,
+// or the levels the draw gives) and its crack-free triangle stream (lodStream's, bit for bit:
+// same corners, same order), built by compute passes before the render pass (shaders/lod.glsl)
+// into buffers of the draw's own (each instance selects for its own model matrix; the buffers
+// are kept and reused while the draw list keeps its shape), then one indexed indirect draw.
+// Nothing is selected on the CPU. Charts without a chain are drawn in full.
+//
 // Output: RGBA8 UNORM, no sRGB encoding (bytes = round(255 * shader colour)), rows top to
 // bottom, cleared to an opaque background, depth D32. All failures throw gim::Error(Vulkan)
 // (no driver or device, failed calls), gim::Error(InvalidArgument) (bad input sizes, unknown
@@ -44,6 +54,7 @@
 
 #include "gimage/gimage.h"
 #include "gimage/scene.h"
+#include "lod/lod.h"
 
 namespace gim::vk {
 
@@ -79,12 +90,24 @@ std::string cameraProblem(const Camera& camera);
 
 enum class Shading { Lit, Normals, Flat };
 
+// Level of detail of the charts that have a chain.
+struct LodOptions {
+  bool enabled = false;
+  float pixelError = 1.0f;  // the selection's threshold in pixels (finite, > 0)
+};
+
 struct RenderOptions {
   int width = 512, height = 512;
   Shading shading = Shading::Lit;
   bool wireframe = false;  // edges drawn over the surface (needs fillModeNonSolid)
   glm::vec3 background{1.0f, 1.0f, 1.0f};
+  LodOptions lod;
 };
+
+// The selection inputs of a draw with `model` (lod.h LodView), as the GPU takes them: the
+// camera's eye and zNear, projScale = 1 / tan(fovY / 2), viewportHeight = options.height,
+// options.lod.pixelError. selectLodLevels(chain, lodView(...)) is the GPU's selection.
+LodView lodView(const Camera& camera, const RenderOptions& options, const glm::mat4& model);
 
 struct Image {
   int width = 0, height = 0;
@@ -112,9 +135,27 @@ inline constexpr glm::vec4 kDefaultBaseColor{0.80f, 0.78f, 0.74f, 1.0f};
 
 // One draw of a frame: an uploaded chart (image-driven) or mesh (conventional).
 struct Draw {
+  Draw() = default;
+  Draw(std::variant<ChartHandle, MeshHandle> what_, const glm::mat4& model_ = glm::mat4(1.0f),
+       const glm::vec4& baseColorFactor_ = glm::vec4(1.0f), std::vector<uint8_t> lodLevels_ = {})
+      : what(what_), model(model_), baseColorFactor(baseColorFactor_), lodLevels(std::move(lodLevels_)) {}
   std::variant<ChartHandle, MeshHandle> what;
   glm::mat4 model{1.0f};             // finite, affine (last row 0 0 0 1), invertible
   glm::vec4 baseColorFactor{1.0f};   // rgb multiplies the base colour image; alpha unused
+  // With RenderOptions::lod.enabled, a chart with a chain: the level of every tile (tiles^2,
+  // row-major, each < its level count) instead of the GPU's selection; empty: the GPU selects.
+  std::vector<uint8_t> lodLevels;
+};
+
+// What the last render() drew. GPU times come from timestamps (0 where the device has none);
+// a CPU device such as lavapipe may rasterize after the second timestamp, so compare wallMs.
+struct FrameStats {
+  uint64_t triangles = 0;               // drawn (the fills; LOD draws: their indirect commands read back)
+  size_t lodDraws = 0;                  // draws that went through the LOD passes
+  std::vector<uint32_t> tilesPerLevel;  // over the LOD draws: tiles drawn at level 0, 1, ...
+  double selectGpuMs = 0.0;             // the LOD passes of the frame
+  double drawGpuMs = 0.0;               // the render pass's draws
+  double wallMs = 0.0;                  // render(): recording, submit, wait, read-back
 };
 
 // How a mesh texture is read between texels and outside [0, 1] (a glTF sampler's filters and
@@ -136,7 +177,9 @@ public:
   // Throws gim::Error(InvalidArgument) for a malformed image (sizes, a non-finite position) or
   // base colour image, gim::Error(Resource) where the largest vertex id exceeds the device's
   // index range (not on lavapipe or any device with fullDrawIndexUint32).
-  ChartHandle uploadChart(const GeometryImage& image, const Rgba8Image* baseColor = nullptr);
+  // With `lod` (non-empty, nullable), its levels, bounds and topology go along (lodProblem must be
+  // "", else InvalidArgument).
+  ChartHandle uploadChart(const GeometryImage& image, const Rgba8Image* baseColor = nullptr, const LodChain* lod = nullptr);
   // Uploads `mesh` (and `texture`, nullable, sampled at mesh.texcoords, which it then needs, as
   // `sampling` says).
   MeshHandle uploadMesh(const RenderMesh& mesh, const Rgba8Image* texture = nullptr, const TextureSampling& sampling = {});
@@ -149,6 +192,16 @@ public:
 
   // One frame of `draws` in order (all fills, then all wireframe overlays when asked).
   Image render(std::span<const Draw> draws, const Camera& camera, const RenderOptions& options);
+  // Of the last render().
+  FrameStats lastFrameStats() const;
+
+  // The LOD stream `draw` (a chart with a chain) would draw in a frame of `camera` and `options`
+  // (lod taken as enabled), read back as lodStream()'s corners, and the tile levels it used.
+  // A chart without a chain is refused with InvalidArgument.
+  std::vector<LodCorner> lodStream(const Draw& draw, const Camera& camera, const RenderOptions& options,
+                                   std::vector<uint8_t>* tileLevels = nullptr);
+  // Levels of the chart's chain (1 without one).
+  uint32_t lodLevelCount(ChartHandle chart) const;
 
   // One call each: upload, render with kDefaultBaseColor (factor 1 when `texture` is given),
   // release.
@@ -193,7 +246,8 @@ private:
 
 // The charts of a scene on the device and the draw list of its instances: one Draw per
 // instance x chart of its mesh, model = the instance's world matrix, factor = the chart's
-// material's baseColorFactor, base colour image = Chart::baseColor (none when empty). Uploads
+// material's baseColorFactor, base colour image = Chart::baseColor (none when empty), LOD chain
+// = Chart::lod (none when empty). Uploads
 // each chart once, however many instances use it; releases the charts when destroyed.
 // Throws gim::Error(InvalidArgument) for a scene whose Scene::structureProblem() is not "".
 class SceneUpload {

@@ -19,7 +19,8 @@ SceneUpload::SceneUpload(Renderer& renderer, const Scene& scene) : renderer_(ren
         const Chart& chart = scene.charts[c];
         if (handleOf[c] == kNone) {
           try {
-            charts_.push_back(renderer_.uploadChart(chart.image, chart.baseColor.empty() ? nullptr : &chart.baseColor));
+            charts_.push_back(renderer_.uploadChart(chart.image, chart.baseColor.empty() ? nullptr : &chart.baseColor,
+                                                    chart.lod.empty() ? nullptr : &chart.lod));
           } catch (const Error& e) {
             throw Error(e.kind(), "scene " + scene.source + ": chart " + std::to_string(c) + ": " + e.what());
           }

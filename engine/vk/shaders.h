@@ -9,7 +9,11 @@
 
 namespace gim::vk {
 
-enum class Shader { StreamCount, StreamRows, StreamTotal, StreamEmit, ImageVert, MeshVert, ShadeFrag };
+enum class Shader {
+  StreamCount, StreamRows, StreamTotal, StreamEmit,
+  LodSelect, LodBorder, LodCount, LodRows, LodTotal, LodEmit,
+  ImageVert, MeshVert, ShadeFrag
+};
 
 struct Spirv {
   const uint32_t* code = nullptr;

@@ -1,5 +1,6 @@
 #include "vk/uploads.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <string>
@@ -7,6 +8,7 @@
 #include "core/error.h"
 #include "gim_conventions.h"
 #include "gim_layout.h"
+#include "lod/lod.h"
 #include "vk/check.h"
 
 namespace gim::vk {
@@ -30,10 +32,10 @@ void checkImage(const GeometryImage& image) {
 }
 
 // Vertex ids are index values of the indexed draw: the largest must fit.
-void checkIndexRange(const GeometryImage& image, const Device& device) {
-  const uint64_t maxId = (uint64_t(image.n) << (idXBits(uint32_t(image.n)) + conv::kOctantBits)) - 1;
+void checkIndexRange(uint32_t width, uint32_t height, const Device& device) {
+  const uint64_t maxId = (uint64_t(height) << (idXBits(width) + conv::kOctantBits)) - 1;
   if (maxId > device.maxIndexValue)
-    throw Error(ErrorKind::Resource, "geometry image " + std::to_string(image.n) + "x" + std::to_string(image.n) +
+    throw Error(ErrorKind::Resource, "geometry image " + std::to_string(width) + "x" + std::to_string(height) +
                                          " needs vertex index " + std::to_string(maxId) + ", above this device's limit " +
                                          std::to_string(device.maxIndexValue));
 }
@@ -59,30 +61,6 @@ void checkMesh(const RenderMesh& mesh, const Rgba8Image* texture) {
     if (index >= mesh.positions.size())
       throw Error(ErrorKind::IndexOutOfRange, "render mesh index " + std::to_string(index) + " out of range (" +
                                                   std::to_string(mesh.positions.size()) + " vertices)");
-}
-
-OwnedDescriptorPool createPool(const Device& device, uint32_t samplers, uint32_t storageBuffers, uint32_t sets) {
-  VkDescriptorPoolSize sizes[2] = {{VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, samplers},
-                                   {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, storageBuffers}};
-  VkDescriptorPoolCreateInfo info{};
-  info.sType = VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO;
-  info.maxSets = sets;
-  info.poolSizeCount = storageBuffers ? 2 : 1;
-  info.pPoolSizes = sizes;
-  OwnedDescriptorPool pool;
-  VK_CREATE(pool, device.device, vkCreateDescriptorPool, device.device, &info, nullptr);
-  return pool;
-}
-
-VkDescriptorSet allocateSet(const Device& device, VkDescriptorPool pool, VkDescriptorSetLayout layout) {
-  VkDescriptorSetAllocateInfo alloc{};
-  alloc.sType = VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO;
-  alloc.descriptorPool = pool;
-  alloc.descriptorSetCount = 1;
-  alloc.pSetLayouts = &layout;
-  VkDescriptorSet set = VK_NULL_HANDLE;
-  VK_CHECK(vkAllocateDescriptorSets(device.device, &alloc, &set));
-  return set;
 }
 
 void writeColorSet(const UploadContext& c, VkDescriptorSet set, const Texture& texture, VkSampler sampler) {
@@ -127,14 +105,16 @@ void writeChartSet(const UploadContext& c, const GpuChart& chart) {
 }
 
 // Staging for a chart: positions (RGBA32F), normals layer by layer (RGBA32F), flags
-// (R32_UINT), then the base colour image (RGBA8) when there is one.
+// (R32_UINT) of the atlas (width x height; texels no level covers are zero), then the base
+// colour image (RGBA8) when there is one. `levels`: level 0 first.
 struct ChartStaging {
   Buffer buffer;
   VkDeviceSize normalOffset = 0, flagOffset = 0, colorOffset = 0;
 };
 
-ChartStaging stageChart(const Device& device, const GeometryImage& image, const Rgba8Image* baseColor) {
-  const size_t pixels = image.pixels();
+ChartStaging stageChart(const Device& device, const std::vector<const GeometryImage*>& levels, uint32_t width,
+                        uint32_t height, const Rgba8Image* baseColor) {
+  const size_t pixels = size_t(width) * height;
   ChartStaging s;
   s.normalOffset = pixels * 16;
   s.flagOffset = s.normalOffset + pixels * 16 * conv::kOctants;
@@ -142,20 +122,28 @@ ChartStaging stageChart(const Device& device, const GeometryImage& image, const 
   const size_t bytes = s.colorOffset + (baseColor ? baseColor->rgba.size() : 0);
   s.buffer = createBuffer(device, bytes, VK_BUFFER_USAGE_TRANSFER_SRC_BIT, true);
   char* base = static_cast<char*>(s.buffer.data);
+  if (levels.size() > 1) std::memset(base, 0, s.colorOffset);
   auto* positions = reinterpret_cast<float*>(base);
-  for (size_t p = 0; p < pixels; ++p) {
-    const glm::vec3& v = image.position[p];
-    float* out = positions + p * 4;
-    out[0] = v.x, out[1] = v.y, out[2] = v.z, out[3] = 1.0f;
-  }
   auto* normals = reinterpret_cast<float*>(base + s.normalOffset);
-  for (uint32_t o = 0; o < conv::kOctants; ++o)
-    for (size_t p = 0; p < pixels; ++p) {
-      const glm::vec3& v = image.octantNormal(p, o);
-      float* out = normals + (o * pixels + p) * 4;
-      out[0] = v.x, out[1] = v.y, out[2] = v.z, out[3] = 0.0f;
-    }
-  std::memcpy(base + s.flagOffset, image.flags.data(), pixels * 4);
+  auto* flags = reinterpret_cast<uint32_t*>(base + s.flagOffset);
+  const uint32_t n0 = uint32_t(levels[0]->n);
+  for (uint32_t l = 0; l < levels.size(); ++l) {
+    const GeometryImage& image = *levels[l];
+    const size_t n = size_t(image.n), ox = conv::lodAtlasX(n0, l), oy = conv::lodAtlasY(n0, l);
+    for (size_t y = 0; y < n; ++y)
+      for (size_t x = 0; x < n; ++x) {
+        const size_t p = y * n + x, a = (oy + y) * width + ox + x;
+        const glm::vec3& v = image.position[p];
+        float* out = positions + a * 4;
+        out[0] = v.x, out[1] = v.y, out[2] = v.z, out[3] = 1.0f;
+        for (uint32_t o = 0; o < conv::kOctants; ++o) {
+          const glm::vec3& m = image.octantNormal(p, o);
+          float* nout = normals + (o * pixels + a) * 4;
+          nout[0] = m.x, nout[1] = m.y, nout[2] = m.z, nout[3] = 0.0f;
+        }
+        flags[a] = image.flags[p];
+      }
+  }
   if (baseColor) std::memcpy(base + s.colorOffset, baseColor->rgba.data(), baseColor->rgba.size());
   return s;
 }
@@ -166,7 +154,7 @@ void recordStream(const UploadContext& c, VkCommandBuffer cmd, const GpuChart& c
   const uint32_t n = chart.n;
   Push push{};
   push.n = n;
-  push.idXBits = idXBits(n);
+  push.idXBits = chart.xBits;
   vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, p.layout, GIM_SET_CHART, 1, &chart.chartSet, 0, nullptr);
   vkCmdPushConstants(cmd, p.layout, kAllStages, 0, sizeof(Push), &push);
   const uint32_t quadGroups = (n - 1 + GIM_GROUP_2D - 1) / GIM_GROUP_2D, pixelGroups = (n + GIM_GROUP_2D - 1) / GIM_GROUP_2D;
@@ -195,6 +183,36 @@ void recordStream(const UploadContext& c, VkCommandBuffer cmd, const GpuChart& c
 
 }  // namespace
 
+OwnedDescriptorPool createPool(const Device& device, uint32_t samplers, uint32_t storageBuffers, uint32_t sets) {
+  VkDescriptorPoolSize sizes[2] = {{VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, samplers},
+                                   {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, storageBuffers}};
+  VkDescriptorPoolCreateInfo info{};
+  info.sType = VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO;
+  info.maxSets = sets;
+  info.poolSizeCount = samplers ? (storageBuffers ? 2 : 1) : 1;
+  info.pPoolSizes = samplers ? sizes : sizes + 1;
+  OwnedDescriptorPool pool;
+  VK_CREATE(pool, device.device, vkCreateDescriptorPool, device.device, &info, nullptr);
+  return pool;
+}
+
+VkDescriptorSet allocateSet(const Device& device, VkDescriptorPool pool, VkDescriptorSetLayout layout) {
+  VkDescriptorSetAllocateInfo alloc{};
+  alloc.sType = VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO;
+  alloc.descriptorPool = pool;
+  alloc.descriptorSetCount = 1;
+  alloc.pSetLayouts = &layout;
+  VkDescriptorSet set = VK_NULL_HANDLE;
+  VK_CHECK(vkAllocateDescriptorSets(device.device, &alloc, &set));
+  return set;
+}
+
+Buffer hostBuffer(const Device& device, const void* data, size_t bytes, VkBufferUsageFlags usage) {
+  Buffer buffer = createBuffer(device, bytes, usage, true);
+  std::memcpy(buffer.data, data, bytes);
+  return buffer;
+}
+
 // The vertex ids of the index buffer (shaders/gim_bindings.glsl deviceId, mirrored here):
 //   id = y << (xBits + kOctantBits) | octant << xBits | (x ^ ((y & 1) << 7) ^ (octant << 4)),
 // with 2^xBits >= max(n, 256), not the (pixel << kOctantBits) | octant of gim_conventions.h
@@ -211,8 +229,7 @@ uint32_t idXBits(uint32_t n) {
   return bits;
 }
 
-uint32_t fromDeviceId(uint32_t id, uint32_t n) {
-  const uint32_t xBits = idXBits(n);
+uint32_t fromDeviceId(uint32_t id, uint32_t n, uint32_t xBits) {
   const uint32_t x = conv::deviceIdX(id, xBits), y = conv::deviceIdY(id, xBits);
   return ((y * n + x) << conv::kOctantBits) | conv::deviceIdOctant(id, xBits);
 }
@@ -229,21 +246,40 @@ Texture uploadColorImage(const UploadContext& c, const Rgba8Image& image, const 
   return texture;
 }
 
-GpuChart uploadChart(const UploadContext& c, const GeometryImage& image, const Rgba8Image* baseColor, VkQueryPool queries) {
+GpuChart uploadChart(const UploadContext& c, const GeometryImage& image, const Rgba8Image* baseColor, const LodChain* lod,
+                     VkQueryPool queries) {
   checkImage(image);
-  checkIndexRange(image, c.device);
+  if (lod && lod->empty()) lod = nullptr;
+  std::vector<const GeometryImage*> levels{&image};
+  LodTopology topology;
+  if (lod) {
+    if (const std::string problem = lodProblem(image, *lod); !problem.empty())
+      throw Error(ErrorKind::InvalidArgument, "LOD chain: " + problem);
+    for (const GeometryImage& level : lod->levels) {
+      checkImage(level);
+      levels.push_back(&level);
+    }
+    if (levels.size() > 255) throw Error(ErrorKind::InvalidArgument, "LOD chain of more than 255 levels");
+    topology = lodTopology(image, *lod);
+  }
   if (baseColor) checkColorImage(*baseColor, "chart base colour image");
   const Device& device = c.device;
   const uint32_t n = uint32_t(image.n);
-  const size_t pixels = image.pixels();
   GpuChart chart;
   chart.n = n;
+  chart.levels = uint32_t(levels.size());
+  chart.tiles = lod ? uint32_t(lod->tiles) : 0u;
+  chart.atlasWidth = lod ? n + conv::lodLevelSize(n, 1) : n;
+  chart.atlasHeight = std::max(n, conv::lodAtlasY(n, chart.levels));
+  chart.xBits = idXBits(chart.atlasWidth);
+  checkIndexRange(chart.atlasWidth, chart.atlasHeight, device);
   chart.maxTriangles = size_t(n - 1) * (n - 1) * 2;
   chart.textured = baseColor != nullptr;
+  const uint32_t w = chart.atlasWidth, h = chart.atlasHeight;
   const VkImageUsageFlags usage = VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT;
-  chart.position = createTexture(device, n, n, 1, VK_FORMAT_R32G32B32A32_SFLOAT, usage, VK_IMAGE_ASPECT_COLOR_BIT);
-  chart.normal = createTexture(device, n, n, conv::kOctants, VK_FORMAT_R32G32B32A32_SFLOAT, usage, VK_IMAGE_ASPECT_COLOR_BIT);
-  chart.flags = createTexture(device, n, n, 1, VK_FORMAT_R32_UINT, usage, VK_IMAGE_ASPECT_COLOR_BIT);
+  chart.position = createTexture(device, w, h, 1, VK_FORMAT_R32G32B32A32_SFLOAT, usage, VK_IMAGE_ASPECT_COLOR_BIT);
+  chart.normal = createTexture(device, w, h, conv::kOctants, VK_FORMAT_R32G32B32A32_SFLOAT, usage, VK_IMAGE_ASPECT_COLOR_BIT);
+  chart.flags = createTexture(device, w, h, 1, VK_FORMAT_R32_UINT, usage, VK_IMAGE_ASPECT_COLOR_BIT);
   if (baseColor)
     chart.baseColor = createTexture(device, uint32_t(baseColor->width), uint32_t(baseColor->height), 1, kBaseColorFormat,
                                     usage, VK_IMAGE_ASPECT_COLOR_BIT);
@@ -254,7 +290,18 @@ GpuChart uploadChart(const UploadContext& c, const GeometryImage& image, const R
                               storage | VK_BUFFER_USAGE_INDEX_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT, false);
   chart.indirect = createBuffer(device, sizeof(VkDrawIndexedIndirectCommand),
                                 storage | VK_BUFFER_USAGE_INDIRECT_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT, false);
-  chart.firstOctant = createBuffer(device, pixels * 4, storage, false);
+  chart.firstOctant = createBuffer(device, image.pixels() * 4, storage, false);
+  if (lod) {
+    // shaders/lod.glsl LodBound: (centre, radius), (error, normal error, 0, 0).
+    std::vector<glm::vec4> bounds;
+    for (const LodTile& t : lod->bounds) {
+      bounds.emplace_back(t.center, t.radius);
+      bounds.emplace_back(t.error, t.normalErrorDeg, 0.0f, 0.0f);
+    }
+    chart.lodBounds = hostBuffer(device, bounds.data(), bounds.size() * sizeof(glm::vec4), storage);
+    chart.cornerGroup = hostBuffer(device, topology.cornerGroup.data(), topology.cornerGroup.size() * 4, storage);
+    chart.edgeGroup = hostBuffer(device, topology.edgeGroup.data(), topology.edgeGroup.size() * 4, storage);
+  }
 
   chart.pool = createPool(device, GIM_CHART_IMAGES + 1, GIM_CHART_BINDINGS - GIM_CHART_IMAGES, 2);
   chart.chartSet = allocateSet(device, chart.pool, c.pipelines.chartLayout);
@@ -262,7 +309,7 @@ GpuChart uploadChart(const UploadContext& c, const GeometryImage& image, const R
   writeChartSet(c, chart);
   writeColorSet(c, chart.colorSet, baseColor ? chart.baseColor : c.white, c.pipelines.linear);
 
-  const ChartStaging staging = stageChart(device, image, baseColor);
+  const ChartStaging staging = stageChart(device, levels, w, h, baseColor);
   beginCommands(c.commands, device.device);
   VkCommandBuffer cmd = c.commands.cmd;
   const VkPipelineStageFlags readers = VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_VERTEX_SHADER_BIT;
@@ -274,6 +321,7 @@ GpuChart uploadChart(const UploadContext& c, const GeometryImage& image, const R
                  VK_PIPELINE_STAGE_VERTEX_SHADER_BIT | VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT);
   recordStream(c, cmd, chart, queries);
   submitAndWait(c.commands, device);
+  chart.triangles = readIndexCount(c, chart) / 3;
   return chart;
 }
 

@@ -23,12 +23,20 @@ struct UploadContext {
   const Texture& white;  // 1x1 white base colour, for charts and meshes without one
 };
 
+// A chart. Without a LOD chain its images are the geometry image; with one they are the atlas of
+// its levels (gim_conventions.h lodAtlasX/Y), level 0 at (0, 0), so the level-0 stream passes
+// and the full draw read the atlas as they read a plain image.
 struct GpuChart {
-  uint32_t n = 0;
+  uint32_t n = 0;                          // n0, the size of level 0
+  uint32_t levels = 1, tiles = 0;          // of the chain (1, 0 without one)
+  uint32_t atlasWidth = 0, atlasHeight = 0;
+  uint32_t xBits = 0;                      // idXBits(atlasWidth)
+  uint32_t triangles = 0;                  // of the level-0 stream
   size_t maxTriangles = 0;
   bool textured = false;  // has its own base colour image
   Texture position, normal, flags, baseColor;
   Buffer quadInfo, rowInfo, stream, indirect, firstOctant;
+  Buffer lodBounds, cornerGroup, edgeGroup;  // with a chain: shaders/lod.glsl's chart buffers
   OwnedDescriptorPool pool;  // owns chartSet and colorSet
   VkDescriptorSet chartSet = VK_NULL_HANDLE, colorSet = VK_NULL_HANDLE;
 };
@@ -44,14 +52,20 @@ struct GpuMesh {
 
 // Bits of x in the device-side vertex ids (renderer.cpp explains the layout).
 uint32_t idXBits(uint32_t n);
-// Device-side id -> gim_conventions.h id ((pixel << kOctantBits) | octant).
-uint32_t fromDeviceId(uint32_t id, uint32_t n);
+// Device-side id of level 0 -> gim_conventions.h id ((pixel << kOctantBits) | octant).
+uint32_t fromDeviceId(uint32_t id, uint32_t n, uint32_t xBits);
 
 // Throws gim::Error(InvalidArgument) for a malformed image or base colour image (sizes, a
 // non-finite position) and gim::Error(Resource) where the device's index range is too small.
-// With `queries`, timestamps 0 and 1 of it bracket the compute passes.
+// With `lod` (non-empty), every level goes to the device as an atlas, with the chain's tile
+// bounds and lodTopology(); a chain that does not fit (lodProblem) is refused with
+// InvalidArgument. With `queries`, timestamps 0 and 1 of it bracket the compute passes.
 GpuChart uploadChart(const UploadContext& context, const GeometryImage& image, const Rgba8Image* baseColor,
-                     VkQueryPool queries = VK_NULL_HANDLE);
+                     const LodChain* lod = nullptr, VkQueryPool queries = VK_NULL_HANDLE);
+// A host-visible buffer holding `bytes` of `data`.
+Buffer hostBuffer(const Device& device, const void* data, size_t bytes, VkBufferUsageFlags usage);
+OwnedDescriptorPool createPool(const Device& device, uint32_t samplers, uint32_t storageBuffers, uint32_t sets);
+VkDescriptorSet allocateSet(const Device& device, VkDescriptorPool pool, VkDescriptorSetLayout layout);
 // `texture` needs mesh.texcoords (one per position).
 GpuMesh uploadMesh(const UploadContext& context, const RenderMesh& mesh, const Rgba8Image* texture,
                    const TextureSampling& sampling);
