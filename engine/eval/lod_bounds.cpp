@@ -91,6 +91,7 @@ std::vector<LodTile> lodTileBounds(const GeometryImage& finest, const LodChain& 
       normal[t] = unitNormal(corner[3 * t], corner[3 * t + 1], corner[3 * t + 2]);
     }
     const eval::Bvh bvh(boxes);
+    const double spacing = glm::length(toVec3(img.bounds[1]) - toVec3(img.bounds[0])) / double(img.n - 1);
     const auto distance2 = [&](const Vec3& p) {
       return [&corner, p](uint32_t t) {
         return eval::pointTriangleDistance2(p, corner[3 * t], corner[3 * t + 1], corner[3 * t + 2]);
@@ -114,9 +115,18 @@ std::vector<LodTile> lodTileBounds(const GeometryImage& finest, const LodChain& 
               const eval::Nearest near = bvh.nearest(p, distance2(p), hint);
               hint = near.primitive;
               error2 = std::max(error2, near.distance2);
+              // The level's triangle that is near and faces the same way: distance plus the normal
+              // difference at the scale of the level's grid spacing (the nearest one alone may lie
+              // across a crease or be the back of a fin at the end of a cut path).
               const Vec3 n = unitNormal(a, b, c);
-              if (near.primitive != kInvalid && n != Vec3(0) && normal[near.primitive] != Vec3(0))
-                cosMin = std::min(cosMin, glm::dot(n, normal[near.primitive]));
+              if (n == Vec3(0)) return;
+              const eval::Nearest aligned = bvh.nearest(p, [&](uint32_t t) {
+                const double d2 = eval::pointTriangleDistance2(p, corner[3 * t], corner[3 * t + 1], corner[3 * t + 2]);
+                const double turn = spacing * (1.0 - glm::dot(n, normal[t]));
+                return d2 + turn * turn;
+              }, near.primitive);
+              if (aligned.primitive != kInvalid && normal[aligned.primitive] != Vec3(0))
+                cosMin = std::min(cosMin, glm::dot(n, normal[aligned.primitive]));
             });
         LodTile& b = bounds[(l * size_t(T) + size_t(j)) * size_t(T) + size_t(i)];
         b.error = roundedUp(std::sqrt(error2));

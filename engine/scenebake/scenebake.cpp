@@ -9,6 +9,7 @@
 #include "attrib/attrib.h"
 #include "core/error.h"
 #include "features/features.h"
+#include "lod/lod.h"
 
 namespace gim {
 
@@ -318,14 +319,21 @@ Scene bakeScene(const InputScene& input, const SceneBakeOptions& options, SceneB
     const std::string where = prim.label + (jobs.size() > 1 ? " component " + std::to_string(job.component) : "");
     GeometryImage image;
     Parameterization param;
+    LodChain lod;
     bool ok = false;
     std::string lastError;
     // A cut mesh may need more border samples than a small grid has: retry once at double size.
     for (int n = resolution[j]; !ok && n <= std::max(resolution[j], options.maxResolution); n = 2 * n - 1) {
       bo.resolution = n;
+      bo.levels = options.levels;
+      if (bo.levels != 1 && (n < kLodMinSize || ((n - 1) & (n - 2)) != 0)) {
+        note(where + ": no LOD chain at " + std::to_string(n) + "x" + std::to_string(n) + " (needs 2^k + 1 >= " +
+             std::to_string(kLodMinSize) + ")");
+        bo.levels = 1;
+      }
       try {
         const SurfaceMesh mesh = withFourBoundaryVertices(job.comp.mesh);
-        image = bake(mesh, bo, &cr.bake, {}, &param);
+        image = bake(mesh, bo, &cr.bake, {}, &param, &lod);
         cr.resolution = n;
         ok = true;
       } catch (const Error& e) {
@@ -373,6 +381,7 @@ Scene bakeScene(const InputScene& input, const SceneBakeOptions& options, SceneB
       cr.textured = true;
     }
     chart.image = std::move(image);
+    chart.lod = std::move(lod);
     chart.mesh = uint32_t(meshIndex[job.mesh]);
     chart.material = material ? uint32_t(prim.material) : defaultMaterial;
     defaultUsed |= !material;

@@ -46,6 +46,9 @@ struct SceneBakeOptions {
   ParamOptions param;
   int cutAugmentations = 3;
   int textureScale = 4;          // attribute image texels per grid spacing: (scale (N-1) + 1)^2
+  // Level-of-detail chain per chart (BakeOptions::levels: 1 none, 0 all, K at most K levels);
+  // a chart whose N is not 2^k + 1 >= 9 gets none, with a note.
+  int levels = 1;
   // Extra sharp edges given by their end points (exact positions in the mesh's space): only for
   // an input of one chart; a pair that is not an edge of it is an error.
   std::vector<std::pair<Vec3, Vec3>> userEdges;

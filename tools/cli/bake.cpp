@@ -1,4 +1,5 @@
 // gim bake: a mesh or glTF scene -> a .gim.exr scene file (one chart per repaired component).
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -18,7 +19,7 @@ namespace {
 constexpr const char* kBakeUsage =
     "gim bake IN -o OUT.gim.exr [--budget S] [--resolution N] [--sharp-angle DEG] [--sharp auto|angle|normals|both] "
     "[--sharp-from-normals] [--sharp-edges FILE] [--no-snap] [--texture-scale K] [--scene K] [--stretch-iterations K] "
-    "[--cut-augmentations K] [--quiet]";
+    "[--cut-augmentations K] [--lod] [--levels K] [--quiet]";
 
 constexpr const char* kBakeHelp =
     "Bakes a mesh (.obj .off .ply) or a glTF 2.0 scene (.gltf .glb) into geometry images whose sampling\n"
@@ -42,6 +43,9 @@ constexpr const char* kBakeHelp =
     "  --scene K              glTF: bake scene K instead of the default scene\n"
     "  --stretch-iterations K stretch-minimization rounds after the Floater map (default 10)\n"
     "  --cut-augmentations K  cut meshes: at most K stretch-lowering cut extensions (default 3)\n"
+    "  --lod                  store a level-of-detail chain per chart: levels N, (N+1)/2, ... down to 9,\n"
+    "                         each snapped on its own, with per-tile error bounds (gim render --lod)\n"
+    "  --levels K             the same with at most K levels (K >= 2)\n"
     "  --quiet                no report\n";
 
 bool isSceneFileName(const std::string& path) {
@@ -54,7 +58,7 @@ bool isSceneFileName(const std::string& path) {
 
 int runBake(int argc, char** argv) {
   Args args(argc, argv, {"output", "resolution", "budget", "sharp-angle", "sharp", "sharp-edges", "stretch-iterations",
-                         "cut-augmentations", "texture-scale", "scene"});
+                         "cut-augmentations", "texture-scale", "scene", "levels"});
   if (args.flag("help")) {
     std::printf("%s\n\n%s", kBakeUsage, kBakeHelp);
     return 0;
@@ -69,6 +73,8 @@ int runBake(int argc, char** argv) {
   options.cutAugmentations = args.integer("cut-augmentations", options.cutAugmentations);
   options.textureScale = args.integer("texture-scale", options.textureScale);
   const int sceneIndex = args.integer("scene", -1);
+  const int levels = args.integer("levels", 0);
+  const bool lod = args.flag("lod") || levels != 0;
   const std::string sharp = args.str("sharp");
   const std::string edgesFile = args.str("sharp-edges");
   const bool fromNormals = args.flag("sharp-from-normals");
@@ -86,6 +92,14 @@ int runBake(int argc, char** argv) {
   if (!(budget >= 64 && budget <= 1e9)) throw Error(ErrorKind::InvalidArgument, "--budget must be between 64 and 1e9 cells");
   options.budget = size_t(budget);
   if (sceneIndex < -1) throw Error(ErrorKind::InvalidArgument, "--scene must be >= 0");
+  if (levels == 1 || levels < 0) throw Error(ErrorKind::InvalidArgument, "--levels must be at least 2");
+  if (lod) {
+    options.levels = levels;  // 0: every level down to 9
+    const int m = options.resolution - 1;
+    if (resolutionGiven && (options.resolution < 9 || (m & (m - 1)) != 0))
+      throw Error(ErrorKind::InvalidArgument, "--lod needs --resolution 2^k + 1 >= 9 (got " +
+                                                  std::to_string(options.resolution) + ")");
+  }
   if (fromNormals) options.sharp = SharpSource::Both;
   if (!sharp.empty()) {
     if (sharp == "auto") options.sharp = SharpSource::Auto;
@@ -191,6 +205,26 @@ int runBake(int argc, char** argv) {
       std::printf("no snapping: regular %dx%d grid, one interpolated normal per sample\n", c.resolution, c.resolution);
     std::printf("sampling: %zu corner / %zu edge samples, %zu fell back to the vertex normal, %zu feature diagonals\n",
                 b.sample.cornerSamples, b.sample.edgeSamples, b.sample.fallbackSamples, b.sample.featureDiagonals);
+    const LodChain& chain = baked.charts[0].lod;
+    for (size_t l = 1; l < chain.levelCount(); ++l) {
+      const SnapStats& s = b.lodSnap[l - 1];
+      float error = 0, normal = 0;
+      for (int t = 0; t < chain.tiles * chain.tiles; ++t) {
+        error = std::max(error, chain.bounds[l * size_t(chain.tiles * chain.tiles) + size_t(t)].error);
+        normal = std::max(normal, chain.bounds[l * size_t(chain.tiles * chain.tiles) + size_t(t)].normalErrorDeg);
+      }
+      std::printf("lod level %zu %dx%d: %zu corner (%zu dropped) + %zu edge samples, tile error <= %.6g, normal error <= "
+                  "%.2f deg\n",
+                  l, chain.levels[l - 1].n, chain.levels[l - 1].n, s.cornersSnapped, s.cornersDropped,
+                  s.edgePass1 + s.edgePass2, double(error), double(normal));
+    }
+  }
+  if (lod) {
+    size_t chains = 0, levelsTotal = 0;
+    for (const Chart& c : baked.charts) chains += !c.lod.empty(), levelsTotal += c.lod.empty() ? 0 : c.lod.levelCount();
+    std::printf("lod: %zu of %zu charts with a chain, %zu levels, %d x %d tiles a chart\n", chains, baked.charts.size(),
+                levelsTotal, baked.charts.empty() || baked.charts[0].lod.empty() ? 0 : baked.charts[0].lod.tiles,
+                baked.charts.empty() || baked.charts[0].lod.empty() ? 0 : baked.charts[0].lod.tiles);
   }
   std::printf("wrote %s in %.3f s\n", output.c_str(), since(t0));
   return 0;
