@@ -2,6 +2,7 @@
 #include <sys/resource.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
@@ -1023,6 +1024,430 @@ TEST_CASE("damaged scene files are refused naming the file and the part, in boun
   SUBCASE("readGeometryImage of a damaged file") {
     spit(bad, withDataWindow(slurp(good), 0, 8000, 8000));
     checkError(bad, ErrorKind::Format, "part 0 (chart 0): 8000 x 8000 pixels");
+  }
+  CHECK(maxRssMiB() < 512);
+}
+
+// ---- Level-of-detail chains (Chart::lod) ----
+
+namespace {
+
+// Level l + 1 of `g` by taking every other sample of every array (n = (g.n - 1) / 2 + 1).
+GeometryImage everyOtherSample(const GeometryImage& g) {
+  GeometryImage h = g;
+  h.n = (g.n - 1) / 2 + 1;
+  const size_t pixels = h.pixels();
+  h.position.resize(pixels);
+  h.uv.resize(pixels);
+  h.normal.resize(pixels * 8);
+  h.flags.resize(pixels);
+  h.feature.resize(pixels);
+  for (int y = 0; y < h.n; ++y)
+    for (int x = 0; x < h.n; ++x) {
+      const size_t p = size_t(y) * size_t(h.n) + size_t(x), q = size_t(2 * y) * size_t(g.n) + size_t(2 * x);
+      h.position[p] = g.position[q];
+      h.uv[p] = g.uv[q];
+      for (size_t k = 0; k < 8; ++k) h.normal[p * 8 + k] = g.normal[q * 8 + k];
+      h.flags[p] = g.flags[q];
+      h.feature[p] = g.feature[q];
+    }
+  h.updateBounds();
+  return h;
+}
+
+// A chain of `levels` coarser levels and `tiles` x `tiles` tiles, every bound distinct and finite
+// (zero, negative zero, a subnormal and large values included).
+LodChain chainOf(const GeometryImage& image, int levels, int tiles, float salt) {
+  LodChain lod;
+  const GeometryImage* finer = &image;
+  for (int l = 0; l < levels; ++l) {
+    lod.levels.push_back(everyOtherSample(*finer));
+    finer = &lod.levels.back();
+  }
+  lod.tiles = tiles;
+  for (size_t k = 0; k < lod.levelCount() * size_t(tiles) * size_t(tiles); ++k) {
+    const float f = float(k);
+    lod.bounds.push_back(LodTile{glm::vec3(f * 0.5f - 3.0f + salt, -f * 1e-3f, f * 1e5f + 0.25f), f * 0.125f + salt,
+                                 f * 1e-4f, f * 0.1f + 1e-3f});
+  }
+  lod.bounds[0].center.x = -0.0f;
+  lod.bounds[0].error = std::numeric_limits<float>::denorm_min();
+  return lod;
+}
+
+// sampleScene with chart 1 a 33 x 33 image with levels 17 and 9 and 8 x 8 tiles (its base colour
+// stays, so its levels follow a base-colour part) and chart 2 (9 x 9) with levels 5 and 3 and
+// 2 x 2 tiles. Parts: 0 chart 0; 1 chart 1, 2 its base colour, 3 level 1, 4 level 2, 5 LOD tiles;
+// 6 chart 2, 7 its base colour, 8 level 1, 9 level 2, 10 LOD tiles.
+Scene chainScene() {
+  Scene s = sampleScene();
+  GeometryImage big = syntheticImage(33, 7);
+  big.source = s.charts[1].image.source;
+  s.charts[1].image = big;
+  s.charts[1].lod = chainOf(s.charts[1].image, 2, 8, 0.0f);
+  s.charts[2].lod = chainOf(s.charts[2].image, 2, 2, 0.5f);
+  REQUIRE(lodProblem(s.charts[1].image, s.charts[1].lod).empty());
+  REQUIRE(lodProblem(s.charts[2].image, s.charts[2].lod).empty());
+  return s;
+}
+
+void checkSameChain(const LodChain& r, const LodChain& s) {
+  REQUIRE(r.levels.size() == s.levels.size());
+  for (size_t l = 0; l < s.levels.size(); ++l) {
+    INFO("level " << l + 1);
+    checkSameImage(r.levels[l], s.levels[l]);
+  }
+  CHECK(r.tiles == s.tiles);
+  CHECK(sameBits(r.bounds, s.bounds));
+}
+
+// Reads every part of `src` natively, lets `edit` change, add or drop parts, writes `dst`.
+using PartsEdit = std::function<void(std::vector<OIIO::ImageSpec>&, std::vector<std::vector<unsigned char>>&)>;
+void rewriteAllParts(const std::string& src, const std::string& dst, const PartsEdit& edit) {
+  auto in = OIIO::ImageInput::open(src);
+  REQUIRE(in);
+  std::vector<OIIO::ImageSpec> specs;
+  std::vector<std::vector<unsigned char>> pixels;
+  for (int i = 0; in->seek_subimage(i, 0); ++i) {
+    specs.push_back(in->spec());
+    pixels.emplace_back(specs.back().image_bytes(true));
+    REQUIRE(in->read_image(i, 0, 0, specs.back().nchannels, OIIO::TypeUnknown, pixels.back().data()));
+  }
+  (void)in->geterror();
+  in->close();
+  edit(specs, pixels);
+  auto out = OIIO::ImageOutput::create(dst);
+  REQUIRE(out);
+  REQUIRE(out->open(dst, int(specs.size()), specs.data()));
+  for (size_t i = 0; i < specs.size(); ++i) {
+    if (i > 0) REQUIRE(out->open(dst, specs[i], OIIO::ImageOutput::AppendSubimage));
+    REQUIRE(out->write_image(OIIO::TypeUnknown, pixels[i].data()));
+  }
+  REQUIRE(out->close());
+}
+
+void dropParts(const std::string& src, const std::string& dst, std::vector<int> drop) {
+  rewriteAllParts(src, dst, [&](auto& specs, auto& pixels) {
+    std::sort(drop.rbegin(), drop.rend());
+    for (int i : drop) {
+      specs.erase(specs.begin() + i);
+      pixels.erase(pixels.begin() + i);
+    }
+  });
+}
+
+// The top-left m x m pixels of a geometry part, gim:resolution m.
+void cropGeometry(OIIO::ImageSpec& spec, std::vector<unsigned char>& data, int m) {
+  const size_t bytes = spec.pixel_bytes(true);
+  std::vector<unsigned char> out;
+  for (int y = 0; y < m; ++y)
+    out.insert(out.end(), data.begin() + long(size_t(y) * size_t(spec.width) * bytes),
+               data.begin() + long((size_t(y) * size_t(spec.width) + size_t(m)) * bytes));
+  spec.width = spec.height = m;
+  spec.attribute("gim:resolution", m);
+  data = std::move(out);
+}
+
+}  // namespace
+
+TEST_CASE("a chart's LOD chain round-trips bit-exactly: every level's arrays and metadata, tiles, bounds") {
+  TempDir dir;
+  const Scene s = chainScene();
+  const std::string path = dir.file("lod.gim.exr");
+  writeSceneFile(path, s);
+  CHECK(dir.entries() == 1);
+  CHECK(readFormatVersion(path) == 2);
+  const Scene r = readSceneFile(path);
+  checkSameScene(r, s);
+  CHECK(r.charts[0].lod.empty());
+  CHECK(r.charts[0].lod.tiles == 0);
+  CHECK(r.charts[0].lod.bounds.empty());
+  for (size_t c = 1; c < 3; ++c) {
+    INFO("chart " << c);
+    checkSameChain(r.charts[c].lod, s.charts[c].lod);
+  }
+  REQUIRE(r.charts[1].lod.levels.size() == 2);
+  CHECK(r.charts[1].lod.levels[0].n == 17);
+  CHECK(r.charts[1].lod.levels[1].n == 9);
+  CHECK(r.charts[1].lod.bounds.size() == 192);
+  CHECK(r.charts[1].lod.tile(2, 7, 7).radius == 191 * 0.125f);
+  CHECK(std::signbit(r.charts[1].lod.bounds[0].center.x));
+  CHECK(r.charts[1].lod.bounds[0].error == std::numeric_limits<float>::denorm_min());
+  CHECK(r.charts[2].lod.levels[1].n == 3);
+  CHECK(r.charts[2].lod.bounds.size() == 12);
+}
+
+TEST_CASE("a LOD chain is one part per coarser level and one of tile bounds, after the chart's parts") {
+  TempDir dir;
+  const std::string path = dir.file("lod.gim.exr");
+  const Scene s = chainScene();
+  writeSceneFile(path, s);
+  auto in = OIIO::ImageInput::open(path);
+  REQUIRE(in);
+  CHECK(in->spec().get_int_attribute("oiio:subimages") == 11);
+  const struct {
+    int width, height;
+    const char* content;
+    int chart, level;
+    const char* name;
+  } want[11] = {{3, 3, "geometry", 0, -1, "chart0"},         {33, 33, "geometry", 1, -1, "chart1"},
+                {17, 17, "baseColor", 1, -1, "chart1.baseColor"}, {17, 17, "lodLevel", 1, 1, "chart1.lod1"},
+                {9, 9, "lodLevel", 1, 2, "chart1.lod2"},     {8, 24, "lodTiles", 1, -1, "chart1.lodTiles"},
+                {9, 9, "geometry", 2, -1, "chart2"},         {6, 4, "baseColor", 2, -1, "chart2.baseColor"},
+                {5, 5, "lodLevel", 2, 1, "chart2.lod1"},     {3, 3, "lodLevel", 2, 2, "chart2.lod2"},
+                {2, 6, "lodTiles", 2, -1, "chart2.lodTiles"}};
+  for (int i = 0; i < 11; ++i) {
+    INFO("part " << i);
+    REQUIRE(in->seek_subimage(i, 0));
+    const OIIO::ImageSpec& spec = in->spec();
+    CHECK(spec.width == want[i].width);
+    CHECK(spec.height == want[i].height);
+    CHECK(spec.get_string_attribute("gim:content") == want[i].content);
+    CHECK(spec.get_int_attribute("gim:chart") == want[i].chart);
+    CHECK(spec.get_int_attribute("gim:level", -1) == want[i].level);
+    CHECK(spec.get_string_attribute("oiio:subimagename") == want[i].name);
+    CHECK(spec.get_string_attribute("compression") == "zip");
+    const std::string content = want[i].content;
+    if (content == "lodLevel") {
+      CHECK(spec.nchannels == 31);
+      CHECK(spec.channelformat(spec.channelindex("P.X")) == OIIO::TypeDesc::FLOAT);
+      CHECK(spec.channelformat(spec.channelindex("feature")) == OIIO::TypeDesc::UINT);
+      CHECK(spec.get_int_attribute("gim:resolution") == want[i].width);
+      CHECK(spec.find_attribute("gim:mesh") == nullptr);
+      CHECK(spec.find_attribute("gim:material") == nullptr);
+      CHECK(spec.get_string_attribute("gim:source") == s.charts[size_t(want[i].chart)].image.source);
+    }
+    if (content == "lodTiles") {
+      CHECK(spec.nchannels == 6);
+      for (const char* c : {"center.X", "center.Y", "center.Z", "radius", "error", "normalErrorDeg"})
+        CHECK(spec.channelformat(spec.channelindex(c)) == OIIO::TypeDesc::FLOAT);
+      CHECK(spec.get_int_attribute("gim:tiles") == want[i].width);
+    }
+  }
+  // Pixel (i, l * tiles + j) of the tiles part is tile (l, i, j).
+  REQUIRE(in->seek_subimage(5, 0));
+  std::vector<float> row(size_t(8) * 6);
+  REQUIRE(in->read_scanlines(5, 0, 2 * 8 + 5, 2 * 8 + 6, 0, 0, 6, OIIO::TypeDesc::FLOAT, row.data()));
+  CHECK(row[size_t(3) * 6 + size_t(in->spec().channelindex("radius"))] == s.charts[1].lod.tile(2, 3, 5).radius);
+  CHECK(row[size_t(3) * 6 + size_t(in->spec().channelindex("center.Z"))] == s.charts[1].lod.tile(2, 3, 5).center.z);
+  in->close();
+}
+
+TEST_CASE("a scene with LOD chains gives byte-identical files, also after a read") {
+  TempDir dir;
+  const Scene s = chainScene();
+  writeSceneFile(dir.file("a.gim.exr"), s);
+  writeSceneFile(dir.file("b.gim.exr"), s);
+  const std::string a = slurp(dir.file("a.gim.exr"));
+  CHECK(a == slurp(dir.file("b.gim.exr")));
+  writeSceneFile(dir.file("c.gim.exr"), readSceneFile(dir.file("a.gim.exr")));
+  CHECK(a == slurp(dir.file("c.gim.exr")));
+  // Without the chains, the file is the one of the scene that never had them.
+  Scene plain = s;
+  for (Chart& c : plain.charts) c.lod = LodChain{};
+  writeSceneFile(dir.file("d.gim.exr"), plain);
+  Scene stripped = readSceneFile(dir.file("a.gim.exr"));
+  for (Chart& c : stripped.charts) c.lod = LodChain{};
+  writeSceneFile(dir.file("e.gim.exr"), stripped);
+  CHECK(slurp(dir.file("d.gim.exr")) == slurp(dir.file("e.gim.exr")));
+  CHECK(slurp(dir.file("d.gim.exr")).size() < a.size());
+}
+
+TEST_CASE("readGeometryImage reads a one-chart file with a LOD chain as one chart") {
+  TempDir dir;
+  const std::string path = dir.file("one.gim.exr");
+  Scene one = singleMeshScene({syntheticImage(33, 9)}, "x.obj");
+  one.charts[0].lod = chainOf(one.charts[0].image, 3, 4, 1.0f);  // 17, 9, 5
+  writeSceneFile(path, one);
+  checkSameImage(readGeometryImage(path), one.charts[0].image);
+  checkSameChain(readSceneFile(path).charts[0].lod, one.charts[0].lod);
+}
+
+TEST_CASE("the writer refuses a LOD chain that does not fit its chart, naming the chart, and writes nothing") {
+  TempDir dir;
+  const std::string path = dir.file("s.gim.exr");
+  Scene s = chainScene();
+  SUBCASE("a level of the wrong size") {
+    s.charts[1].lod.levels[1] = syntheticImage(8, 3);
+    checkWriteError(path, s, "chart 1: LOD chain: level 2 has size 8, not 9");
+  }
+  SUBCASE("tile bounds missing") {
+    s.charts[2].lod.bounds.pop_back();
+    checkWriteError(path, s, "chart 2: LOD chain: chain has 11 tile bounds, not 12");
+  }
+  SUBCASE("tiles that do not divide the coarsest level") {
+    s.charts[1].lod.tiles = 3;
+    checkWriteError(path, s, "chart 1: LOD chain: tiles 3 do not divide the coarsest level's 8 quads");
+  }
+  SUBCASE("a negative tile error") {
+    s.charts[1].lod.bounds[5].error = -1.0f;
+    checkWriteError(path, s, "chart 1: LOD chain: tile bound 5 is not finite and non-negative");
+  }
+  SUBCASE("a NaN tile centre") {
+    s.charts[2].lod.bounds[11].center.y = std::numeric_limits<float>::quiet_NaN();
+    checkWriteError(path, s, "chart 2: LOD chain: tile bound 11 is not finite and non-negative");
+  }
+  SUBCASE("tiles without levels") {
+    s.charts[0].lod.tiles = 1;
+    checkWriteError(path, s, "chart 0: LOD chain: a chain without levels has tiles or bounds");
+  }
+  SUBCASE("a level with an invalid normal") {
+    s.charts[1].lod.levels[0].normal[(18 * 8) + 2] = glm::vec3(0.0f);
+    checkWriteError(path, s, "chart 1: LOD level 1: pixel (1, 1): octant 2 normal has length 0.000000");
+  }
+  CHECK(dir.entries() == 0);
+}
+
+TEST_CASE("damaged LOD parts are refused naming the file, the part and the chart") {
+  TempDir dir;
+  const std::string good = dir.file("good.gim.exr");
+  writeSceneFile(good, chainScene());
+  const std::string bad = dir.file("bad.gim.exr");
+  // Parts: 0 chart 0; 1 chart 1, 2 base colour, 3 level 1 (17), 4 level 2 (9), 5 tiles (8 x 24);
+  // 6 chart 2, 7 base colour, 8 level 1 (5), 9 level 2 (3), 10 tiles (2 x 6).
+
+  SUBCASE("a level part of the wrong size") {
+    rewriteParts(good, bad, [](int part, OIIO::ImageSpec& s, auto& d) {
+      if (part == 4) cropGeometry(s, d, 5);
+    });
+    checkSceneError(bad, ErrorKind::Format, "part 4 (chart 1 level 2): level 2 is 5 x 5, expected 9 x 9 (half of level 1's 17)");
+  }
+  SUBCASE("the first level of the wrong size, after the base colour") {
+    rewriteParts(good, bad, [](int part, OIIO::ImageSpec& s, auto& d) {
+      if (part == 8) cropGeometry(s, d, 4);
+    });
+    checkSceneError(bad, ErrorKind::Format, "part 8 (chart 2 level 1): level 1 is 4 x 4, expected 5 x 5 (half of level 0's 9)");
+  }
+  SUBCASE("levels out of order") {
+    rewriteParts(good, bad, [](int part, OIIO::ImageSpec& s, auto&) {
+      if (part == 3) s.attribute("gim:level", 2);
+      if (part == 4) s.attribute("gim:level", 1);
+    });
+    checkSceneError(bad, ErrorKind::Format, "bad.gim.exr: part 3: LOD level 2 of chart 1 where level 1 was expected (parts out of order or a level missing)");
+  }
+  SUBCASE("the first level missing") {
+    dropParts(good, bad, {3});
+    checkSceneError(bad, ErrorKind::Format, "part 3: LOD level 2 of chart 1 where level 1 was expected");
+  }
+  SUBCASE("the last level missing") {
+    dropParts(good, bad, {4});
+    checkSceneError(bad, ErrorKind::Format, "part 4 (chart 1 LOD tiles): tile bounds of 8 x 24 pixels, expected 8 x 16 (gim:tiles 8, 2 levels)");
+  }
+  SUBCASE("tile bounds of the wrong size") {
+    rewriteParts(good, bad, [](int part, OIIO::ImageSpec& s, auto&) {
+      if (part == 10) s.attribute("gim:tiles", 1);
+    });
+    checkSceneError(bad, ErrorKind::Format, "part 10 (chart 2 LOD tiles): tile bounds of 2 x 6 pixels, expected 1 x 3 (gim:tiles 1, 3 levels)");
+  }
+  SUBCASE("gim:tiles below 1") {
+    rewriteParts(good, bad, [](int part, OIIO::ImageSpec& s, auto&) {
+      if (part == 5) s.attribute("gim:tiles", 0);
+    });
+    checkSceneError(bad, ErrorKind::Format, "part 5 (chart 1 LOD tiles): gim:tiles 0 is below 1");
+  }
+  SUBCASE("levels without their tiles part, in the middle and at the end of the file") {
+    dropParts(good, bad, {5});
+    checkSceneError(bad, ErrorKind::Format, "part 4 (chart 1 level 2): LOD levels without a lodTiles part after them");
+    dropParts(good, bad, {10});
+    checkSceneError(bad, ErrorKind::Format, "part 9 (chart 2 level 2): LOD levels without a lodTiles part after them");
+  }
+  SUBCASE("tiles without levels") {
+    dropParts(good, bad, {3, 4});
+    checkSceneError(bad, ErrorKind::Format, "part 3: LOD tiles of chart 1 do not follow that chart's LOD level parts (parts out of order or missing)");
+  }
+  SUBCASE("a level part without its chart") {
+    rewriteParts(good, bad, [](int part, OIIO::ImageSpec& s, auto&) {
+      if (part == 8) s.attribute("gim:chart", 1);
+    });
+    checkSceneError(bad, ErrorKind::Format, "part 8: LOD level 1 of chart 1 does not follow that chart's geometry part (parts out of order)");
+  }
+  SUBCASE("a level part before its chart's geometry") {
+    rewriteAllParts(good, bad, [](auto& specs, auto& pixels) {
+      std::swap(specs[6], specs[8]);
+      std::swap(pixels[6], pixels[8]);
+    });
+    checkSceneError(bad, ErrorKind::Format, "part 6: LOD level 1 of chart 2 does not follow that chart's geometry part (parts out of order)");
+  }
+  SUBCASE("the tiles before the last level") {
+    rewriteAllParts(good, bad, [](auto& specs, auto& pixels) {
+      std::swap(specs[9], specs[10]);
+      std::swap(pixels[9], pixels[10]);
+    });
+    checkSceneError(bad, ErrorKind::Format, "part 9 (chart 2 LOD tiles): tile bounds of 2 x 6 pixels, expected 2 x 4 (gim:tiles 2, 2 levels)");
+  }
+  SUBCASE("a level after the tiles") {
+    rewriteAllParts(good, bad, [](auto& specs, auto& pixels) {
+      specs.push_back(specs[9]);
+      pixels.push_back(pixels[9]);
+      specs.back().attribute("gim:level", 3);
+      specs.back().attribute("oiio:subimagename", "chart2.lod3");
+    });
+    checkSceneError(bad, ErrorKind::Format, "part 11: LOD level 3 of chart 2 does not follow that chart's geometry part (parts out of order)");
+  }
+  SUBCASE("a level part without gim:level") {
+    rewriteParts(good, bad, [](int part, OIIO::ImageSpec& s, auto&) {
+      if (part == 3) s.erase_attribute("gim:level");
+    });
+    checkSceneError(bad, ErrorKind::Format, "part 3: missing attribute gim:level");
+  }
+  SUBCASE("a level part missing a channel") {
+    rewriteParts(good, bad, [](int part, OIIO::ImageSpec& s, auto& d) {
+      if (part == 9) dropChannel(s, d, "N3.Y");
+    });
+    checkSceneError(bad, ErrorKind::Format, "part 9 (chart 2 level 2): missing channel N3.Y");
+  }
+  SUBCASE("a tiles part missing a channel") {
+    rewriteParts(good, bad, [](int part, OIIO::ImageSpec& s, auto& d) {
+      if (part == 5) dropChannel(s, d, "normalErrorDeg");
+    });
+    checkSceneError(bad, ErrorKind::Format, "part 5 (chart 1 LOD tiles): missing channel normalErrorDeg");
+  }
+  SUBCASE("a level value damaged") {
+    rewriteParts(good, bad, [](int part, OIIO::ImageSpec& s, auto& d) {
+      if (part == 4) poke(d, at(s, "P.Y", 3, 2), std::numeric_limits<float>::quiet_NaN());
+    });
+    checkSceneError(bad, ErrorKind::Format, "part 4 (chart 1 level 2): pixel (3, 2): position is not finite");
+  }
+  SUBCASE("a negative tile error (lodProblem after reading)") {
+    rewriteParts(good, bad, [](int part, OIIO::ImageSpec& s, auto& d) {
+      if (part == 5) poke(d, (size_t(10) * 6 + size_t(s.channelindex("error"))) * 4, -2.0f);
+    });
+    checkSceneError(bad, ErrorKind::Format, "part 5 (chart 1 LOD tiles): LOD chain: tile bound 10 is not finite and non-negative");
+  }
+  SUBCASE("tiles that do not divide the coarsest level (lodProblem after reading)") {
+    // 3 x 9 bounds for 3 tiles: the right size for gim:tiles 3, which does not divide 8 quads.
+    rewriteParts(good, bad, [](int part, OIIO::ImageSpec& s, auto& d) {
+      if (part != 5) return;
+      s.width = 3;
+      s.height = 9;
+      s.attribute("gim:tiles", 3);
+      d.resize(size_t(3 * 9) * s.pixel_bytes(true));
+    });
+    checkSceneError(bad, ErrorKind::Format, "part 5 (chart 1 LOD tiles): LOD chain: tiles 3 do not divide the coarsest level's 8 quads");
+  }
+  SUBCASE("a lossy level part") {
+    rewriteParts(good, bad, [](int part, OIIO::ImageSpec& s, auto&) {
+      if (part == 3) s.attribute("compression", "pxr24");
+    });
+    checkSceneError(bad, ErrorKind::Format, "part 3 (chart 1 level 1): compression \"pxr24\" is lossy or unknown");
+  }
+  SUBCASE("a level header claiming 8000 x 8000 pixels") {
+    spit(bad, withDataWindow(slurp(good), 4, 8000, 8000));
+    checkSceneError(bad, ErrorKind::Format, "part 4 (chart 1 level 2): 8000 x 8000 pixels need 7568 MiB, more than the limit of 2048 MiB per part");
+  }
+  SUBCASE("a tiles header claiming more pixels than the file can compress") {
+    // 8000 x 8000 x 6 floats is 1464 MiB, under the per-part limit: the budget of all parts refuses it.
+    spit(bad, withDataWindow(slurp(good), 10, 8000, 8000));
+    checkSceneError(bad, ErrorKind::Format, "part 10 (chart 2 LOD tiles): the headers describe ");
+  }
+  SUBCASE("readGeometryImage of a damaged one-chart chain") {
+    Scene one = singleMeshScene({syntheticImage(9, 2)}, "x.obj");
+    one.charts[0].lod = chainOf(one.charts[0].image, 1, 2, 0.0f);
+    writeSceneFile(good, one);
+    rewriteParts(good, bad, [](int part, OIIO::ImageSpec& s, auto& d) {
+      if (part == 1) cropGeometry(s, d, 4);
+    });
+    checkError(bad, ErrorKind::Format, "part 1 (chart 0 level 1): level 1 is 4 x 4, expected 5 x 5");
   }
   CHECK(maxRssMiB() < 512);
 }

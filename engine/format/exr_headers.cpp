@@ -165,6 +165,8 @@ std::vector<ExrPartHeader> readExrHeaders(const std::string& path, uint64_t file
       } else if ((attribute == "gim:version" || attribute == "gim:chart") && type == "int" && size == 4) {
         if (attribute == "gim:version") h.hasVersion = true;
         (attribute == "gim:version" ? h.version : h.chart) = r.int32();
+      } else if (attribute == "gim:level" && type == "int" && size == 4) {
+        h.level = r.int32();
       } else if (attribute == "chunkCount" && type == "int" && size == 4) {
         h.chunkCount = r.int32();
       } else if (attribute == "compression" && type == "compression" && size == 1) {

@@ -15,6 +15,7 @@ struct ExrPartHeader {
   bool hasVersion = false;        // a gim:version attribute of any type
   int version = 0;                // gim:version, 0 when absent or not an int
   int chart = -1;                 // gim:chart, -1 when absent or not an int
+  int level = -1;                 // gim:level (LOD level parts), -1 when absent or not an int
   std::string content;            // gim:content, "" when absent
   std::string type;               // the part's "type" attribute ("scanlineimage", "tiledimage", ...), "" when absent
   bool tiled = false;             // a "tiles" attribute: a tiled (or mipmapped) part

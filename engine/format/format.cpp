@@ -39,8 +39,15 @@ void checkScene(const std::string& path, const Scene& scene) {
   if (std::string problem = scene.structureProblem(); !problem.empty())
     throw Error(ErrorKind::InvalidArgument, where + problem);
   for (size_t c = 0; c < scene.charts.size(); ++c) {
-    std::string problem = format::geometryProblem(scene.charts[c].image);
-    if (problem.empty()) problem = format::baseColorProblem(scene.charts[c].baseColor);
+    const Chart& chart = scene.charts[c];
+    std::string problem = format::geometryProblem(chart.image);
+    if (problem.empty()) problem = format::baseColorProblem(chart.baseColor);
+    if (problem.empty()) {
+      if (std::string p = lodProblem(chart.image, chart.lod); !p.empty()) problem = "LOD chain: " + p;
+    }
+    for (size_t l = 0; problem.empty() && l < chart.lod.levels.size(); ++l)
+      if (std::string p = format::geometryProblem(chart.lod.levels[l]); !p.empty())
+        problem = "LOD level " + std::to_string(l + 1) + ": " + p;
     if (!problem.empty()) throw Error(ErrorKind::InvalidArgument, where + "chart " + std::to_string(c) + ": " + problem);
   }
 }
@@ -49,16 +56,25 @@ void writeParts(const std::string& path, const std::string& tmp, const Scene& sc
   struct Part {
     PartKind kind;
     uint32_t chart;
+    int level;  // LodLevel: 1..L-1
   };
   std::vector<OIIO::ImageSpec> specs;
   std::vector<Part> parts;
   for (uint32_t c = 0; c < uint32_t(scene.charts.size()); ++c) {
-    specs.push_back(format::geometrySpec(scene.charts[c], c));
-    parts.push_back({PartKind::Geometry, c});
-    if (!scene.charts[c].baseColor.empty()) {
-      specs.push_back(format::baseColorSpec(scene.charts[c].baseColor, c));
-      parts.push_back({PartKind::BaseColor, c});
+    const Chart& chart = scene.charts[c];
+    specs.push_back(format::geometrySpec(chart, c));
+    parts.push_back({PartKind::Geometry, c, 0});
+    if (!chart.baseColor.empty()) {
+      specs.push_back(format::baseColorSpec(chart.baseColor, c));
+      parts.push_back({PartKind::BaseColor, c, 0});
     }
+    if (chart.lod.empty()) continue;
+    for (size_t l = 0; l < chart.lod.levels.size(); ++l) {
+      specs.push_back(format::lodLevelSpec(chart.lod.levels[l], c, int(l + 1)));
+      parts.push_back({PartKind::LodLevel, c, int(l + 1)});
+    }
+    specs.push_back(format::lodTilesSpec(chart.lod, c));
+    parts.push_back({PartKind::LodTiles, c, 0});
   }
   OIIO::ImageSpec& first = specs[0];
   first.attribute("gim:version", kFormatVersion);
@@ -80,10 +96,12 @@ void writeParts(const std::string& path, const std::string& tmp, const Scene& sc
     if (i > 0 && !out->open(tmp, specs[i], OIIO::ImageOutput::AppendSubimage))
       throw Error(ErrorKind::Io, path + ": cannot write: " + oneLine(out->geterror()));
     const Chart& chart = scene.charts[parts[i].chart];
-    if (parts[i].kind == PartKind::Geometry)
-      format::writeGeometryPixels(*out, chart.image, where);
-    else
-      format::writeBaseColorPixels(*out, chart.baseColor, where);
+    switch (parts[i].kind) {
+      case PartKind::Geometry: format::writeGeometryPixels(*out, chart.image, where); break;
+      case PartKind::BaseColor: format::writeBaseColorPixels(*out, chart.baseColor, where); break;
+      case PartKind::LodLevel: format::writeGeometryPixels(*out, chart.lod.levels[size_t(parts[i].level - 1)], where); break;
+      case PartKind::LodTiles: format::writeLodTilesPixels(*out, chart.lod, where); break;
+    }
   }
   if (!out->close()) throw Error(ErrorKind::Io, path + ": cannot write: " + oneLine(out->geterror()));
 }
@@ -137,9 +155,17 @@ std::string printableType(const std::string& type) {
   return "\"" + out + "\"";
 }
 
-std::string partWhere(const std::string& path, size_t part, PartKind kind, uint32_t chart) {
-  return path + ": part " + std::to_string(part) + " (chart " + std::to_string(chart) +
-         (kind == PartKind::BaseColor ? " base colour" : "") + "): ";
+// "<path>: part 3 (chart 2): ", "... (chart 2 base colour): ", "... (chart 2 level 1): ",
+// "... (chart 2 LOD tiles): ".
+std::string partWhere(const std::string& path, size_t part, PartKind kind, uint32_t chart, int level = 0) {
+  std::string what;
+  switch (kind) {
+    case PartKind::Geometry: break;
+    case PartKind::BaseColor: what = " base colour"; break;
+    case PartKind::LodLevel: what = " level " + std::to_string(level); break;
+    case PartKind::LodTiles: what = " LOD tiles"; break;
+  }
+  return path + ": part " + std::to_string(part) + " (chart " + std::to_string(chart) + what + "): ";
 }
 
 // The raw headers of a gim file, checked before OpenImageIO (and OpenEXR) sizes anything by
@@ -155,10 +181,9 @@ void checkRawHeaders(const std::string& path, const std::vector<format::ExrPartH
     std::string where = path + ": ";
     if (!legacy || headers.size() > 1) {
       where += "part " + std::to_string(i) + ": ";
-      if (h.chart >= 0 && h.content == format::contentName(PartKind::Geometry))
-        where = partWhere(path, i, PartKind::Geometry, uint32_t(h.chart));
-      else if (h.chart >= 0 && h.content == format::contentName(PartKind::BaseColor))
-        where = partWhere(path, i, PartKind::BaseColor, uint32_t(h.chart));
+      const std::optional<PartKind> kind = format::kindOfContent(h.content);
+      if (h.chart >= 0 && kind && (kind != PartKind::LodLevel || h.level >= 0))
+        where = partWhere(path, i, *kind, uint32_t(h.chart), h.level);
     }
     if (!h.layoutProblem.empty()) formatError(where, h.layoutProblem + " (damaged or foreign header)");
     if (h.tiled || (!h.type.empty() && h.type != "scanlineimage"))
@@ -234,8 +259,10 @@ struct Part {
   OIIO::ImageSpec spec;
   PartKind kind;
   uint32_t chart;
+  int level = 0;                // LOD level parts: gim:level
+  int tiles = 0;                // the LOD tiles part: gim:tiles
   std::string where;            // "<path>: part 3 (chart 2): "
-  format::GeometryHeader geometry;  // geometry parts: the checked header
+  format::GeometryHeader geometry;  // geometry and LOD level parts: the checked header
 };
 
 // Every part's header, checked (order, sizes, channels, attributes) before any pixel is read.
@@ -259,25 +286,74 @@ std::vector<Part> readHeaders(const std::string& path, File& f, size_t& charts) 
     if (!kind) formatError(where, "missing attribute gim:content");
     const int chart = format::intAttribute(p.spec, "gim:chart", where);
     p.kind = *kind;
+    const Part* prev = parts.empty() ? nullptr : &parts.back();
+    // A chart's parts: geometry, base colour (optional), LOD levels 1..L-1 and the LOD tiles
+    // (both or neither). The current chart is charts - 1.
+    const bool sameChart = prev && chart == int(charts) - 1 && prev->chart == uint32_t(chart);
+    if (p.kind == PartKind::Geometry || p.kind == PartKind::BaseColor) {
+      if (prev && prev->kind == PartKind::LodLevel)
+        formatError(prev->where, "LOD levels without a lodTiles part after them (parts out of order or missing)");
+    }
     if (p.kind == PartKind::Geometry && chart != int(charts))
       formatError(where, "geometry of chart " + std::to_string(chart) + " where chart " + std::to_string(charts) +
                              " was expected (parts out of order)");
-    if (p.kind == PartKind::BaseColor &&
-        (parts.empty() || parts.back().kind != PartKind::Geometry || chart != int(charts) - 1))
+    if (p.kind == PartKind::BaseColor && (!sameChart || prev->kind != PartKind::Geometry))
       formatError(where, "base colour of chart " + std::to_string(chart) +
                              " does not follow that chart's geometry part (parts out of order)");
+    if (p.kind == PartKind::LodLevel) {
+      p.level = format::intAttribute(p.spec, "gim:level", where);
+      if (!sameChart || prev->kind == PartKind::LodTiles)
+        formatError(where, "LOD level " + std::to_string(p.level) + " of chart " + std::to_string(chart) +
+                               " does not follow that chart's geometry part (parts out of order)");
+      const int expected = prev->kind == PartKind::LodLevel ? prev->level + 1 : 1;
+      if (p.level != expected)
+        formatError(where, "LOD level " + std::to_string(p.level) + " of chart " + std::to_string(chart) +
+                               " where level " + std::to_string(expected) +
+                               " was expected (parts out of order or a level missing)");
+    }
+    if (p.kind == PartKind::LodTiles && (!sameChart || prev->kind != PartKind::LodLevel))
+      formatError(where, "LOD tiles of chart " + std::to_string(chart) +
+                             " do not follow that chart's LOD level parts (parts out of order or missing)");
     p.chart = uint32_t(chart);
-    p.where = partWhere(path, size_t(i), p.kind, p.chart);
+    p.where = partWhere(path, size_t(i), p.kind, p.chart, p.level);
     format::checkLayout(p.spec, p.where);
     checkSameSize(f, size_t(i), p.spec, p.where);
-    if (p.kind == PartKind::Geometry) {
-      p.geometry = format::readGeometryHeader(p.spec, false, p.where);
-      ++charts;
-    } else {
-      format::checkBaseColorHeader(p.spec, p.where);
+    switch (p.kind) {
+      case PartKind::Geometry:
+        p.geometry = format::readGeometryHeader(p.spec, false, p.where);
+        ++charts;
+        break;
+      case PartKind::BaseColor: format::checkBaseColorHeader(p.spec, p.where); break;
+      case PartKind::LodLevel: {
+        p.geometry = format::readGeometryHeader(p.spec, true, p.where);
+        // The previous level: the chart's geometry (behind its base colour, if any) or level - 1.
+        const Part& finer = prev->kind == PartKind::BaseColor ? parts[parts.size() - 2] : *prev;
+        const int n = finer.geometry.image.n, want = (n - 1) / 2 + 1;
+        if (n < 3 || (n - 1) % 2 != 0)
+          formatError(p.where, "level " + std::to_string(p.level - 1) + " is " + std::to_string(n) + " x " +
+                                   std::to_string(n) + ", which has no coarser level (n - 1 is not even)");
+        if (p.geometry.image.n != want)
+          formatError(p.where, "level " + std::to_string(p.level) + " is " + std::to_string(p.geometry.image.n) +
+                                   " x " + std::to_string(p.geometry.image.n) + ", expected " + std::to_string(want) +
+                                   " x " + std::to_string(want) + " (half of level " + std::to_string(p.level - 1) +
+                                   "'s " + std::to_string(n) + ")");
+        break;
+      }
+      case PartKind::LodTiles: {
+        p.tiles = format::readLodTilesHeader(p.spec, p.where);
+        const int64_t levels = int64_t(prev->level) + 1;
+        if (p.spec.width != p.tiles || int64_t(p.spec.height) != int64_t(p.tiles) * levels)
+          formatError(p.where, "tile bounds of " + std::to_string(p.spec.width) + " x " +
+                                   std::to_string(p.spec.height) + " pixels, expected " + std::to_string(p.tiles) +
+                                   " x " + std::to_string(int64_t(p.tiles) * levels) + " (gim:tiles " +
+                                   std::to_string(p.tiles) + ", " + std::to_string(levels) + " levels)");
+        break;
+      }
     }
     parts.push_back(std::move(p));
   }
+  if (parts.back().kind == PartKind::LodLevel)
+    formatError(parts.back().where, "LOD levels without a lodTiles part after them (parts out of order or missing)");
   return parts;
 }
 
@@ -302,7 +378,10 @@ Scene readVersion2(const std::string& path, File& f, bool oneChart) {
     if (size_t(p.geometry.material) >= scene.materials.size())
       formatError(p.where, "gim:material " + std::to_string(p.geometry.material) + " does not exist (the scene has " +
                                std::to_string(scene.materials.size()) + " materials)");
-    scene.charts.push_back(Chart{{}, uint32_t(p.geometry.mesh), uint32_t(p.geometry.material), {}});
+    Chart chart;
+    chart.mesh = uint32_t(p.geometry.mesh);
+    chart.material = uint32_t(p.geometry.material);
+    scene.charts.push_back(std::move(chart));
   }
   if (std::string problem = scene.structureProblem(); !problem.empty())
     formatError(parts[0].where + "gim:scene: ", problem);
@@ -310,11 +389,22 @@ Scene readVersion2(const std::string& path, File& f, bool oneChart) {
     Part& p = parts[i];
     Chart& chart = scene.charts[p.chart];
     namingOutOfMemory(p.where, "reading the pixels", [&] {
-      if (p.kind == PartKind::Geometry) {
-        chart.image = std::move(p.geometry.image);
-        format::readGeometryPixels(*f.in, int(i), p.spec, chart.image, p.where);
-      } else {
-        chart.baseColor = format::readBaseColorPixels(*f.in, int(i), p.spec, p.where);
+      switch (p.kind) {
+        case PartKind::Geometry:
+          chart.image = std::move(p.geometry.image);
+          format::readGeometryPixels(*f.in, int(i), p.spec, chart.image, p.where);
+          break;
+        case PartKind::BaseColor: chart.baseColor = format::readBaseColorPixels(*f.in, int(i), p.spec, p.where); break;
+        case PartKind::LodLevel:
+          chart.lod.levels.push_back(std::move(p.geometry.image));
+          format::readGeometryPixels(*f.in, int(i), p.spec, chart.lod.levels.back(), p.where);
+          break;
+        case PartKind::LodTiles:
+          chart.lod.tiles = p.tiles;
+          chart.lod.bounds = format::readLodTilesPixels(*f.in, int(i), p.spec, p.where);
+          if (std::string problem = lodProblem(chart.image, chart.lod); !problem.empty())
+            formatError(p.where, "LOD chain: " + problem);
+          break;
       }
     });
   }

@@ -1,8 +1,9 @@
 #pragma once
 // The .gim.exr file (docs/format.md). Version 2 holds a whole Scene as a multi-part OpenEXR
 // (through OpenImageIO, readable by `oiiotool --info -v -a`): one part per chart's geometry
-// image, one per chart's base-colour image, and the scene graph (meshes, nodes, materials) as
-// JSON in part 0's gim:scene attribute. Version 1 (one geometry image) is still read.
+// image, one per chart's base-colour image, one per coarser level of a chart's LOD chain plus
+// one of its tile bounds (Chart::lod), and the scene graph (meshes, nodes, materials) as JSON
+// in part 0's gim:scene attribute. Version 1 (one geometry image) is still read.
 // Writes are atomic (temporary + rename) and deterministic (same scene, same bytes); readers
 // check every header before allocating and throw gim::Error(Format) with a one-line message that
 // names the file and the part ("scene.gim.exr: part 3 (chart 2): missing channel N3.Y").
@@ -17,9 +18,9 @@ namespace gim {
 inline constexpr int kFormatVersion = 2;
 
 // Writes `scene` (at least one chart). Throws Error(InvalidArgument) for a scene the reader would
-// refuse (no chart, Scene::structureProblem(), an invalid geometry or base-colour image, a
-// non-finite material or transform value, a name that is not UTF-8, up axis not 1 or 2) before
-// touching `path`, Error(Io) when the file cannot be written (no partial file is left).
+// refuse (no chart, Scene::structureProblem(), an invalid geometry or base-colour image, a LOD
+// chain lodProblem() refuses or with an invalid level, a non-finite material or transform value,
+// a name that is not UTF-8, up axis not 1 or 2) before touching `path`, Error(Io) when the file cannot be written (no partial file is left).
 void writeSceneFile(const std::string& path, const Scene& scene);
 
 // Reads a version-2 file, or a version-1 file as singleMeshScene({image}, image.source).

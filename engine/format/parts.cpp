@@ -20,6 +20,7 @@ constexpr double kUvTolerance = 1e-6;
 constexpr int kRowsPerChunk = 64;
 constexpr uint64_t kGeometryPixelBytes = 31 * 4;
 constexpr uint64_t kBaseColorPixelBytes = 4 * 4;
+constexpr uint64_t kLodTilePixelBytes = 6 * 4;
 
 enum class Slot : uint8_t { Position, Uv, Normal, Flags, Feature };
 
@@ -51,6 +52,12 @@ const std::vector<ChannelDesc>& geometryChannels() {
 }
 
 const char* const kRgba[4] = {"R", "G", "B", "A"};
+// The LOD tiles channels, in LodTile order.
+const char* const kTileChannels[6] = {"center.X", "center.Y", "center.Z", "radius", "error", "normalErrorDeg"};
+
+float& tileSlot(LodTile& t, size_t c) {
+  return c < 3 ? t.center[int(c)] : c == 3 ? t.radius : c == 4 ? t.error : t.normalErrorDeg;
+}
 
 std::string pixelName(size_t p, int width) {
   return "pixel (" + std::to_string(p % size_t(width)) + ", " + std::to_string(p / size_t(width)) + ")";
@@ -193,7 +200,21 @@ std::string sizeLimitProblem(int64_t width, int64_t height, uint64_t pixelBytes)
   return {};
 }
 
-const char* contentName(PartKind kind) { return kind == PartKind::Geometry ? "geometry" : "baseColor"; }
+const char* contentName(PartKind kind) {
+  switch (kind) {
+    case PartKind::Geometry: return "geometry";
+    case PartKind::BaseColor: return "baseColor";
+    case PartKind::LodLevel: return "lodLevel";
+    case PartKind::LodTiles: return "lodTiles";
+  }
+  return "";
+}
+
+std::optional<PartKind> kindOfContent(const std::string& content) {
+  for (PartKind k : {PartKind::Geometry, PartKind::BaseColor, PartKind::LodLevel, PartKind::LodTiles})
+    if (content == contentName(k)) return k;
+  return std::nullopt;
+}
 
 std::string geometryProblem(const GeometryImage& image) {
   const int n = image.n;
@@ -239,19 +260,23 @@ std::string baseColorProblem(const Rgba8Image& image) {
   return {};
 }
 
-OIIO::ImageSpec geometrySpec(const Chart& chart, uint32_t index) {
-  const GeometryImage& image = chart.image;
+namespace {
+
+// The geometry channels of an n x n part.
+OIIO::ImageSpec geometryChannelSpec(int n) {
   const auto& list = geometryChannels();
-  OIIO::ImageSpec spec(image.n, image.n, int(list.size()), OIIO::TypeDesc::FLOAT);
+  OIIO::ImageSpec spec(n, n, int(list.size()), OIIO::TypeDesc::FLOAT);
   spec.channelnames.clear();
   spec.channelformats.clear();
   for (const ChannelDesc& c : list) {
     spec.channelnames.push_back(c.name);
     spec.channelformats.push_back(c.isUint ? OIIO::TypeDesc::UINT : OIIO::TypeDesc::FLOAT);
   }
-  commonAttributes(spec, PartKind::Geometry, index, "chart" + std::to_string(index));
-  spec.attribute("gim:mesh", int(chart.mesh));
-  spec.attribute("gim:material", int(chart.material));
+  return spec;
+}
+
+// The image's own metadata: resolution, sharp angle, snapped, source, bounding box.
+void imageAttributes(OIIO::ImageSpec& spec, const GeometryImage& image) {
   spec.attribute("gim:resolution", image.n);
   const double angle = image.sharpAngleDeg;
   spec.attribute("gim:sharpAngle", OIIO::TypeDesc::DOUBLE, &angle);
@@ -260,7 +285,41 @@ OIIO::ImageSpec geometrySpec(const Chart& chart, uint32_t index) {
   const OIIO::TypeDesc vec3(OIIO::TypeDesc::FLOAT, OIIO::TypeDesc::VEC3);
   spec.attribute("gim:bboxMin", vec3, &image.bounds[0][0]);
   spec.attribute("gim:bboxMax", vec3, &image.bounds[1][0]);
+}
+
+}  // namespace
+
+OIIO::ImageSpec geometrySpec(const Chart& chart, uint32_t index) {
+  OIIO::ImageSpec spec = geometryChannelSpec(chart.image.n);
+  commonAttributes(spec, PartKind::Geometry, index, "chart" + std::to_string(index));
+  spec.attribute("gim:mesh", int(chart.mesh));
+  spec.attribute("gim:material", int(chart.material));
+  imageAttributes(spec, chart.image);
   return spec;
+}
+
+OIIO::ImageSpec lodLevelSpec(const GeometryImage& image, uint32_t chart, int level) {
+  OIIO::ImageSpec spec = geometryChannelSpec(image.n);
+  commonAttributes(spec, PartKind::LodLevel, chart, "chart" + std::to_string(chart) + ".lod" + std::to_string(level));
+  spec.attribute("gim:level", level);
+  imageAttributes(spec, image);
+  return spec;
+}
+
+OIIO::ImageSpec lodTilesSpec(const LodChain& lod, uint32_t chart) {
+  OIIO::ImageSpec spec(lod.tiles, lod.tiles * int(lod.levelCount()), 6, OIIO::TypeDesc::FLOAT);
+  spec.channelnames.assign(std::begin(kTileChannels), std::end(kTileChannels));
+  commonAttributes(spec, PartKind::LodTiles, chart, "chart" + std::to_string(chart) + ".lodTiles");
+  spec.attribute("gim:tiles", lod.tiles);
+  return spec;
+}
+
+void writeLodTilesPixels(OIIO::ImageOutput& out, const LodChain& lod, const std::string& where) {
+  writePixels(out, lod.tiles, lod.tiles * int(lod.levelCount()), kLodTilePixelBytes, where,
+              [&](size_t p, unsigned char* dst) {
+                LodTile t = lod.bounds[p];
+                for (size_t c = 0; c < 6; ++c) std::memcpy(dst + c * 4, &tileSlot(t, c), 4);
+              });
 }
 
 OIIO::ImageSpec baseColorSpec(const Rgba8Image& image, uint32_t chart) {
@@ -316,9 +375,8 @@ std::optional<PartKind> partKind(const OIIO::ImageSpec& spec, const std::string&
   if (!p) return std::nullopt;
   if (p->type() != OIIO::TypeDesc::STRING) formatError(where, "attribute gim:content is not a string");
   const std::string content = p->get_string();
-  if (content == contentName(PartKind::Geometry)) return PartKind::Geometry;
-  if (content == contentName(PartKind::BaseColor)) return PartKind::BaseColor;
-  formatError(where, "unknown gim:content \"" + content + "\" (expected geometry or baseColor)");
+  if (const std::optional<PartKind> kind = kindOfContent(content)) return kind;
+  formatError(where, "unknown gim:content \"" + content + "\" (expected geometry, baseColor, lodLevel or lodTiles)");
 }
 
 int intAttribute(const OIIO::ImageSpec& spec, const char* name, const std::string& where) {
@@ -413,6 +471,26 @@ Rgba8Image readBaseColorPixels(OIIO::ImageInput& in, int part, const OIIO::Image
     }
   });
   return image;
+}
+
+int readLodTilesHeader(const OIIO::ImageSpec& spec, const std::string& where) {
+  channelOffsets(spec, {std::begin(kTileChannels), std::end(kTileChannels)},
+                 std::vector<OIIO::TypeDesc>(6, OIIO::TypeDesc::FLOAT), where);
+  const int tiles = intAttribute(spec, "gim:tiles", where);
+  if (tiles < 1) formatError(where, "gim:tiles " + std::to_string(tiles) + " is below 1");
+  return tiles;
+}
+
+std::vector<LodTile> readLodTilesPixels(OIIO::ImageInput& in, int part, const OIIO::ImageSpec& spec,
+                                        const std::string& where) {
+  const std::vector<size_t> offset =
+      channelOffsets(spec, {std::begin(kTileChannels), std::end(kTileChannels)},
+                     std::vector<OIIO::TypeDesc>(6, OIIO::TypeDesc::FLOAT), where);
+  std::vector<LodTile> bounds(size_t(spec.width) * size_t(spec.height));
+  readPixels(in, part, spec, where, [&](size_t p, const unsigned char* src) {
+    for (size_t c = 0; c < 6; ++c) std::memcpy(&tileSlot(bounds[p], c), src + offset[c], 4);
+  });
+  return bounds;
 }
 
 }  // namespace gim::format

@@ -1,12 +1,14 @@
 #pragma once
 // The parts of a .gim.exr file (internal to the format module, docs/format.md): a geometry part
 // holds one chart's geometry image (31 channels), a base-colour part one chart's RGBA8 attribute
-// image (4 UINT channels). Writer and reader share the channel tables, the limits and the checks
+// image (4 UINT channels), a LOD level part one coarser level of its chain (the geometry
+// channels), a LOD tiles part the chain's tile bounds (6 FLOAT channels). Writer and reader share the channel tables, the limits and the checks
 // here. `where` is the message prefix ("scene.gim.exr: part 3 (chart 2): "); every problem is a
 // gim::Error whose message starts with it.
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <OpenImageIO/imageio.h>
 
@@ -22,8 +24,11 @@ inline constexpr uint64_t kMaxPartBytes = uint64_t(2) << 30;  // uncompressed pi
 // less; a header whose pixels would need more than this many times the file's size is damaged.
 inline constexpr uint64_t kMaxCompressionRatio = 4096;
 
-enum class PartKind { Geometry, BaseColor };
-const char* contentName(PartKind kind);  // the gim:content attribute: "geometry", "baseColor"
+enum class PartKind { Geometry, BaseColor, LodLevel, LodTiles };
+// The gim:content attribute: "geometry", "baseColor", "lodLevel", "lodTiles".
+const char* contentName(PartKind kind);
+// The kind a gim:content names, or nothing for another string.
+std::optional<PartKind> kindOfContent(const std::string& content);
 
 // "" or "W x H pixels, more than the limit of 16384 per side" / "... need N MiB, more than ...".
 std::string sizeLimitProblem(int64_t width, int64_t height, uint64_t pixelBytes);
@@ -39,6 +44,13 @@ OIIO::ImageSpec geometrySpec(const Chart& chart, uint32_t index);
 OIIO::ImageSpec baseColorSpec(const Rgba8Image& image, uint32_t chart);
 void writeGeometryPixels(OIIO::ImageOutput& out, const GeometryImage& image, const std::string& where);
 void writeBaseColorPixels(OIIO::ImageOutput& out, const Rgba8Image& image, const std::string& where);
+// A LOD level part: the geometry channels and the image's own metadata (as geometrySpec, without
+// gim:mesh and gim:material), gim:level = level (1..L-1); its pixels are writeGeometryPixels'.
+OIIO::ImageSpec lodLevelSpec(const GeometryImage& image, uint32_t chart, int level);
+// The LOD tiles part: tiles x (tiles * L) pixels, pixel (i, l * tiles + j) = lod.tile(l, i, j)
+// (so pixel index = bounds index), gim:tiles.
+OIIO::ImageSpec lodTilesSpec(const LodChain& lod, uint32_t chart);
+void writeLodTilesPixels(OIIO::ImageOutput& out, const LodChain& lod, const std::string& where);
 
 // Reader. checkLayout: a flat scanline image at (0, 0), sides 1..kMaxSide, at most kMaxPartBytes
 // of pixels (all channels, as stored), a lossless compression.
@@ -49,7 +61,8 @@ std::optional<PartKind> partKind(const OIIO::ImageSpec& spec, const std::string&
 int intAttribute(const OIIO::ImageSpec& spec, const char* name, const std::string& where);
 
 // A geometry part's header: n and the metadata (arrays still empty), mesh and material (version
-// 2 only; `legacy` reads a version-1 image, which has neither), after checking the channels.
+// 2 geometry parts only; `legacy` reads a version-1 image or a LOD level part, which have
+// neither), after checking the channels.
 struct GeometryHeader {
   GeometryImage image;
   int mesh = 0, material = 0;
@@ -60,6 +73,11 @@ void readGeometryPixels(OIIO::ImageInput& in, int part, const OIIO::ImageSpec& s
                         const std::string& where);
 void checkBaseColorHeader(const OIIO::ImageSpec& spec, const std::string& where);
 Rgba8Image readBaseColorPixels(OIIO::ImageInput& in, int part, const OIIO::ImageSpec& spec, const std::string& where);
+// A LOD tiles part's header: its channels (FLOAT), and gim:tiles (>= 1), which it returns.
+int readLodTilesHeader(const OIIO::ImageSpec& spec, const std::string& where);
+// The part's bounds, in pixel order (= LodChain::bounds order); values are lodProblem's to check.
+std::vector<LodTile> readLodTilesPixels(OIIO::ImageInput& in, int part, const OIIO::ImageSpec& spec,
+                                        const std::string& where);
 
 // OpenImageIO's error text on one line.
 std::string oneLine(std::string text);

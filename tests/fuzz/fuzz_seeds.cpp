@@ -198,6 +198,14 @@ int main(int argc, char** argv) {
     scene.charts[1].baseColor.rgba.assign(16, 200);
     writeSceneFile((scratch / "two.gim.exr").string(), scene);
     put("gimexr", "two.gim.exr", fileBytes(scratch / "two.gim.exr"));
+    // A chart with a LOD chain: 5 x 5, level 1 of 3 x 3, 1 x 1 tiles (a level part and a tiles part).
+    Scene lod = singleMeshScene({image(5, 0)}, "seed.obj");
+    lod.charts[0].lod.levels.push_back(image(3, 0));
+    lod.charts[0].lod.tiles = 1;
+    lod.charts[0].lod.bounds = {LodTile{glm::vec3(0.5f, 0.5f, 0.0f), 0.75f, 0.0f, 0.0f},
+                                LodTile{glm::vec3(0.5f, 0.5f, 0.0f), 0.75f, 0.01f, 2.5f}};
+    writeSceneFile((scratch / "lod.gim.exr").string(), lod);
+    put("gimexr", "lod.gim.exr", fileBytes(scratch / "lod.gim.exr"));
 
     // Edge lists.
     put("edges", "pairs.txt", "# a b\n0 1\n1 2\t# tab\r\n\n  3 4\n");
