@@ -109,12 +109,50 @@ ImageStats imageStats(const GeometryImage& img) {
   return st;
 }
 
+// Per level of a chart's LOD chain (level 0 is the chart's image): size, the bytes its part's
+// pixels take uncompressed (31 channels of 4 bytes), the largest tile error and normal error.
+struct LodLevelInfo {
+  int n = 0;
+  size_t samples = 0, bytes = 0;
+  float maxError = 0, maxNormalErrorDeg = 0;
+};
+
+std::vector<LodLevelInfo> lodInfo(const Chart& chart) {
+  std::vector<LodLevelInfo> out;
+  const LodChain& lod = chart.lod;
+  if (lod.empty()) return out;
+  for (size_t l = 0; l < lod.levelCount(); ++l) {
+    const GeometryImage& img = l == 0 ? chart.image : lod.levels[l - 1];
+    LodLevelInfo li;
+    li.n = img.n;
+    li.samples = img.pixels();
+    li.bytes = img.pixels() * 31 * 4;
+    for (int j = 0; j < lod.tiles; ++j)
+      for (int i = 0; i < lod.tiles; ++i) {
+        const LodTile& t = lod.tile(l, i, j);
+        if (t.error > li.maxError) li.maxError = t.error;
+        if (t.normalErrorDeg > li.maxNormalErrorDeg) li.maxNormalErrorDeg = t.normalErrorDeg;
+      }
+    out.push_back(li);
+  }
+  return out;
+}
+
+// A finite float as a JSON number that reads back to the same float.
+std::string floatJson(float v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.9g", double(v));
+  return buf;
+}
+
 constexpr const char* kInfoUsage = "gim info FILE [--json] [--sharp-angle DEG]";
 
 int runInfo(int argc, char** argv) {
   Args args(argc, argv, {"sharp-angle"});
   if (args.flag("help")) {
-    std::printf("%s\n\nFor a .gim.exr: resolution, metadata, snapped samples, normals per sample.\n"
+    std::printf("%s\n\nFor a .gim.exr: resolution, metadata, snapped samples, normals per sample; per chart with a\n"
+                "level-of-detail chain its levels: size, samples, bytes of the level's pixels (31 channels\n"
+                "of 4 bytes, uncompressed), the largest tile error (object space) and normal error.\n"
                 "For a mesh: counts, topology (boundary loops, components, genus) and sharp features.\n",
                 kInfoUsage);
     return 0;
@@ -141,6 +179,20 @@ int runInfo(int argc, char** argv) {
       co.add("baseColor", chart.baseColor.empty() ? std::string("null")
                                                    : "[" + std::to_string(chart.baseColor.width) + ", " +
                                                          std::to_string(chart.baseColor.height) + "]");
+      std::string lod = "[";
+      const std::vector<LodLevelInfo> levels = lodInfo(chart);
+      for (size_t l = 0; l < levels.size(); ++l) {
+        JsonObject lo;
+        lo.count("level", l);
+        lo.count("n", size_t(levels[l].n));
+        lo.count("samples", levels[l].samples);
+        lo.add("maxError", floatJson(levels[l].maxError));
+        lo.add("maxNormalErrorDeg", floatJson(levels[l].maxNormalErrorDeg));
+        lo.count("bytes", levels[l].bytes);
+        lod += (l ? ", " : "") + lo.text();
+      }
+      co.add("lod", lod + "]");
+      if (!levels.empty()) co.count("lodTiles", size_t(chart.lod.tiles));
       charts += (c ? ", " : "") + co.text();
       if (!json && scene.charts.size() > 1)
         std::printf("chart %zu: mesh %u '%s', material %u, %dx%d, %zu corner / %zu edge samples%s\n", c, chart.mesh,
@@ -199,6 +251,17 @@ int runInfo(int argc, char** argv) {
         std::printf("\n");
       }
     }
+    if (!json)
+      for (size_t c = 0; c < scene.charts.size(); ++c) {
+        const std::vector<LodLevelInfo> levels = lodInfo(scene.charts[c]);
+        if (levels.empty()) continue;
+        std::printf("chart %zu LOD: %zu levels, %dx%d tiles\n", c, levels.size(), scene.charts[c].lod.tiles,
+                    scene.charts[c].lod.tiles);
+        for (size_t l = 0; l < levels.size(); ++l)
+          std::printf("  level %zu: %dx%d, %zu samples, %zu bytes, max tile error %g, max normal error %g deg\n", l,
+                      levels[l].n, levels[l].n, levels[l].samples, levels[l].bytes, double(levels[l].maxError),
+                      double(levels[l].maxNormalErrorDeg));
+      }
     o.add("chartList", charts);
   } else {
     // One clean mesh as it is; anything SurfaceMesh::build refuses as the baker repairs it.
