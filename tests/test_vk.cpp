@@ -25,6 +25,7 @@
 #include "bake/bake.h"
 #include "core/error.h"
 #include "gim_conventions.h"
+#include "io/io.h"
 #include "lod/lod.h"
 #include "remesh/remesh.h"
 #include "scenes/scenes.h"
@@ -1231,5 +1232,78 @@ TEST_CASE("LOD: a LOD render looks like the full render") {
   CHECK_THROWS_AS(gpu().lodStream(plainDraw, camera, options), Error);
   gpu().release(plain);
   gpu().release(handle);
+  CHECK(gpu().validationMessages() == 0);
+}
+
+namespace {
+
+// A chart baked with every level of detail down to 9 (bake's own chain: cut, seams, tile bounds).
+Chart bakedChain(const SurfaceMesh& mesh, int n) {
+  BakeOptions options;
+  options.resolution = n;
+  options.levels = 0;
+  Chart chart;
+  chart.image = bake(mesh, options, nullptr, {}, nullptr, &chart.lod);
+  REQUIRE(!chart.lod.empty());
+  return chart;
+}
+
+}  // namespace
+
+TEST_CASE("LOD: baked chains (the closed square torus, the open box): GPU == CPU, welded closed where the model is") {
+  struct Case {
+    const char* name;
+    Chart chart;
+    bool closed;
+  } cases[] = {{"square torus", bakedChain(readMesh(std::string(GIM_SOURCE_DIR) + "/scenes/square_torus.obj"), 65), true},
+               {"open box", bakedChain(scenes::openBox(4), 33), false}};
+  for (const Case& c : cases) {
+    CAPTURE(c.name);
+    const Chart& chart = c.chart;
+    const size_t T = size_t(chart.lod.tiles), L = chart.lod.levelCount();
+    const LodTopology topology = lodTopology(chart.image, chart.lod);
+    const vk::ChartHandle handle = gpu().uploadChart(chart.image, nullptr, &chart.lod);
+    const glm::vec3 centre = 0.5f * (chart.image.bounds[0] + chart.image.bounds[1]);
+    const float size = glm::length(chart.image.bounds[1] - chart.image.bounds[0]);
+    std::vector<vk::Draw> draws;
+    std::vector<uint8_t> levels(T * T);
+    uint32_t state = 7u;
+    for (uint8_t& l : levels) l = uint8_t(((state = state * 1664525u + 1013904223u) >> 24) % L);
+    draws.push_back({handle, glm::mat4(1.0f), glm::vec4(1.0f), levels});
+    draws.push_back({handle, glm::mat4(1.0f), glm::vec4(1.0f), {}});
+    const vk::Camera cameras[] = {lookFrom(centre + size * glm::vec3(2.5f, 0.2f, 0.05f)),   // oblique
+                                  lookFrom(centre + size * glm::vec3(0.0f, -0.45f, 0.1f))};  // inside the box, near a side
+    const float errors[] = {0.5f, 2.0f};
+    for (size_t v = 0; v < 2; ++v)
+      for (const vk::Draw& draw : draws) {
+        CAPTURE(v);
+        CAPTURE(draw.lodLevels.empty());
+        const vk::RenderOptions options = lodOptions(errors[v]);
+        std::vector<uint8_t> used;
+        const std::vector<LodCorner> got = gpu().lodStream(draw, cameras[v], options, &used);
+        if (draw.lodLevels.empty()) {
+          CHECK(used == selectLodLevels(chart.lod, vk::lodView(cameras[v], options, draw.model)));
+          CHECK(distinct(used).size() >= 2);
+        }
+        const std::vector<LodCorner> want = lodStream(chart.image, chart.lod, topology, used);
+        REQUIRE(got.size() == want.size());
+        CHECK(got == want);
+        const EdgeCheck e = weldedEdges(lodMesh(chart.image, chart.lod, got));
+        CHECK(e.nonManifold == 0);
+        CHECK(e.misoriented == 0);
+        if (c.closed) CHECK(e.open == 0);
+      }
+    // A LOD frame looks like the full one.
+    const vk::Camera camera = vk::frame(chart.image.bounds);
+    const vk::Draw draw{handle, glm::mat4(1.0f), vk::kDefaultBaseColor};
+    vk::RenderOptions options = lodOptions(1.0f);
+    const vk::Image lod = gpu().render({&draw, 1}, camera, options);
+    const uint64_t lodTriangles = gpu().lastFrameStats().triangles;
+    options.lod.enabled = false;
+    const vk::Image full = gpu().render({&draw, 1}, camera, options);
+    CHECK(lodTriangles <= gpu().lastFrameStats().triangles);
+    CHECK(vk::compareImages(lod, full).psnr >= 25.0);
+    gpu().release(handle);
+  }
   CHECK(gpu().validationMessages() == 0);
 }
