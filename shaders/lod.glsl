@@ -4,10 +4,11 @@
 // chart. Passes, each reading what the one before wrote (engine/vk/lod_draw.cpp records them):
 //   lod_select.comp   per tile: the level (the policy of selectLodLevels), unless given
 //   lod_border.comp   per tile: atomicMax of its level into its corners' and edges' groups
-//   lod_count.comp    per quad of the finest grid (idle beyond the tile's level): kept triangles
+//   lod_count.comp    per tile (a few workgroups each, quads strided over the invocations):
+//                     each quad's kept triangles
 //   lod_rows.comp     per quad row of a tile: prefix sum along the row
 //   lod_total.comp    one invocation: row sums -> offsets, tile by tile; the indirect command
-//   lod_emit.comp     per quad: the vertex ids of its kept triangles
+//   lod_emit.comp     as lod_count: the vertex ids of each quad's kept triangles
 // Images: the chart's atlas (gim_conventions.h lodAtlasX/Y): (level, x, y) lies at atlas pixel
 // (lodAtlasX(n0, level) + x, lodAtlasY(n0, level) + y). pc.n is n0.
 //
@@ -82,24 +83,8 @@ uvec3 lodPlace(uint ti, uint tj, uint a, uvec2 p) {
 
 ivec2 lodAtlas(uvec3 s) { return ivec2(lodAtlasX(pc.n, s.x) + s.y, lodAtlasY(pc.n, s.x) + s.z); }
 
-// Tile, level and level-a quad of the finest-grid quad g; false beyond the tile's level.
-bool lodQuadOf(uvec2 g, out uint tile, out uvec2 t, out uint a, out uvec2 local) {
-  uint q0 = lodQuads(0u);
-  if (g.x >= lod.tiles * q0 || g.y >= lod.tiles * q0) return false;
-  t = g / q0;
-  local = g % q0;
-  tile = t.y * lod.tiles + t.x;
-  a = tileLevel[tile];
-  uint q = lodQuads(a);
-  return local.x < q && local.y < q;
-}
-
-// The placed corners of the quad's triangle `tri` (0: t0, 1: t1) and their octants.
-void lodTriangle(uvec2 t, uint a, uvec2 quad, uint d, uint tri, out uvec3 s[3], out uint octant[3]) {
-  for (uint i = 0u; i < 3u; ++i) {
-    uint k = d * 6u + tri * 3u + i;
-    uint corner = kTriCorner[k];
-    s[i] = lodPlace(t.x, t.y, a, quad + uvec2(kCornerDx[corner], kCornerDy[corner]));
-    octant[i] = kTriOctant[k];
-  }
+// The placed corners A, B, C, D (gim_conventions.h kCornerDx/Dy order) of level-a quad `quad`
+// of tile t.
+void lodQuadCorners(uvec2 t, uint a, uvec2 quad, out uvec3 s[4]) {
+  for (uint c = 0u; c < 4u; ++c) s[c] = lodPlace(t.x, t.y, a, quad + uvec2(kCornerDx[c], kCornerDy[c]));
 }

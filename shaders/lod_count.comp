@@ -1,29 +1,33 @@
 #version 450
 #extension GL_GOOGLE_include_directive : require
-// LOD pass 3, one invocation per quad of the finest grid (those beyond their tile's level are
-// idle): which of the quad's two triangles survive placement (no two bit-identical positions).
+// LOD pass 3: which of each quad's two triangles survive placement (no two bit-identical
+// positions). Workgroup (tile, g) of a (T^2, G) dispatch: its invocations take the tile's quads
+// k = local index + 64 g, + 64 G, ... (quad (k mod q_a, k / q_a) of the tile's level a). A few
+// workgroups per tile rather than one per 8 x 8 quads: on a CPU device (lavapipe) each
+// workgroup costs far more than an idle invocation.
 #include "gim_bindings.glsl"
 #include "lod.glsl"
-layout(local_size_x = GIM_GROUP_2D, local_size_y = GIM_GROUP_2D) in;
-
-bool samePosition(ivec2 a, ivec2 b) {
-  return floatBitsToUint(texelFetch(positionImage, a, 0).xyz) == floatBitsToUint(texelFetch(positionImage, b, 0).xyz);
-}
+layout(local_size_x = GIM_GROUP_TILES) in;
 
 void main() {
-  uint tile, a;
-  uvec2 t, local;
-  if (!lodQuadOf(gl_GlobalInvocationID.xy, tile, t, a, local)) return;
-  uint q = lodQuads(a), q0 = lodQuads(0u);
-  uvec2 quad = t * q + local;
-  uint d = texelFetch(flagsImage, lodAtlas(uvec3(a, quad)), 0).x & kFlagDiagonalBD;
-  uint mask = 0u;
-  for (uint tri = 0u; tri < 2u; ++tri) {
-    uvec3 s[3];
-    uint octant[3];
-    lodTriangle(t, a, quad, d, tri, s, octant);
-    ivec2 p0 = lodAtlas(s[0]), p1 = lodAtlas(s[1]), p2 = lodAtlas(s[2]);
-    if (!samePosition(p0, p1) && !samePosition(p1, p2) && !samePosition(p0, p2)) mask |= 1u << tri;
+  uint tile = gl_WorkGroupID.x, T = lod.tiles;
+  if (tile >= T * T) return;
+  uvec2 t = uvec2(tile % T, tile / T);
+  uint a = tileLevel[tile], q = lodQuads(a), q0 = lodQuads(0u);
+  uint stride = GIM_GROUP_TILES * gl_NumWorkGroups.y;
+  for (uint k = gl_LocalInvocationIndex + GIM_GROUP_TILES * gl_WorkGroupID.y; k < q * q; k += stride) {
+    uvec2 quad = t * q + uvec2(k % q, k / q);
+    uint d = texelFetch(flagsImage, lodAtlas(uvec3(a, quad)), 0).x & kFlagDiagonalBD;
+    uvec3 s[4];
+    lodQuadCorners(t, a, quad, s);
+    uvec3 p[4];
+    for (uint c = 0u; c < 4u; ++c) p[c] = floatBitsToUint(texelFetch(positionImage, lodAtlas(s[c]), 0).xyz);
+    uint mask = 0u;
+    for (uint tri = 0u; tri < 2u; ++tri) {
+      uint i = d * 6u + tri * 3u;
+      uvec3 p0 = p[kTriCorner[i]], p1 = p[kTriCorner[i + 1u]], p2 = p[kTriCorner[i + 2u]];
+      if (p0 != p1 && p1 != p2 && p0 != p2) mask |= 1u << tri;
+    }
+    lodQuadInfo[tile * q0 * q0 + k] = mask;
   }
-  lodQuadInfo[tile * q0 * q0 + local.y * q + local.x] = mask;
 }

@@ -74,7 +74,9 @@ void writeLodParams(const GpuLodDraw& d, const GpuChart& chart, const LodView& v
 
 void recordLodPasses(const UploadContext& c, VkCommandBuffer cmd, const GpuChart& chart, const GpuLodDraw& d, const Push& push) {
   const Pipelines& p = c.pipelines;
-  const uint32_t T = chart.tiles, q0 = (chart.n - 1) / T, side = T * q0;
+  const uint32_t T = chart.tiles, q0 = (chart.n - 1) / T;
+  // Workgroups per tile of the per-quad passes (shaders/lod_count.comp): about 4096 quads each.
+  const uint32_t perTile = std::max(1u, q0 * q0 / 4096u);
   const VkPipelineStageFlags compute = VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT;
   const VkAccessFlags rw = VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT;
   vkCmdFillBuffer(cmd, d.borderLevel.buffer, 0, VK_WHOLE_SIZE, 0u);
@@ -88,10 +90,10 @@ void recordLodPasses(const UploadContext& c, VkCommandBuffer cmd, const GpuChart
     uint32_t x, y;
   } passes[] = {{p.lodSelect, groups(T * T, GIM_GROUP_TILES), 1},
                 {p.lodBorder, groups(T * T, GIM_GROUP_TILES), 1},
-                {p.lodCount, groups(side, GIM_GROUP_2D), groups(side, GIM_GROUP_2D)},
+                {p.lodCount, T * T, perTile},
                 {p.lodRows, groups(T * T * q0, GIM_GROUP_ROWS), 1},
                 {p.lodTotal, 1, 1},
-                {p.lodEmit, groups(side, GIM_GROUP_2D), groups(side, GIM_GROUP_2D)}};
+                {p.lodEmit, T * T, perTile}};
   for (size_t i = 0; i < std::size(passes); ++i) {
     if (i > 0) memoryBarrier(cmd, VK_ACCESS_SHADER_WRITE_BIT, rw, compute, compute);
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, passes[i].pipeline);
