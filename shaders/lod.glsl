@@ -6,7 +6,7 @@
 //   lod_border.comp   per tile: atomicMax of its level into its corners' and edges' groups
 //   lod_count.comp    per tile (a few workgroups each, quads strided over the invocations):
 //                     each quad's kept triangles
-//   lod_rows.comp     per quad row of a tile: prefix sum along the row
+//   lod_rows.comp     per tile, invocations striding over its quad rows: prefix sums along them
 //   lod_total.comp    one invocation: row sums -> offsets, tile by tile; the indirect command
 //   lod_emit.comp     as lod_count: the vertex ids of each quad's kept triangles
 // Images: the chart's atlas (gim_conventions.h lodAtlasX/Y): (level, x, y) lies at atlas pixel

@@ -75,8 +75,11 @@ void writeLodParams(const GpuLodDraw& d, const GpuChart& chart, const LodView& v
 void recordLodPasses(const UploadContext& c, VkCommandBuffer cmd, const GpuChart& chart, const GpuLodDraw& d, const Push& push) {
   const Pipelines& p = c.pipelines;
   const uint32_t T = chart.tiles, q0 = (chart.n - 1) / T;
-  // Workgroups per tile of the per-quad passes (shaders/lod_count.comp): about 4096 quads each.
-  const uint32_t perTile = std::max(1u, q0 * q0 / 4096u);
+  // Workgroups per tile of the per-quad passes (shaders/lod_count.comp): one on a CPU device
+  // (lavapipe: a workgroup costs more than the quads of a coarse tile), else about 4096 quads
+  // of level 0 each, for parallelism where tiles are fine.
+  const bool cpu = c.device.properties.deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU;
+  const uint32_t perTile = cpu ? 1u : std::max(1u, q0 * q0 / 4096u);
   const VkPipelineStageFlags compute = VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT;
   const VkAccessFlags rw = VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT;
   vkCmdFillBuffer(cmd, d.borderLevel.buffer, 0, VK_WHOLE_SIZE, 0u);
@@ -91,7 +94,7 @@ void recordLodPasses(const UploadContext& c, VkCommandBuffer cmd, const GpuChart
   } passes[] = {{p.lodSelect, groups(T * T, GIM_GROUP_TILES), 1},
                 {p.lodBorder, groups(T * T, GIM_GROUP_TILES), 1},
                 {p.lodCount, T * T, perTile},
-                {p.lodRows, groups(T * T * q0, GIM_GROUP_ROWS), 1},
+                {p.lodRows, T * T, 1},
                 {p.lodTotal, 1, 1},
                 {p.lodEmit, T * T, perTile}};
   for (size_t i = 0; i < std::size(passes); ++i) {
