@@ -131,6 +131,13 @@ if(bench_srcs)
   target_compile_definitions(gim_bench PRIVATE GIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}" GIM_HAVE_MESHOPT=1)
 endif()
 
+# gim_lod_bench: GPU level of detail against the full image and a meshoptimizer LOD chain.
+if(TARGET gim_vk)
+  add_executable(gim_lod_bench bench/lod/lod_bench.cpp)
+  target_link_libraries(gim_lod_bench PRIVATE gim_vk gim_engine meshoptimizer::meshoptimizer)
+  target_compile_definitions(gim_lod_bench PRIVATE GIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()
+
 if(GIM_BUILD_TESTS)
   enable_testing()
   find_package(doctest REQUIRED)

@@ -98,6 +98,17 @@ expect_error "$gim" scene teapot -o "$tmp/t.obj"
 expect_error "$gim" scene open-box -o "$tmp/t.obj" --subdivision 0
 grep -q "between 1 and 1024" "$tmp/err" && ok || bad "the subdivision range message"
 
+# Level of detail: a chain per chart, listed by info, deterministic; refused where N has no halves.
+"$gim" scene square-torus -o "$tmp/torus_lod.obj" >/dev/null
+"$gim" bake "$tmp/torus_lod.obj" -o "$tmp/torus_lod.gim.exr" --resolution 65 --lod >"$tmp/log" 2>&1 && ok || { bad "bake --lod"; cat "$tmp/log"; }
+grep -q "lod level 3 9x9" "$tmp/log" && grep -q "lod: 1 of 1 charts with a chain, 4 levels, 8 x 8 tiles" "$tmp/log" && ok || { bad "bake --lod reports its levels"; cat "$tmp/log"; }
+"$gim" bake "$tmp/torus_lod.obj" -o "$tmp/torus_lod2.gim.exr" --resolution 65 --lod --quiet && cmp -s "$tmp/torus_lod.gim.exr" "$tmp/torus_lod2.gim.exr" && ok || bad "bake --lod is deterministic"
+"$gim" bake "$tmp/torus_lod.obj" -o "$tmp/torus_l2.gim.exr" --resolution 65 --levels 2 --quiet && "$gim" info "$tmp/torus_l2.gim.exr" --json | python3 -c 'import json,sys; d=json.load(sys.stdin); l=d["chartList"][0]["lod"]; assert [x["n"] for x in l] == [65, 33], l' && ok || bad "bake --levels 2 stores two levels"
+"$gim" info "$tmp/torus_lod.gim.exr" | grep -q "4 levels, 8x8 tiles" && ok || { bad "info lists the levels"; "$gim" info "$tmp/torus_lod.gim.exr"; }
+expect_error "$gim" bake "$tmp/torus_lod.obj" -o "$tmp/r.gim.exr" --resolution 100 --lod
+expect_error "$gim" bake "$tmp/torus_lod.obj" -o "$tmp/r.gim.exr" --levels 1
+[ ! -e "$tmp/r.gim.exr" ] && ok || bad "a refused bake left a file"
+
 # Rendering (when built with Vulkan): the main job's last step, and its errors.
 commands="bake remesh info eval scene"
 if "$gim" --help | grep -q "render IN"; then
@@ -111,6 +122,20 @@ if "$gim" --help | grep -q "render IN"; then
   expect_error "$gim" render "$tmp/box.gim.exr" -o "$tmp/r.png" --up w
   expect_error "$gim" render "$tmp/box.gim.exr" -o "$tmp/nodir/r.png"
   [ ! -e "$tmp/r.png" ] && ok || bad "failed render left a file"
+  # LOD: fewer triangles than the full image, the JSON statistics as the last line.
+  "$gim" render "$tmp/torus_lod.gim.exr" -o "$tmp/full.png" --width 128 --height 128 --stats --frames 1 >"$tmp/full.log" 2>&1 && ok || { bad "render --stats"; cat "$tmp/full.log"; }
+  "$gim" render "$tmp/torus_lod.gim.exr" -o "$tmp/lod.png" --width 128 --height 128 --lod --stats --frames 1 --validate >"$tmp/lod.log" 2>&1 && ok || { bad "render --lod"; cat "$tmp/lod.log"; }
+  python3 - "$tmp/full.log" "$tmp/lod.log" <<'PY' && ok || bad "render --lod --stats: fewer triangles, levels listed"
+import json, sys
+full = json.loads(open(sys.argv[1]).read().strip().splitlines()[-1])
+lod = json.loads(open(sys.argv[2]).read().strip().splitlines()[-1])
+assert 7000 < full["triangles"] <= 2 * 64 * 64, full
+assert 0 < lod["triangles"] < full["triangles"], (lod, full)
+assert len(lod["levels"]) == 4 and sum(lod["levels"]) == 64, lod
+assert lod["ms"] > 0
+PY
+  expect_error "$gim" render "$tmp/box.gim.exr" -o "$tmp/r.png" --lod
+  [ ! -e "$tmp/r.png" ] && ok || bad "a refused --lod render left a file"
 fi
 
 # --help on every subcommand.
