@@ -428,6 +428,39 @@ TEST_CASE("image corners never move, boundary samples take only what is on their
   CHECK(countUncapturedCrossings(fan, ff, fanUv, fg) <= countUncapturedCrossings(fan, ff, fanUv, regularGrid(9)));
 }
 
+TEST_CASE("tile lattice (LOD chains): lattice corners stay, line samples move only along their line") {
+  // 9 x 9 grid, 2 x 2 tiles: lines x, y in {0, 4, 8}. Corner vertex 12 at (0.5, 0.52): its
+  // closest sample (4, 4) is a lattice corner, so the closest of the four around it that may
+  // take it does: (4, 5) lies on the line u = 0.5, which the corner is on. Vertex 11 at
+  // (0.27, 0.53): closest (2, 4) is on the line v = 0.5, which it is not on; (3, 4) likewise;
+  // (2, 5) (distance 0.097) beats (3, 5) (0.142).
+  UserCorners u({{12, Vec2(0.5, 0.52)}, {11, Vec2(0.27, 0.53)}});
+  REQUIRE(u.features.corners.size() == 2);
+  SnapOptions o = stages(true, false, false);
+  o.tiles = 2;
+  SampleGrid g = alignGrid(u.mesh, u.features, u.uv, 9, o);
+  CHECK(g.stats.cornersSnapped == 2);
+  CHECK(g.stats.cornersDropped == 0);
+  CHECK(g.uv[g.index(4, 4)] == Vec2(0.5, 0.5));
+  CHECK(g.uv[g.index(4, 5)] == Vec2(0.5, 0.52));
+  CHECK(g.kind[g.index(4, 5)] == SnapKind::Corner);
+  CHECK(g.uv[g.index(2, 4)] == Vec2(0.25, 0.5));
+  CHECK(g.uv[g.index(2, 5)] == Vec2(0.27, 0.53));
+  for (int y = 0; y < 9; ++y)
+    for (int x = 0; x < 9; ++x) {
+      if (x % 4 == 0) CHECK(g.uv[g.index(x, y)].x == x / 8.0);
+      if (y % 4 == 0) CHECK(g.uv[g.index(x, y)].y == y / 8.0);
+    }
+  CHECK(allQuadsConvex(g));
+  // Without tiles the closest samples take them, as the paper says.
+  SampleGrid plain = alignGrid(u.mesh, u.features, u.uv, 9, stages(true, false, false));
+  CHECK(plain.uv[plain.index(4, 4)] == Vec2(0.5, 0.52));
+  CHECK(plain.uv[plain.index(2, 4)] == Vec2(0.27, 0.53));
+  // Tiles that do not divide the grid are refused.
+  o.tiles = 3;
+  CHECK_THROWS_WITH_AS(alignGrid(u.mesh, u.features, u.uv, 9, o), "alignGrid: 3 tiles do not divide 8 quads", Error);
+}
+
 TEST_CASE("determinism: two runs give identical grids") {
   SurfaceMesh mesh = scenes::openBox(6);
   Features features = detectFeatures(mesh);
