@@ -1307,3 +1307,25 @@ TEST_CASE("LOD: baked chains (the closed square torus, the open box): GPU == CPU
   }
   CHECK(gpu().validationMessages() == 0);
 }
+
+TEST_CASE("LOD: any number of workgroups per tile writes the same stream") {
+  // 257: 1024 quads per level-0 tile, more than one workgroup's 64 invocations take at once.
+  const Chart chart = sphereChart(257, 4);
+  const LodTopology topology = lodTopology(chart.image, chart.lod);
+  std::vector<uint8_t> levels(64);
+  for (size_t t = 0; t < levels.size(); ++t) levels[t] = uint8_t((t * 5 + t / 8) % 4);
+  const std::vector<LodCorner> want = lodStream(chart.image, chart.lod, topology, levels);
+  for (uint32_t perTile : {1u, 3u, 16u}) {
+    CAPTURE(perTile);
+    vk::Renderer renderer(vk::RendererOptions{.validation = true, .lodWorkgroupsPerTile = perTile});
+    const vk::ChartHandle handle = renderer.uploadChart(chart.image, nullptr, &chart.lod);
+    const vk::Draw draw{handle, glm::mat4(1.0f), glm::vec4(1.0f), levels};
+    CHECK(renderer.lodStream(draw, lookFrom({0, -3, 1}), lodOptions(1.0f)) == want);
+    const vk::Draw selected{handle};
+    std::vector<uint8_t> used;
+    const std::vector<LodCorner> got = renderer.lodStream(selected, lookFrom({0.0f, -1.5f, 0.2f}), lodOptions(1.0f), &used);
+    CHECK(distinct(used).size() >= 2);
+    CHECK(got == lodStream(chart.image, chart.lod, topology, used));
+    CHECK(renderer.validationMessages() == 0);
+  }
+}

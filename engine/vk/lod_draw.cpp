@@ -18,12 +18,16 @@ uint32_t groups(uint32_t count, uint32_t size) { return (count + size - 1) / siz
 
 }  // namespace
 
-GpuLodDraw createLodDraw(const UploadContext& c, const GpuChart& chart, uint32_t chartId) {
+GpuLodDraw createLodDraw(const UploadContext& c, const GpuChart& chart, uint32_t chartId, uint32_t workgroupsPerTile) {
   const Device& device = c.device;
   const size_t T = chart.tiles, q0 = (chart.n - 1) / chart.tiles;
   const VkBufferUsageFlags storage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
   GpuLodDraw d;
   d.chart = chartId;
+  // One workgroup per tile on a CPU device (lavapipe: a workgroup costs more than the quads of a
+  // coarse tile), else about 4096 level-0 quads each, for parallelism where tiles are fine.
+  const bool cpu = device.properties.deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU;
+  d.workgroupsPerTile = workgroupsPerTile ? workgroupsPerTile : cpu ? 1u : std::max<uint32_t>(1u, uint32_t(q0 * q0 / 4096));
   d.params = createBuffer(device, sizeof(LodParams), storage, true);
   d.tileLevel = createBuffer(device, T * T * 4, storage, true);
   d.borderLevel = createBuffer(device, ((T + 1) * (T + 1) + 2 * T * (T + 1)) * 4, storage | VK_BUFFER_USAGE_TRANSFER_DST_BIT, false);
@@ -74,12 +78,8 @@ void writeLodParams(const GpuLodDraw& d, const GpuChart& chart, const LodView& v
 
 void recordLodPasses(const UploadContext& c, VkCommandBuffer cmd, const GpuChart& chart, const GpuLodDraw& d, const Push& push) {
   const Pipelines& p = c.pipelines;
-  const uint32_t T = chart.tiles, q0 = (chart.n - 1) / T;
-  // Workgroups per tile of the per-quad passes (shaders/lod_count.comp): one on a CPU device
-  // (lavapipe: a workgroup costs more than the quads of a coarse tile), else about 4096 quads
-  // of level 0 each, for parallelism where tiles are fine.
-  const bool cpu = c.device.properties.deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU;
-  const uint32_t perTile = cpu ? 1u : std::max(1u, q0 * q0 / 4096u);
+  const uint32_t T = chart.tiles;
+  const uint32_t perTile = d.workgroupsPerTile;
   const VkPipelineStageFlags compute = VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT;
   const VkAccessFlags rw = VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT;
   vkCmdFillBuffer(cmd, d.borderLevel.buffer, 0, VK_WHOLE_SIZE, 0u);

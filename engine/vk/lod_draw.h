@@ -28,12 +28,14 @@ static_assert(sizeof(LodParams) == 48, "LodParams must match shaders/lod.glsl");
 
 struct GpuLodDraw {
   uint32_t chart = 0;  // id of the chart the slot serves (0: none)
+  uint32_t workgroupsPerTile = 1;  // of the per-quad passes (lod_count.comp, lod_emit.comp)
   Buffer params, tileLevel, borderLevel, quadInfo, rowInfo, stream, indirect;  // params, tileLevel, indirect host-visible
   OwnedDescriptorPool pool;  // owns set
   VkDescriptorSet set = VK_NULL_HANDLE;
 };
 
-GpuLodDraw createLodDraw(const UploadContext& context, const GpuChart& chart, uint32_t chartId);
+// `workgroupsPerTile`: RendererOptions::lodWorkgroupsPerTile (0: automatic).
+GpuLodDraw createLodDraw(const UploadContext& context, const GpuChart& chart, uint32_t chartId, uint32_t workgroupsPerTile);
 
 // This frame's inputs: the view of selectLodLevels, or the caller's levels (`given`, tiles^2,
 // each < levels; checked by the caller) when not empty.

@@ -130,6 +130,7 @@ struct Renderer::Impl {
   std::deque<GpuLodDraw> lodDraws;  // slot k: the k-th LOD draw of a frame (a deque: slots stay put as it grows)
   OwnedQueryPool frameQueries;       // timestamps: 0, 1 around the LOD passes, 2, 3 around the draws
   FrameStats stats;
+  uint32_t lodWorkgroupsPerTile = 0;
 
   explicit Impl(const RendererOptions& options);
   ~Impl() {
@@ -156,7 +157,7 @@ struct Renderer::Impl {
   std::vector<double> intervalsMs(VkQueryPool queries, uint32_t intervals) const;
 };
 
-Renderer::Impl::Impl(const RendererOptions& options) {
+Renderer::Impl::Impl(const RendererOptions& options) : lodWorkgroupsPerTile(options.lodWorkgroupsPerTile) {
   createDevice(device, DeviceOptions{options.validation, options.preferDiscrete});
   commands = createCommands(device);
   createPipelines(pipelines, device);
@@ -287,7 +288,7 @@ void Renderer::Impl::prepareLod(std::vector<Resolved>& resolved, std::span<const
     }
     if (slot == lodDraws.size()) lodDraws.emplace_back();
     GpuLodDraw& d = lodDraws[slot++];
-    if (d.chart != r.chartId) d = createLodDraw(context(), *r.chart, r.chartId);
+    if (d.chart != r.chartId) d = createLodDraw(context(), *r.chart, r.chartId, lodWorkgroupsPerTile);
     writeLodParams(d, *r.chart, lodView(camera, options, draws[i].model), given);
     r.lod = &d;
   }

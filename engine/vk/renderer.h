@@ -117,6 +117,9 @@ struct Image {
 struct RendererOptions {
   bool validation = false;  // Khronos validation layer; messages are counted (validationMessages)
   bool preferDiscrete = true;
+  // Workgroups per tile of the per-quad LOD passes; 0: one on a CPU device (lavapipe), else
+  // about 4096 level-0 quads each. Any value gives the same stream (tests cover several).
+  uint32_t lodWorkgroupsPerTile = 0;
 };
 
 // Handles of uploaded charts and meshes; valid until released or the renderer is destroyed.
