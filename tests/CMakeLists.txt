@@ -34,6 +34,7 @@ gim_test(repair   DEPS gim_repair gim_scenes CGAL::CGAL)
 gim_test(attrib   DEPS gim_attrib gim_sample gim_snap gim_features gim_scenes)
 gim_test(export   DEPS gim_export gim_scenes gim_bake gim_remesh)
 gim_test(lod      DEPS gim_lod gim_bake gim_eval gim_remesh gim_scenes)
+gim_test(packing  DEPS gim_gimage)
 # The Khronos glTF validator (tools/install-gltf-validator.sh) on a scene written by test_export;
 # skipped (77) when Node.js or the validator is not installed.
 if(TARGET test_export)

@@ -320,8 +320,8 @@ TEST_CASE("damaged and foreign files are refused with the file name and the prob
     checkError(bad, ErrorKind::Format, "a tiled part (gim files hold scanline images only)");
   }
   SUBCASE("a future version") {
-    rewrite(good, bad, [](OIIO::ImageSpec& s, auto&) { s.attribute("gim:version", kFormatVersion + 1); });
-    checkError(bad, ErrorKind::Format, "unsupported gim:version 3");
+    rewrite(good, bad, [](OIIO::ImageSpec& s, auto&) { s.attribute("gim:version", kCompactFormatVersion + 1); });
+    checkError(bad, ErrorKind::Format, "unsupported gim:version 4");
   }
   SUBCASE("a missing channel") {
     rewrite(good, bad, [](OIIO::ImageSpec& s, auto& d) { dropChannel(s, d, "N3.Y"); });
@@ -1450,4 +1450,224 @@ TEST_CASE("damaged LOD parts are refused naming the file, the part and the chart
     checkError(bad, ErrorKind::Format, "part 1 (chart 0 level 1): level 1 is 4 x 4, expected 5 x 5");
   }
   CHECK(maxRssMiB() < 512);
+}
+
+// ---- Compact parts (WriteOptions::compact) ----
+
+namespace {
+
+double angleDeg(const glm::vec3& a, const glm::vec3& b) {
+  const glm::dvec3 x(a), y(b);
+  return glm::degrees(std::atan2(glm::length(glm::cross(x, y)), glm::dot(x, y)));
+}
+
+// chainScene with the octants of every sample sharing normals in varied patterns (1, 2, 3 or 8
+// distinct normals), as baked images do, so that the compact table has overflow entries.
+Scene compactScene() {
+  Scene s = chainScene();
+  const auto share = [](GeometryImage& g) {
+    for (size_t p = 0; p < g.pixels(); ++p) {
+      static const int kPattern[4][8] = {{0, 0, 0, 0, 0, 0, 0, 0}, {0, 0, 1, 1, 1, 1, 0, 0},
+                                         {0, 1, 1, 2, 2, 2, 0, 0}, {0, 1, 2, 3, 4, 5, 6, 7}};
+      const int* pat = kPattern[p % 4];
+      glm::vec3 n[8];
+      for (int k = 0; k < 8; ++k) n[k] = g.normal[p * 8 + size_t(k)];
+      for (int k = 0; k < 8; ++k) g.normal[p * 8 + size_t(k)] = n[pat[k]];
+    }
+    // Axis normals and one pair of distinct normals that encode alike (differ by one float ulp).
+    for (int k = 0; k < 8; ++k) g.normal[size_t(k)] = glm::vec3(0, 0, k < 4 ? 1.0f : -1.0f);
+    g.normal[8] = glm::vec3(1, 0, 0);
+    for (int k = 1; k < 8; ++k) g.normal[8 + size_t(k)] = glm::vec3(0, 0, 1);
+    g.normal[9] = glm::vec3(0, std::nextafter(0.0f, 1.0f), 1);
+  };
+  for (Chart& c : s.charts) {
+    share(c.image);
+    for (GeometryImage& l : c.lod.levels) share(l);
+  }
+  return s;
+}
+
+// `r` decodes `g` within the compact bounds: positions within 1e-5 of the chart box diagonal,
+// normals within 0.01 deg, the same octants sharing a normal, uv, flags, feature and metadata exact.
+void checkCompactImage(const GeometryImage& r, const GeometryImage& g, double diagonal) {
+  REQUIRE(r.n == g.n);
+  CHECK(sameBits(r.uv, g.uv));
+  CHECK(sameBits(r.flags, g.flags));
+  CHECK(sameBits(r.feature, g.feature));
+  CHECK(r.sharpAngleDeg == g.sharpAngleDeg);
+  CHECK(r.snapped == g.snapped);
+  CHECK(r.source == g.source);
+  double worstP = 0, worstN = 0;
+  size_t structure = 0;
+  for (size_t p = 0; p < g.pixels(); ++p) {
+    worstP = std::max(worstP, double(glm::length(glm::dvec3(r.position[p]) - glm::dvec3(g.position[p]))));
+    for (unsigned k = 0; k < 8; ++k) {
+      worstN = std::max(worstN, angleDeg(r.octantNormal(p, k), g.octantNormal(p, k)));
+      for (unsigned j = 0; j < k; ++j) {
+        const bool same = std::memcmp(&g.octantNormal(p, k), &g.octantNormal(p, j), 12) == 0;
+        const bool sameR = std::memcmp(&r.octantNormal(p, k), &r.octantNormal(p, j), 12) == 0;
+        structure += same != sameR;
+      }
+    }
+  }
+  CHECK(worstP < 1e-5 * diagonal);
+  CHECK(worstN < 0.01);
+  CHECK(structure == 0);
+  CHECK(std::memcmp(&r.normal[0], &g.normal[0], 8 * 12) == 0);  // axis normals exact
+  CHECK(std::memcmp(&r.normal[8], &g.normal[8], 12) == 0);
+}
+
+double chartDiagonal(const Chart& c) {
+  Bounds b = boundsOf(c.image.position);
+  for (const GeometryImage& l : c.lod.levels) b = merge(b, boundsOf(l.position));
+  return glm::length(glm::dvec3(b[1]) - glm::dvec3(b[0]));
+}
+
+// The compact file of compactScene: parts 0 chart 0, 1 its table, 2 chart 1, 3 its table, 4 base
+// colour, 5 level 1, 6 its table, 7 level 2, 8 its table, 9 LOD tiles, 10 chart 2, ...
+std::string writeCompact(const TempDir& dir, const char* name = "compact.gim.exr") {
+  const std::string path = dir.file(name);
+  writeSceneFile(path, compactScene(), WriteOptions{true});
+  return path;
+}
+
+}  // namespace
+
+TEST_CASE("compact files round-trip within the packing's bounds, with the same octant structure") {
+  TempDir dir;
+  const Scene s = compactScene();
+  const std::string path = writeCompact(dir);
+  CHECK(dir.entries() == 1);
+  CHECK(readFormatVersion(path) == kCompactFormatVersion);
+  const Scene r = readSceneFile(path);
+  REQUIRE(r.charts.size() == s.charts.size());
+  for (size_t c = 0; c < s.charts.size(); ++c) {
+    INFO("chart " << c);
+    const double diagonal = chartDiagonal(s.charts[c]);
+    checkCompactImage(r.charts[c].image, s.charts[c].image, diagonal);
+    REQUIRE(r.charts[c].lod.levels.size() == s.charts[c].lod.levels.size());
+    for (size_t l = 0; l < s.charts[c].lod.levels.size(); ++l)
+      checkCompactImage(r.charts[c].lod.levels[l], s.charts[c].lod.levels[l], diagonal);
+    CHECK(sameBits(r.charts[c].lod.bounds, s.charts[c].lod.bounds));
+    CHECK(r.charts[c].baseColor.rgba == s.charts[c].baseColor.rgba);
+    CHECK(r.charts[c].mesh == s.charts[c].mesh);
+  }
+  CHECK(r.nodes.size() == s.nodes.size());
+  // A part of quantized positions: two UINT words, the box and the measured error recorded.
+  auto in = OIIO::ImageInput::open(path);
+  REQUIRE(in);
+  const OIIO::ImageSpec& spec = in->spec();
+  CHECK(spec.get_string_attribute("gim:encoding") == "compact");
+  CHECK(spec.get_string_attribute("gim:positions") == "bbox16");
+  CHECK(spec.channelindex("Pq.XY") >= 0);
+  CHECK(spec.channelindex("N0.X") < 0);
+  CHECK(spec.pixel_bytes(true) == 24);
+  const double error = spec.find_attribute("gim:quantError")->get<double>();
+  CHECK(error > 0);
+  CHECK(error < 1e-5);
+  REQUIRE(in->seek_subimage(1, 0));
+  CHECK(in->spec().get_string_attribute("gim:content") == "compactTable");
+  CHECK(in->spec().get_string_attribute("oiio:subimagename") == "chart0.table");
+}
+
+TEST_CASE("compact writing is deterministic and idempotent; the default layout is unchanged") {
+  TempDir dir;
+  const std::string a = writeCompact(dir, "a.gim.exr"), b = writeCompact(dir, "b.gim.exr");
+  CHECK(slurp(a) == slurp(b));
+  // Re-writing what a compact file decodes to gives the same pixels (the decoded values encode
+  // back to their own codes); only gim:quantError, the error of that write, is 0 now.
+  const std::string c = dir.file("c.gim.exr");
+  const Scene ra = readSceneFile(a);
+  writeSceneFile(c, ra, WriteOptions{true});
+  const Scene rc = readSceneFile(c);
+  for (size_t i = 0; i < ra.charts.size(); ++i) {
+    CHECK(sameBits(rc.charts[i].image.position, ra.charts[i].image.position));
+    CHECK(sameBits(rc.charts[i].image.normal, ra.charts[i].image.normal));
+    for (size_t l = 0; l < ra.charts[i].lod.levels.size(); ++l) {
+      CHECK(sameBits(rc.charts[i].lod.levels[l].position, ra.charts[i].lod.levels[l].position));
+      CHECK(sameBits(rc.charts[i].lod.levels[l].normal, ra.charts[i].lod.levels[l].normal));
+    }
+  }
+  auto in = OIIO::ImageInput::open(c);
+  REQUIRE(in);
+  CHECK(in->spec().find_attribute("gim:quantError")->get<double>() == 0.0);
+  in->close();
+  const std::string d = dir.file("d.gim.exr"), e = dir.file("e.gim.exr");
+  writeSceneFile(d, compactScene());
+  writeSceneFile(e, compactScene(), WriteOptions{});
+  CHECK(slurp(d) == slurp(e));
+  CHECK(readFormatVersion(d) == 2);
+  CHECK(slurp(a).size() < slurp(d).size());
+}
+
+TEST_CASE("compact positions fall back to float32 where 16 bits would err 1e-5 of the diagonal or more") {
+  TempDir dir;
+  Scene s = singleMeshScene({syntheticImage(33, 3)}, "far.obj");
+  // A box 0.75 long at 100 from the origin: floats there are 2^-17 apart, 16-bit steps 1.5 of
+  // that, so some positions lie a whole float spacing (7.6e-6 > 1e-5 of 0.75) from every code.
+  for (glm::vec3& p : s.charts[0].image.position) p = glm::vec3(100.0f, 100.0f, 100.0f + 0.75f * (p.z * 1e-6f));
+  s.charts[0].image.updateBounds();
+  const std::string path = dir.file("far.gim.exr");
+  writeSceneFile(path, s, WriteOptions{true});
+  auto in = OIIO::ImageInput::open(path);
+  REQUIRE(in);
+  CHECK(in->spec().get_string_attribute("gim:positions") == "float32");
+  CHECK(in->spec().find_attribute("gim:quantError")->get<double>() >= 1e-5);
+  CHECK(in->spec().pixel_bytes(true) == 28);
+  in->close();
+  const GeometryImage r = readGeometryImage(path);
+  CHECK(sameBits(r.position, s.charts[0].image.position));
+}
+
+TEST_CASE("damaged compact parts are refused naming the file, the part and the chart") {
+  TempDir dir;
+  const std::string good = writeCompact(dir), bad = dir.file("bad.gim.exr");
+  const auto editPart = [&](int which, const std::function<void(OIIO::ImageSpec&, std::vector<unsigned char>&)>& f) {
+    rewriteParts(good, bad, [&](int part, OIIO::ImageSpec& s, std::vector<unsigned char>& d) {
+      if (part == which) f(s, d);
+    });
+  };
+  // An octant index that skips one (octant 1 uses normal 2).
+  editPart(0, [](OIIO::ImageSpec& s, std::vector<unsigned char>& d) {
+    poke(d, at(s, "sample", 1, 1), uint32_t(2u << 3));
+  });
+  checkSceneError(bad, ErrorKind::Format, "part 0 (chart 0): pixel (1, 1): octant 1 uses normal 2");
+  // More extra normals than gim:normals.
+  editPart(0, [](OIIO::ImageSpec& s, auto&) { s.attribute("gim:normals", s.get_int_attribute("gim:normals") - 1); });
+  checkSceneError(bad, ErrorKind::Format, "table size mismatch");
+  // A table missing.
+  dropParts(good, bad, {1});
+  checkSceneError(bad, ErrorKind::Format, "part 0 (chart 0): its table part (");
+  // A table of another level.
+  editPart(6, [](OIIO::ImageSpec& s, auto&) { s.attribute("gim:level", 2); });
+  checkSceneError(bad, ErrorKind::Format, "part 6: a table of chart 1 level 2 that does not follow");
+  // Position code with bits above 16.
+  editPart(2, [](OIIO::ImageSpec& s, std::vector<unsigned char>& d) { poke(d, at(s, "Pq.Z", 3, 2), 0x10000u); });
+  checkSceneError(bad, ErrorKind::Format, "part 2 (chart 1): pixel (3, 2): Pq.Z 65536 has bits above");
+  // An invalid normal code and a duplicate normal.
+  editPart(0, [](OIIO::ImageSpec& s, std::vector<unsigned char>& d) { poke(d, at(s, "N", 2, 1), 0x8000u); });
+  checkSceneError(bad, ErrorKind::Format, "part 0 (chart 0): pixel (2, 1): normal 0 has the invalid octahedral code");
+  editPart(1, [](OIIO::ImageSpec&, std::vector<unsigned char>& d) { std::memcpy(d.data() + 4, d.data() + 8, 4); });
+  checkSceneError(bad, ErrorKind::Format, "part 0 (chart 0): pixel (1, 0): normals 1 and 2 are the same");
+  // A feature flag on a sample past the stored features: the counts disagree.
+  editPart(0, [](OIIO::ImageSpec& s, std::vector<unsigned char>& d) {
+    uint32_t w;
+    std::memcpy(&w, d.data() + at(s, "sample", 0, 0), 4);
+    poke(d, at(s, "sample", 0, 0), w ^ (0x80u << 24));
+  });
+  checkSceneError(bad, ErrorKind::Format, "(table size mismatch)");
+  // Box, positions mode, encoding and version mismatches.
+  editPart(0, [](OIIO::ImageSpec& s, auto&) { s.attribute("gim:positions", "half"); });
+  checkSceneError(bad, ErrorKind::Format, "part 0 (chart 0): attribute gim:positions is not");
+  editPart(2, [](OIIO::ImageSpec& s, auto&) {
+    const float lo[3] = {1, 1, 1}, hi[3] = {0, 0, 0};
+    s.attribute("gim:quantMin", OIIO::TypeDesc(OIIO::TypeDesc::FLOAT, OIIO::TypeDesc::VEC3), lo);
+    s.attribute("gim:quantMax", OIIO::TypeDesc(OIIO::TypeDesc::FLOAT, OIIO::TypeDesc::VEC3), hi);
+  });
+  checkSceneError(bad, ErrorKind::Format, "part 2 (chart 1): gim:quantMin / gim:quantMax is not a finite box");
+  editPart(0, [](OIIO::ImageSpec& s, auto&) { s.attribute("gim:version", kFormatVersion); });
+  checkSceneError(bad, ErrorKind::Format, "part 0 (chart 0): a compact geometry part in a version-2 file");
+  // Raw headers: a table part claiming a huge data window is refused before anything is read.
+  spit(bad, withDataWindow(slurp(good), 1, 16384, 16384));
+  checkSceneError(bad, ErrorKind::Format, "part 1 (chart 0 table): ");
 }

@@ -52,18 +52,36 @@ void checkScene(const std::string& path, const Scene& scene) {
   }
 }
 
-void writeParts(const std::string& path, const std::string& tmp, const Scene& scene, const std::string& json) {
+void writeParts(const std::string& path, const std::string& tmp, const Scene& scene, const std::string& json,
+                const WriteOptions& options) {
   struct Part {
     PartKind kind;
     uint32_t chart;
-    int level;  // LodLevel: 1..L-1
+    int level;  // LodLevel: 1..L-1; Table: its part's level (0: the chart's geometry)
   };
   std::vector<OIIO::ImageSpec> specs;
   std::vector<Part> parts;
+  // Compact: per chart its quantization and every level's encoding (level 0 first).
+  std::vector<format::Quantization> quant(options.compact ? scene.charts.size() : 0);
+  std::vector<std::vector<format::CompactImage>> encoded(quant.size());
+  const auto compactPart = [&](uint32_t c, int level) {
+    if (!options.compact) return;
+    const format::CompactImage& e = encoded[c][size_t(level)];
+    format::makeCompact(specs.back(), e, quant[c]);
+    if (e.table.empty()) return;
+    specs.push_back(format::tableSpec(c, level, e.table.size()));
+    parts.push_back({PartKind::Table, c, level});
+  };
   for (uint32_t c = 0; c < uint32_t(scene.charts.size()); ++c) {
     const Chart& chart = scene.charts[c];
+    if (options.compact) {
+      quant[c] = format::chooseQuantization(chart);
+      encoded[c].push_back(format::encodeCompact(chart.image, quant[c]));
+      for (const GeometryImage& level : chart.lod.levels) encoded[c].push_back(format::encodeCompact(level, quant[c]));
+    }
     specs.push_back(format::geometrySpec(chart, c));
     parts.push_back({PartKind::Geometry, c, 0});
+    compactPart(c, 0);
     if (!chart.baseColor.empty()) {
       specs.push_back(format::baseColorSpec(chart.baseColor, c));
       parts.push_back({PartKind::BaseColor, c, 0});
@@ -72,12 +90,13 @@ void writeParts(const std::string& path, const std::string& tmp, const Scene& sc
     for (size_t l = 0; l < chart.lod.levels.size(); ++l) {
       specs.push_back(format::lodLevelSpec(chart.lod.levels[l], c, int(l + 1)));
       parts.push_back({PartKind::LodLevel, c, int(l + 1)});
+      compactPart(c, int(l + 1));
     }
     specs.push_back(format::lodTilesSpec(chart.lod, c));
     parts.push_back({PartKind::LodTiles, c, 0});
   }
   OIIO::ImageSpec& first = specs[0];
-  first.attribute("gim:version", kFormatVersion);
+  first.attribute("gim:version", options.compact ? kCompactFormatVersion : kFormatVersion);
   first.attribute("gim:scene", json);
   first.attribute("gim:octants",
                   "octant k spans neighbour directions k..k+1 counter-clockwise (gim_conventions.h, docs/format.md)");
@@ -95,12 +114,19 @@ void writeParts(const std::string& path, const std::string& tmp, const Scene& sc
   for (size_t i = 0; i < specs.size(); ++i) {
     if (i > 0 && !out->open(tmp, specs[i], OIIO::ImageOutput::AppendSubimage))
       throw Error(ErrorKind::Io, path + ": cannot write: " + oneLine(out->geterror()));
-    const Chart& chart = scene.charts[parts[i].chart];
-    switch (parts[i].kind) {
-      case PartKind::Geometry: format::writeGeometryPixels(*out, chart.image, where); break;
+    const Part& p = parts[i];
+    const Chart& chart = scene.charts[p.chart];
+    switch (p.kind) {
+      case PartKind::Geometry:
+      case PartKind::LodLevel:
+        if (options.compact)
+          format::writeCompactPixels(*out, encoded[p.chart][size_t(p.level)], quant[p.chart], where);
+        else
+          format::writeGeometryPixels(*out, p.level == 0 ? chart.image : chart.lod.levels[size_t(p.level - 1)], where);
+        break;
       case PartKind::BaseColor: format::writeBaseColorPixels(*out, chart.baseColor, where); break;
-      case PartKind::LodLevel: format::writeGeometryPixels(*out, chart.lod.levels[size_t(parts[i].level - 1)], where); break;
       case PartKind::LodTiles: format::writeLodTilesPixels(*out, chart.lod, where); break;
+      case PartKind::Table: format::writeTablePixels(*out, encoded[p.chart][size_t(p.level)], where); break;
     }
   }
   if (!out->close()) throw Error(ErrorKind::Io, path + ": cannot write: " + oneLine(out->geterror()));
@@ -123,17 +149,20 @@ uint64_t availableMemory() {
 
 // Adds a part's pixel bytes to the running total and refuses totals no honest file describes
 // (more than kMaxCompressionRatio times the file size) or this machine can hold.
+// `bytes` are the part's pixels as stored, `memory` what reading it holds (a compact geometry
+// part decodes into the 124 bytes a sample of today's layout).
 struct Budget {
-  uint64_t fileBytes, available, total = 0;
+  uint64_t fileBytes, available, total = 0, memory = 0;
 
-  void add(uint64_t bytes, const std::string& where) {
+  void add(uint64_t bytes, uint64_t decoded, const std::string& where) {
     total += bytes;
+    memory += std::max(bytes, decoded);
     if (total > format::kMaxCompressionRatio * fileBytes)
       formatError(where, "the headers describe " + std::to_string(total) + " bytes of pixels, more than " +
                              std::to_string(format::kMaxCompressionRatio) + " times the file's " +
                              std::to_string(fileBytes) + " bytes (damaged header)");
-    if (available > 0 && total > available / 2)
-      throw Error(ErrorKind::Resource, where + "the file's pixels need " + std::to_string(total >> 20) +
+    if (available > 0 && memory > available / 2)
+      throw Error(ErrorKind::Resource, where + "the file's pixels need " + std::to_string(memory >> 20) +
                                            " MiB, more than half the memory available (" +
                                            std::to_string(available >> 20) + " MiB)");
   }
@@ -164,6 +193,7 @@ std::string partWhere(const std::string& path, size_t part, PartKind kind, uint3
     case PartKind::BaseColor: what = " base colour"; break;
     case PartKind::LodLevel: what = " level " + std::to_string(level); break;
     case PartKind::LodTiles: what = " LOD tiles"; break;
+    case PartKind::Table: what = level > 0 ? " level " + std::to_string(level) + " table" : " table"; break;
   }
   return path + ": part " + std::to_string(part) + " (chart " + std::to_string(chart) + what + "): ";
 }
@@ -182,7 +212,7 @@ void checkRawHeaders(const std::string& path, const std::vector<format::ExrPartH
     if (!legacy || headers.size() > 1) {
       where += "part " + std::to_string(i) + ": ";
       const std::optional<PartKind> kind = format::kindOfContent(h.content);
-      if (h.chart >= 0 && kind && (kind != PartKind::LodLevel || h.level >= 0))
+      if (h.chart >= 0 && kind && ((kind != PartKind::LodLevel && kind != PartKind::Table) || h.level >= 0))
         where = partWhere(path, i, *kind, uint32_t(h.chart), h.level);
     }
     if (!h.layoutProblem.empty()) formatError(where, h.layoutProblem + " (damaged or foreign header)");
@@ -199,7 +229,9 @@ void checkRawHeaders(const std::string& path, const std::vector<format::ExrPartH
     if (const uint64_t entries = format::offsetTableEntries(h); entries > fileBytes / 8)
       formatError(where, "the header claims " + std::to_string(entries) + " chunks, more than a file of " +
                              std::to_string(fileBytes) + " bytes can index (damaged header)");
-    budget.add(uint64_t(h.width) * uint64_t(h.height) * h.pixelBytes, where);
+    const uint64_t pixels = uint64_t(h.width) * uint64_t(h.height);
+    const bool geometry = h.content == "geometry" || h.content == "lodLevel" || legacy;
+    budget.add(pixels * h.pixelBytes, geometry ? pixels * format::kGeometryPixelBytes : 0, where);
   }
 }
 
@@ -231,9 +263,10 @@ File openFile(const std::string& path) {
   const std::string where = path + ": ";
   if (!f.first.find_attribute("gim:version")) formatError(where, "not a gim geometry image (no gim:version attribute)");
   f.version = format::intAttribute(f.first, "gim:version", where);
-  if (f.version != kLegacyVersion && f.version != kFormatVersion)
+  if (f.version != kLegacyVersion && f.version != kFormatVersion && f.version != kCompactFormatVersion)
     formatError(where, "unsupported gim:version " + std::to_string(f.version) + " (this build reads versions " +
-                           std::to_string(kLegacyVersion) + " and " + std::to_string(kFormatVersion) + ")");
+                           std::to_string(kLegacyVersion) + ", " + std::to_string(kFormatVersion) + " and " +
+                           std::to_string(kCompactFormatVersion) + ")");
   return f;
 }
 
@@ -265,6 +298,15 @@ struct Part {
   format::GeometryHeader geometry;  // geometry and LOD level parts: the checked header
 };
 
+// Version 3 files hold compact geometry and LOD level parts only, version 2 files none.
+void checkEncoding(const File& f, const Part& p) {
+  const bool wantCompact = f.version == kCompactFormatVersion;
+  if (p.geometry.compact != wantCompact)
+    formatError(p.where, std::string(p.geometry.compact ? "a compact" : "an uncompact") + " geometry part in a version-" +
+                             std::to_string(f.version) + " file (compact parts are version " +
+                             std::to_string(kCompactFormatVersion) + " and only there)");
+}
+
 // Every part's header, checked (order, sizes, channels, attributes) before any pixel is read.
 std::vector<Part> readHeaders(const std::string& path, File& f, size_t& charts) {
   const int count = std::max(1, f.first.get_int_attribute("oiio:subimages", 1));
@@ -286,7 +328,22 @@ std::vector<Part> readHeaders(const std::string& path, File& f, size_t& charts) 
     if (!kind) formatError(where, "missing attribute gim:content");
     const int chart = format::intAttribute(p.spec, "gim:chart", where);
     p.kind = *kind;
-    const Part* prev = parts.empty() ? nullptr : &parts.back();
+    // A compact part with table entries is followed directly by its table part, which is
+    // otherwise transparent to the order below: `prev` is the part before it.
+    const Part* last = parts.empty() ? nullptr : &parts.back();
+    if (last && (last->kind == PartKind::Geometry || last->kind == PartKind::LodLevel) &&
+        last->geometry.tableEntries() > 0 && p.kind != PartKind::Table)
+      formatError(last->where, "its table part (" + std::to_string(last->geometry.tableEntries()) +
+                                   " entries) does not follow it (parts out of order or missing)");
+    if (p.kind == PartKind::Table) {
+      p.level = format::intAttribute(p.spec, "gim:level", where);
+      if (!last || last->kind == PartKind::Table || last->chart != uint32_t(chart) || last->level != p.level ||
+          !(last->kind == PartKind::Geometry || last->kind == PartKind::LodLevel) || last->geometry.tableEntries() == 0)
+        formatError(where, "a table of chart " + std::to_string(chart) + " level " + std::to_string(p.level) +
+                               " that does not follow a compact part of that chart and level with table entries "
+                               "(parts out of order)");
+    }
+    const Part* prev = last && last->kind == PartKind::Table ? &parts[parts.size() - 2] : last;
     // A chart's parts: geometry, base colour (optional), LOD levels 1..L-1 and the LOD tiles
     // (both or neither). The current chart is charts - 1.
     const bool sameChart = prev && chart == int(charts) - 1 && prev->chart == uint32_t(chart);
@@ -321,13 +378,18 @@ std::vector<Part> readHeaders(const std::string& path, File& f, size_t& charts) 
     switch (p.kind) {
       case PartKind::Geometry:
         p.geometry = format::readGeometryHeader(p.spec, false, p.where);
+        checkEncoding(f, p);
         ++charts;
         break;
       case PartKind::BaseColor: format::checkBaseColorHeader(p.spec, p.where); break;
+      case PartKind::Table: format::checkTableHeader(p.spec, last->geometry.tableEntries(), p.where); break;
       case PartKind::LodLevel: {
         p.geometry = format::readGeometryHeader(p.spec, true, p.where);
-        // The previous level: the chart's geometry (behind its base colour, if any) or level - 1.
-        const Part& finer = prev->kind == PartKind::BaseColor ? parts[parts.size() - 2] : *prev;
+        checkEncoding(f, p);
+        // The previous level: the chart's geometry (behind its table and base colour, if any) or level - 1.
+        size_t back = parts.size() - 1;
+        while (parts[back].kind != PartKind::Geometry && parts[back].kind != PartKind::LodLevel) --back;
+        const Part& finer = parts[back];
         const int n = finer.geometry.image.n, want = (n - 1) / 2 + 1;
         if (n < 3 || (n - 1) % 2 != 0)
           formatError(p.where, "level " + std::to_string(p.level - 1) + " is " + std::to_string(n) + " x " +
@@ -352,8 +414,15 @@ std::vector<Part> readHeaders(const std::string& path, File& f, size_t& charts) 
     }
     parts.push_back(std::move(p));
   }
-  if (parts.back().kind == PartKind::LodLevel)
-    formatError(parts.back().where, "LOD levels without a lodTiles part after them (parts out of order or missing)");
+  {
+    const Part& last = parts.back();
+    if ((last.kind == PartKind::Geometry || last.kind == PartKind::LodLevel) && last.geometry.tableEntries() > 0)
+      formatError(last.where, "its table part (" + std::to_string(last.geometry.tableEntries()) +
+                                  " entries) does not follow it (parts out of order or missing)");
+    const Part& owner = last.kind == PartKind::Table ? parts[parts.size() - 2] : last;
+    if (owner.kind == PartKind::LodLevel)
+      formatError(owner.where, "LOD levels without a lodTiles part after them (parts out of order or missing)");
+  }
   return parts;
 }
 
@@ -391,14 +460,25 @@ Scene readVersion2(const std::string& path, File& f, bool oneChart) {
     namingOutOfMemory(p.where, "reading the pixels", [&] {
       switch (p.kind) {
         case PartKind::Geometry:
-          chart.image = std::move(p.geometry.image);
-          format::readGeometryPixels(*f.in, int(i), p.spec, chart.image, p.where);
+        case PartKind::LodLevel: {
+          GeometryImage* image = &chart.image;
+          if (p.kind == PartKind::LodLevel) {
+            chart.lod.levels.emplace_back();
+            image = &chart.lod.levels.back();
+          }
+          *image = std::move(p.geometry.image);
+          if (!p.geometry.compact) {
+            format::readGeometryPixels(*f.in, int(i), p.spec, *image, p.where);
+          } else {
+            // Its table, if any, is the next part (readHeaders); the loop skips it.
+            const bool table = p.geometry.tableEntries() > 0;
+            format::readCompactPixels(*f.in, int(i), p.spec, p.geometry, *image, p.where, table ? int(i + 1) : -1,
+                                      table ? &parts[i + 1].spec : nullptr, table ? parts[i + 1].where : p.where);
+          }
           break;
+        }
         case PartKind::BaseColor: chart.baseColor = format::readBaseColorPixels(*f.in, int(i), p.spec, p.where); break;
-        case PartKind::LodLevel:
-          chart.lod.levels.push_back(std::move(p.geometry.image));
-          format::readGeometryPixels(*f.in, int(i), p.spec, chart.lod.levels.back(), p.where);
-          break;
+        case PartKind::Table: break;
         case PartKind::LodTiles:
           chart.lod.tiles = p.tiles;
           chart.lod.bounds = format::readLodTilesPixels(*f.in, int(i), p.spec, p.where);
@@ -414,12 +494,12 @@ Scene readVersion2(const std::string& path, File& f, bool oneChart) {
 
 }  // namespace
 
-void writeSceneFile(const std::string& path, const Scene& scene) {
+void writeSceneFile(const std::string& path, const Scene& scene, const WriteOptions& options) {
   checkScene(path, scene);
   const std::string json = format::sceneToJson(scene, path + ": cannot write scene: ");
   const std::string tmp = path + ".tmp-" + std::to_string(::getpid()) + ".exr";
   try {
-    writeParts(path, tmp, scene, json);
+    writeParts(path, tmp, scene, json, options);
     std::error_code ec;
     fs::rename(tmp, path, ec);
     if (ec) throw Error(ErrorKind::Io, path + ": cannot write: " + ec.message());

@@ -14,16 +14,28 @@
 
 namespace gim {
 
-// The version writeSceneFile writes; readers accept 1 and 2.
+// The version writeSceneFile writes; readers accept 1, 2 and 3.
 inline constexpr int kFormatVersion = 2;
+// The version of a file written with WriteOptions::compact: version 2 whose geometry and LOD
+// level parts are compact (docs/format.md), so that a build without them refuses it by version.
+inline constexpr int kCompactFormatVersion = 3;
+
+struct WriteOptions {
+  // Compact geometry and LOD level parts: each sample's distinct normals only, octahedral 2 x 16
+  // bits, positions 16 bits per axis in the chart's box where that errs less than 1e-5 of its
+  // diagonal (else float32). The reader decodes them into the same GeometryImage arrays.
+  bool compact = false;
+};
 
 // Writes `scene` (at least one chart). Throws Error(InvalidArgument) for a scene the reader would
 // refuse (no chart, Scene::structureProblem(), an invalid geometry or base-colour image, a LOD
 // chain lodProblem() refuses or with an invalid level, a non-finite material or transform value,
 // a name that is not UTF-8, up axis not 1 or 2) before touching `path`, Error(Io) when the file cannot be written (no partial file is left).
-void writeSceneFile(const std::string& path, const Scene& scene);
+// With options.compact, the compact parts and version kCompactFormatVersion; the default writes
+// today's bit-exact layout, byte for byte.
+void writeSceneFile(const std::string& path, const Scene& scene, const WriteOptions& options = {});
 
-// Reads a version-2 file, or a version-1 file as singleMeshScene({image}, image.source).
+// Reads a version-2 or -3 file, or a version-1 file as singleMeshScene({image}, image.source).
 // Error(Io): missing, a folder, unreadable. Error(Format): foreign or damaged. Error(Resource):
 // the file's pixels need more than half the memory available now.
 Scene readSceneFile(const std::string& path);
@@ -36,7 +48,7 @@ void writeGeometryImage(const std::string& path, const GeometryImage& image);
 // pixel is read).
 GeometryImage readGeometryImage(const std::string& path);
 
-// The gim:version of a file (1 or 2) from its first header, with readSceneFile's errors for
+// The gim:version of a file (1, 2 or 3) from its first header, with readSceneFile's errors for
 // files that are not geometry images or of a version this build does not read.
 int readFormatVersion(const std::string& path);
 

@@ -18,7 +18,6 @@ constexpr uint32_t kKnownFlags = conv::kFlagDiagonalBD | (conv::kFlagSnapMask <<
 constexpr double kUnitTolerance = 1e-3;
 constexpr double kUvTolerance = 1e-6;
 constexpr int kRowsPerChunk = 64;
-constexpr uint64_t kGeometryPixelBytes = 31 * 4;
 constexpr uint64_t kBaseColorPixelBytes = 4 * 4;
 constexpr uint64_t kLodTilePixelBytes = 6 * 4;
 
@@ -206,12 +205,13 @@ const char* contentName(PartKind kind) {
     case PartKind::BaseColor: return "baseColor";
     case PartKind::LodLevel: return "lodLevel";
     case PartKind::LodTiles: return "lodTiles";
+    case PartKind::Table: return "compactTable";
   }
   return "";
 }
 
 std::optional<PartKind> kindOfContent(const std::string& content) {
-  for (PartKind k : {PartKind::Geometry, PartKind::BaseColor, PartKind::LodLevel, PartKind::LodTiles})
+  for (PartKind k : {PartKind::Geometry, PartKind::BaseColor, PartKind::LodLevel, PartKind::LodTiles, PartKind::Table})
     if (content == contentName(k)) return k;
   return std::nullopt;
 }
@@ -376,7 +376,8 @@ std::optional<PartKind> partKind(const OIIO::ImageSpec& spec, const std::string&
   if (p->type() != OIIO::TypeDesc::STRING) formatError(where, "attribute gim:content is not a string");
   const std::string content = p->get_string();
   if (const std::optional<PartKind> kind = kindOfContent(content)) return kind;
-  formatError(where, "unknown gim:content \"" + content + "\" (expected geometry, baseColor, lodLevel or lodTiles)");
+  formatError(where, "unknown gim:content \"" + content +
+                         "\" (expected geometry, baseColor, lodLevel, lodTiles or compactTable)");
 }
 
 int intAttribute(const OIIO::ImageSpec& spec, const char* name, const std::string& where) {
@@ -384,6 +385,175 @@ int intAttribute(const OIIO::ImageSpec& spec, const char* name, const std::strin
   if (!p) formatError(where, std::string("missing attribute ") + name);
   if (p->type() != OIIO::TypeDesc::INT) formatError(where, std::string("attribute ") + name + " is not an int");
   return p->get<int>();
+}
+
+namespace {
+
+// The compact part's channels: positions (quantized: two UINT words; float32: P.X P.Y P.Z),
+// uv, the sample word and normal 0's code.
+struct CompactChannels {
+  std::vector<std::string> names;
+  std::vector<OIIO::TypeDesc> types;
+};
+CompactChannels compactChannels(bool quantized) {
+  CompactChannels c;
+  if (quantized) {
+    c.names = {"Pq.XY", "Pq.Z"};
+    c.types = {OIIO::TypeDesc::UINT, OIIO::TypeDesc::UINT};
+  } else {
+    c.names = {"P.X", "P.Y", "P.Z"};
+    c.types = {OIIO::TypeDesc::FLOAT, OIIO::TypeDesc::FLOAT, OIIO::TypeDesc::FLOAT};
+  }
+  for (const char* name : {"uv.U", "uv.V"}) c.names.push_back(name), c.types.push_back(OIIO::TypeDesc::FLOAT);
+  for (const char* name : {"sample", "N"}) c.names.push_back(name), c.types.push_back(OIIO::TypeDesc::UINT);
+  return c;
+}
+
+uint32_t countAttribute(const OIIO::ImageSpec& spec, const char* name, const std::string& where) {
+  const int v = intAttribute(spec, name, where);
+  if (v < 0) formatError(where, std::string(name) + " " + std::to_string(v) + " is negative");
+  return uint32_t(v);
+}
+
+void readCompactHeader(const OIIO::ImageSpec& spec, GeometryHeader& header, const std::string& where) {
+  header.compact = true;
+  Quantization& q = header.quantization;
+  const OIIO::ParamValue* p = spec.find_attribute("gim:positions");
+  if (!p) formatError(where, "missing attribute gim:positions");
+  const std::string mode = p->type() == OIIO::TypeDesc::STRING ? p->get_string() : std::string();
+  if (mode != "bbox16" && mode != "float32")
+    formatError(where, "attribute gim:positions is not \"bbox16\" or \"float32\"");
+  q.quantized = mode == "bbox16";
+  if (q.quantized) {
+    q.lo = vec3Attribute(spec, "gim:quantMin", where);
+    q.hi = vec3Attribute(spec, "gim:quantMax", where);
+    if (!isValid(Bounds{q.lo, q.hi})) formatError(where, "gim:quantMin / gim:quantMax is not a finite box (min <= max)");
+  }
+  const OIIO::ParamValue* e = spec.find_attribute("gim:quantError");
+  if (!e) formatError(where, "missing attribute gim:quantError");
+  if (e->type() != OIIO::TypeDesc::DOUBLE) formatError(where, "attribute gim:quantError is not a double");
+  q.error = e->get<double>();
+  header.normals = countAttribute(spec, "gim:normals", where);
+  header.features = countAttribute(spec, "gim:features", where);
+  const uint64_t pixels = uint64_t(spec.width) * uint64_t(spec.height);
+  if (header.normals > 7 * pixels || header.features > pixels)
+    formatError(where, "gim:normals " + std::to_string(header.normals) + " / gim:features " +
+                           std::to_string(header.features) + " exceed what " + std::to_string(pixels) +
+                           " samples can hold (7 extra normals and 1 feature each)");
+  const CompactChannels c = compactChannels(q.quantized);
+  channelOffsets(spec, c.names, c.types, where);
+}
+
+}  // namespace
+
+void makeCompact(OIIO::ImageSpec& spec, const CompactImage& c, const Quantization& q) {
+  const CompactChannels ch = compactChannels(q.quantized);
+  spec.nchannels = int(ch.names.size());
+  spec.channelnames = ch.names;
+  spec.channelformats = ch.types;
+  spec.format = OIIO::TypeDesc::UINT;
+  spec.attribute("gim:encoding", "compact");
+  spec.attribute("gim:positions", q.quantized ? "bbox16" : "float32");
+  const OIIO::TypeDesc vec3(OIIO::TypeDesc::FLOAT, OIIO::TypeDesc::VEC3);
+  if (q.quantized) {
+    spec.attribute("gim:quantMin", vec3, &q.lo[0]);
+    spec.attribute("gim:quantMax", vec3, &q.hi[0]);
+  }
+  spec.attribute("gim:quantError", OIIO::TypeDesc::DOUBLE, &q.error);
+  spec.attribute("gim:normals", int(c.normals));
+  spec.attribute("gim:features", int(c.features));
+  spec.attribute("gim:bboxMin", vec3, &c.bounds[0][0]);
+  spec.attribute("gim:bboxMax", vec3, &c.bounds[1][0]);
+}
+
+void writeCompactPixels(OIIO::ImageOutput& out, const CompactImage& c, const Quantization& q,
+                        const std::string& where) {
+  const int n = int(std::lround(std::sqrt(double(c.sample.size()))));
+  const size_t words = q.quantized ? 6 : 7;
+  writePixels(out, n, n, words * 4, where, [&](size_t p, unsigned char* dst) {
+    size_t o = 0;
+    const auto put = [&](const void* v) { std::memcpy(dst + o, v, 4), o += 4; };
+    if (q.quantized) {
+      put(&c.posXY[p]);
+      put(&c.posZ[p]);
+    } else {
+      for (int i = 0; i < 3; ++i) put(&c.position[p][i]);
+    }
+    put(&c.uv[p][0]);
+    put(&c.uv[p][1]);
+    put(&c.sample[p]);
+    put(&c.normal[p]);
+  });
+}
+
+OIIO::ImageSpec tableSpec(uint32_t chart, int level, uint64_t entries) {
+  OIIO::ImageSpec spec(tableWidth(entries), tableHeight(entries), 1, OIIO::TypeDesc::UINT);
+  spec.channelnames = {"value"};
+  commonAttributes(spec, PartKind::Table, chart,
+                   "chart" + std::to_string(chart) + (level > 0 ? ".lod" + std::to_string(level) : std::string()) +
+                       ".table");
+  spec.attribute("gim:level", level);
+  return spec;
+}
+
+void writeTablePixels(OIIO::ImageOutput& out, const CompactImage& c, const std::string& where) {
+  const uint64_t entries = c.table.size();
+  writePixels(out, tableWidth(entries), tableHeight(entries), 4, where, [&](size_t p, unsigned char* dst) {
+    const uint32_t v = p < c.table.size() ? c.table[p] : 0u;
+    std::memcpy(dst, &v, 4);
+  });
+}
+
+void checkTableHeader(const OIIO::ImageSpec& spec, uint64_t entries, const std::string& where) {
+  channelOffsets(spec, {"value"}, {OIIO::TypeDesc::UINT}, where);
+  const int w = tableWidth(entries), h = tableHeight(entries);
+  if (spec.width != w || spec.height != h)
+    formatError(where, "a table of " + std::to_string(spec.width) + " x " + std::to_string(spec.height) +
+                           " entries, expected " + std::to_string(w) + " x " + std::to_string(h) + " for " +
+                           std::to_string(entries) + " (gim:normals + gim:features of its part: table size mismatch)");
+}
+
+void readCompactPixels(OIIO::ImageInput& in, int part, const OIIO::ImageSpec& spec, const GeometryHeader& header,
+                       GeometryImage& image, const std::string& where, int tablePart, const OIIO::ImageSpec* table,
+                       const std::string& tableWhere) {
+  const Quantization& q = header.quantization;
+  const CompactChannels ch = compactChannels(q.quantized);
+  const std::vector<size_t> offset = channelOffsets(spec, ch.names, ch.types, where);
+  const size_t pixels = image.pixels();
+  CompactImage c;
+  if (q.quantized) {
+    c.posXY.resize(pixels);
+    c.posZ.resize(pixels);
+  } else {
+    c.position.resize(pixels);
+  }
+  c.uv.resize(pixels);
+  c.sample.resize(pixels);
+  c.normal.resize(pixels);
+  c.normals = header.normals;
+  c.features = header.features;
+  readPixels(in, part, spec, where, [&](size_t p, const unsigned char* src) {
+    size_t i = 0;
+    const auto get = [&](void* v) { std::memcpy(v, src + offset[i++], 4); };
+    if (q.quantized) {
+      get(&c.posXY[p]);
+      get(&c.posZ[p]);
+    } else {
+      for (int a = 0; a < 3; ++a) get(&c.position[p][a]);
+    }
+    get(&c.uv[p][0]);
+    get(&c.uv[p][1]);
+    get(&c.sample[p]);
+    get(&c.normal[p]);
+  });
+  if (tablePart >= 0) {
+    const std::vector<size_t> value = channelOffsets(*table, {"value"}, {OIIO::TypeDesc::UINT}, tableWhere);
+    c.table.resize(size_t(table->width) * size_t(table->height));
+    readPixels(in, tablePart, *table, tableWhere,
+               [&](size_t p, const unsigned char* src) { std::memcpy(&c.table[p], src + value[0], 4); });
+  }
+  if (std::string problem = decodeCompact(c, q, image); !problem.empty()) formatError(where, problem);
+  if (std::string problem = geometryProblem(image); !problem.empty()) formatError(where, problem);
 }
 
 GeometryHeader readGeometryHeader(const OIIO::ImageSpec& spec, bool legacy, const std::string& where) {
@@ -425,7 +595,13 @@ GeometryHeader readGeometryHeader(const OIIO::ImageSpec& spec, bool legacy, cons
   }
   image.bounds[0] = vec3Attribute(spec, "gim:bboxMin", where);
   image.bounds[1] = vec3Attribute(spec, "gim:bboxMax", where);
-  geometryOffsets(spec, where);
+  if (const OIIO::ParamValue* p = spec.find_attribute("gim:encoding")) {
+    if (p->type() != OIIO::TypeDesc::STRING || p->get_string() != "compact")
+      formatError(where, "attribute gim:encoding is not the string \"compact\"");
+    readCompactHeader(spec, header, where);
+  } else {
+    geometryOffsets(spec, where);
+  }
   return header;
 }
 

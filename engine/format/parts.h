@@ -12,6 +12,7 @@
 
 #include <OpenImageIO/imageio.h>
 
+#include "format/compact.h"
 #include "gimage/scene.h"
 
 namespace gim::format {
@@ -23,9 +24,11 @@ inline constexpr uint64_t kMaxPartBytes = uint64_t(2) << 30;  // uncompressed pi
 // Deflate (OpenEXR's ZIP) cannot shrink data more than about 1032 : 1 and PIZ, RLE and none
 // less; a header whose pixels would need more than this many times the file's size is damaged.
 inline constexpr uint64_t kMaxCompressionRatio = 4096;
+// A sample of today's geometry layout (31 channels of 4 bytes), also what a compact one decodes into.
+inline constexpr uint64_t kGeometryPixelBytes = 31 * 4;
 
-enum class PartKind { Geometry, BaseColor, LodLevel, LodTiles };
-// The gim:content attribute: "geometry", "baseColor", "lodLevel", "lodTiles".
+enum class PartKind { Geometry, BaseColor, LodLevel, LodTiles, Table };
+// The gim:content attribute: "geometry", "baseColor", "lodLevel", "lodTiles", "compactTable".
 const char* contentName(PartKind kind);
 // The kind a gim:content names, or nothing for another string.
 std::optional<PartKind> kindOfContent(const std::string& content);
@@ -51,6 +54,15 @@ OIIO::ImageSpec lodLevelSpec(const GeometryImage& image, uint32_t chart, int lev
 // (so pixel index = bounds index), gim:tiles.
 OIIO::ImageSpec lodTilesSpec(const LodChain& lod, uint32_t chart);
 void writeLodTilesPixels(OIIO::ImageOutput& out, const LodChain& lod, const std::string& where);
+// Compact geometry and LOD level parts (docs/format.md): makeCompact turns the spec of
+// geometrySpec / lodLevelSpec into the compact one (channels, gim:encoding, gim:positions, the
+// box, gim:quantError, gim:normals, gim:features, gim:bboxMin/Max of the decoded positions);
+// its table part (only when c.table is not empty) follows it, gim:level = the owner's level (0
+// for the chart's geometry).
+void makeCompact(OIIO::ImageSpec& spec, const CompactImage& c, const Quantization& q);
+void writeCompactPixels(OIIO::ImageOutput& out, const CompactImage& c, const Quantization& q, const std::string& where);
+OIIO::ImageSpec tableSpec(uint32_t chart, int level, uint64_t entries);
+void writeTablePixels(OIIO::ImageOutput& out, const CompactImage& c, const std::string& where);
 
 // Reader. checkLayout: a flat scanline image at (0, 0), sides 1..kMaxSide, at most kMaxPartBytes
 // of pixels (all channels, as stored), a lossless compression.
@@ -66,11 +78,22 @@ int intAttribute(const OIIO::ImageSpec& spec, const char* name, const std::strin
 struct GeometryHeader {
   GeometryImage image;
   int mesh = 0, material = 0;
+  bool compact = false;         // gim:encoding "compact"
+  Quantization quantization;    // compact: gim:positions, the box, gim:quantError
+  uint32_t normals = 0, features = 0;  // compact: gim:normals, gim:features
+  uint64_t tableEntries() const { return uint64_t(normals) + features; }
 };
 GeometryHeader readGeometryHeader(const OIIO::ImageSpec& spec, bool legacy, const std::string& where);
 // Fills image's arrays from subimage `part` and checks them (geometryProblem).
 void readGeometryPixels(OIIO::ImageInput& in, int part, const OIIO::ImageSpec& spec, GeometryImage& image,
                         const std::string& where);
+// A compact part's pixels and its table (tablePart < 0: none, when tableEntries() is 0), decoded
+// into image and checked (decodeCompact, then geometryProblem); table problems name tableWhere.
+void readCompactPixels(OIIO::ImageInput& in, int part, const OIIO::ImageSpec& spec, const GeometryHeader& header,
+                       GeometryImage& image, const std::string& where, int tablePart, const OIIO::ImageSpec* table,
+                       const std::string& tableWhere);
+// A table part's header: the UINT channel `value` and the size tableWidth x tableHeight(entries).
+void checkTableHeader(const OIIO::ImageSpec& spec, uint64_t entries, const std::string& where);
 void checkBaseColorHeader(const OIIO::ImageSpec& spec, const std::string& where);
 Rgba8Image readBaseColorPixels(OIIO::ImageInput& in, int part, const OIIO::ImageSpec& spec, const std::string& where);
 // A LOD tiles part's header: its channels (FLOAT), and gim:tiles (>= 1), which it returns.
