@@ -105,6 +105,7 @@ grep -q "lod level 3 9x9" "$tmp/log" && grep -q "lod: 1 of 1 charts with a chain
 "$gim" bake "$tmp/torus_lod.obj" -o "$tmp/torus_lod2.gim.exr" --resolution 65 --lod --quiet && cmp -s "$tmp/torus_lod.gim.exr" "$tmp/torus_lod2.gim.exr" && ok || bad "bake --lod is deterministic"
 "$gim" bake "$tmp/torus_lod.obj" -o "$tmp/torus_l2.gim.exr" --resolution 65 --levels 2 --quiet && "$gim" info "$tmp/torus_l2.gim.exr" --json | python3 -c 'import json,sys; d=json.load(sys.stdin); l=d["chartList"][0]["lod"]; assert [x["n"] for x in l] == [65, 33], l' && ok || bad "bake --levels 2 stores two levels"
 "$gim" info "$tmp/torus_lod.gim.exr" | grep -q "4 levels, 8x8 tiles" && ok || { bad "info lists the levels"; "$gim" info "$tmp/torus_lod.gim.exr"; }
+"$gim" bake "$tmp/torus_lod.obj" -o "$tmp/torus_c.gim.exr" --resolution 65 --lod --compact --quiet && [ "$(stat -c %s "$tmp/torus_c.gim.exr")" -lt "$(stat -c %s "$tmp/torus_lod.gim.exr")" ] && "$gim" info "$tmp/torus_c.gim.exr" --json | grep -q '"version": 3' && ok || bad "bake --compact writes a smaller version-3 file"
 expect_error "$gim" bake "$tmp/torus_lod.obj" -o "$tmp/r.gim.exr" --resolution 100 --lod
 expect_error "$gim" bake "$tmp/torus_lod.obj" -o "$tmp/r.gim.exr" --levels 1
 [ ! -e "$tmp/r.gim.exr" ] && ok || bad "a refused bake left a file"

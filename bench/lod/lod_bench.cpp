@@ -1,7 +1,8 @@
 // gim_lod_bench: level of detail on the GPU (engine/lod, docs/lod.md) against the full chain's
 // finest level, and against a discrete meshoptimizer LOD chain as the peer. Prints two markdown
 // tables of medians (wall time of a frame on this device, lavapipe in CI).
-//   gim_lod_bench [--resolution N] [--frames K] [--grid G] [--pixel-error E] [--validate]
+//   gim_lod_bench [--resolution N] [--frames K] [--grid G] [--pixel-error E] [--validate] [--dump DIR]
+// (--dump: the full and LOD renders of table 2 as PNGs into DIR.)
 // Table 1: one part (fandisk from ../shared/data when present, else the bundled square torus)
 // baked at N (257) with its chain, framed, at 1024^2 and 128^2: triangles and frame time of the
 // LOD render and of the full render, their ratios, the image PSNR of LOD against full, the share
@@ -13,6 +14,7 @@
 // error (per instance: the coarsest of meshopt_simplify's halvings whose reported error,
 // meshopt_simplifyScale'd, is within the pixel error at that instance's distance).
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -87,7 +89,7 @@ bool isBackground(const vk::Image& img, size_t p) {
 // to the image border through background, 4-neighbours) in a component of which no pixel is
 // background in full. A crack opens such an island; a through-hole whose rim moved a little
 // does not count, as part of it is background in the full render too.
-size_t holePixels(const vk::Image& lod, const vk::Image& full) {
+size_t holePixels(const vk::Image& lod, const vk::Image& full, std::vector<std::array<int, 4>>* boxes = nullptr) {
   const int w = lod.width, h = lod.height;
   std::vector<int> component(size_t(w) * size_t(h), -1);
   std::vector<size_t> stack;
@@ -112,7 +114,17 @@ size_t holePixels(const vk::Image& lod, const vk::Image& full) {
         if (component[q] < 0 && isBackground(lod, q)) component[q] = int(start), stack.push_back(q);
       }
     }
-    if (!touchesBorder && !backgroundInFull) holes += members.size();
+    if (!touchesBorder && !backgroundInFull) {
+      holes += members.size();
+      if (boxes) {
+        std::array<int, 4> b{w, h, -1, -1};
+        for (size_t p : members) {
+          const int x = int(p % size_t(w)), y = int(p / size_t(w));
+          b = {std::min(b[0], x), std::min(b[1], y), std::max(b[2], x), std::max(b[3], y)};
+        }
+        boxes->push_back(b);
+      }
+    }
   }
   return holes;
 }
@@ -176,6 +188,7 @@ int main(int argc, char** argv) {
   int n = 257, frames = 9, grid = 8;
   float pixelError = 1.0f;
   bool validate = false;
+  std::string dump;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     const auto next = [&]() -> const char* {
@@ -190,8 +203,10 @@ int main(int argc, char** argv) {
     else if (a == "--grid") grid = std::atoi(next());
     else if (a == "--pixel-error") pixelError = float(std::atof(next()));
     else if (a == "--validate") validate = true;
+    else if (a == "--dump") dump = next();
     else {
-      std::fprintf(stderr, "usage: gim_lod_bench [--resolution N] [--frames K] [--grid G] [--pixel-error E] [--validate]\n");
+      std::fprintf(stderr, "usage: gim_lod_bench [--resolution N] [--frames K] [--grid G] [--pixel-error E] [--validate] "
+                           "[--dump DIR]\n");
       return 2;
     }
   }
@@ -265,6 +280,13 @@ int main(int argc, char** argv) {
         const Frame full = renderFrames(r, draws, cam, 1024, false, pixelError, frames);
         const Frame lod = renderFrames(r, draws, cam, 1024, true, pixelError, frames);
         const Compared c = compare(lod.image, full.image);
+        if (!dump.empty()) {
+          vk::writePng(dump + "/grid_" + std::to_string(int(m)) + "x_full.png", full.image);
+          vk::writePng(dump + "/grid_" + std::to_string(int(m)) + "x_lod.png", lod.image);
+          std::vector<std::array<int, 4>> boxes;
+          holePixels(lod.image, full.image, &boxes);
+          for (const auto& b : boxes) std::printf("(hole at x %d..%d, y %d..%d)\n", b[0], b[2], b[1], b[3]);
+        }
         // The peer: per instance the coarsest meshopt level within the same pixel error.
         size_t peer = 0;
         const float projScale = 1.0f / std::tan(0.5f * glm::radians(cam.fovYDeg));

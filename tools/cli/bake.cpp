@@ -19,7 +19,7 @@ namespace {
 constexpr const char* kBakeUsage =
     "gim bake IN -o OUT.gim.exr [--budget S] [--resolution N] [--sharp-angle DEG] [--sharp auto|angle|normals|both] "
     "[--sharp-from-normals] [--sharp-edges FILE] [--no-snap] [--texture-scale K] [--scene K] [--stretch-iterations K] "
-    "[--cut-augmentations K] [--lod] [--levels K] [--quiet]";
+    "[--cut-augmentations K] [--lod] [--levels K] [--compact] [--quiet]";
 
 constexpr const char* kBakeHelp =
     "Bakes a mesh (.obj .off .ply) or a glTF 2.0 scene (.gltf .glb) into geometry images whose sampling\n"
@@ -46,6 +46,9 @@ constexpr const char* kBakeHelp =
     "  --lod                  store a level-of-detail chain per chart: levels N, (N+1)/2, ... down to 9,\n"
     "                         each snapped on its own, with per-tile error bounds (gim render --lod)\n"
     "  --levels K             the same with at most K levels (K >= 2)\n"
+    "  --compact              compact geometry parts (file version 3): each sample's distinct normals\n"
+    "                         only, octahedral 2 x 16 bits, positions 16 bits per axis in the chart's box\n"
+    "                         where that errs less than 1e-5 of its diagonal (else float32)\n"
     "  --quiet                no report\n";
 
 bool isSceneFileName(const std::string& path) {
@@ -64,6 +67,7 @@ int runBake(int argc, char** argv) {
     return 0;
   }
   const bool quiet = args.flag("quiet");
+  const bool compact = args.flag("compact");
   SceneBakeOptions options;
   options.resolution = args.integer("resolution", 0);
   const double budget = args.real("budget", double(options.budget));
@@ -152,7 +156,7 @@ int runBake(int argc, char** argv) {
   const Scene baked = namingOutOfMemory(input + ": ", "while baking (try a smaller --budget or --resolution)",
                                         [&] { return bakeScene(scene, options, &report, say); });
   const auto t1 = std::chrono::steady_clock::now();
-  writeSceneFile(output, baked);
+  writeSceneFile(output, baked, WriteOptions{compact});
   {
     char buf[120];
     std::snprintf(buf, sizeof buf, "write %.3f s", since(t1));
