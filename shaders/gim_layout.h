@@ -10,16 +10,21 @@
 #define GIM_BINDING_FRAME 0
 // Set 1, one per chart: the geometry image and the triangle stream built from it.
 #define GIM_SET_CHART 1
-#define GIM_BINDING_POSITION 0      // sampler2D, RGBA32F, xyz = position
-#define GIM_BINDING_NORMAL 1        // sampler2DArray, RGBA32F, layer = octant
-#define GIM_BINDING_FLAGS 2         // usampler2D, R32_UINT, gim_conventions.h kFlag* bits
+// The two sample layouts of gim_bindings.glsl (engine/vk/uploads.h ChartLayout):
+#define GIM_BINDING_POSITION 0      // usampler2D: float32 bits (RGBA32_UINT) or 16-bit words (RG32_UINT)
+#define GIM_BINDING_NORMAL 1        // sampler2DArray, RGBA32F, layer = octant (float32 layout; else 1x1)
+#define GIM_BINDING_FLAGS 2         // usampler2D: R32_UINT kFlag* bits, or RG32_UINT (sample word, normal base)
 #define GIM_BINDING_QUAD_INFO 3     // storage buffers of stream.glsl
 #define GIM_BINDING_ROW_INFO 4
 #define GIM_BINDING_STREAM 5
 #define GIM_BINDING_INDIRECT 6
 #define GIM_BINDING_FIRST_OCTANT 7
-#define GIM_CHART_IMAGES 3          // bindings 0..2 are images, 3..7 storage buffers
-#define GIM_CHART_BINDINGS 8
+#define GIM_BINDING_CHART_TABLE 8   // readonly: the layout, the position box, the normal table
+#define GIM_CHART_IMAGES 3          // bindings 0..2 are images, 3..8 storage buffers
+#define GIM_CHART_BINDINGS 9
+// ChartTable.info bits.
+#define GIM_TABLE_QUANTIZED 1u      // positions: 16-bit words in the box (else float32 bits)
+#define GIM_TABLE_COMPACT 2u        // normals: sample word + base into normalCodes (else the array image)
 // Set 2, one per chart or mesh: the base colour image (RGBA8 UNORM, linear, clamp to edge).
 #define GIM_SET_COLOR 2
 #define GIM_BINDING_BASE_COLOR 0

@@ -13,8 +13,8 @@ void main() {
   uint id = uint(gl_VertexIndex);
   uint octant = deviceIdOctant(id, pc.idXBits);
   ivec2 p = ivec2(deviceIdX(id, pc.idXBits), deviceIdY(id, pc.idXBits));
-  worldPosition = toWorld(texelFetch(positionImage, p, 0).xyz);
-  worldNormal = normalToWorld(texelFetch(normalImage, ivec3(p, int(octant)), 0).xyz);
+  worldPosition = toWorld(samplePosition(p));
+  worldNormal = normalToWorld(sampleNormal(p, octant));
   // Pixel (x, y) of a level of n_l samples lies at (x, y) / (n_l - 1) of the chart's domain; the
   // base colour image covers the domain with texel centres at i / (size - 1) (gimage/scene.h
   // Rgba8Image). A chart with a LOD chain is an atlas of its levels (gim_conventions.h

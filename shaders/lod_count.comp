@@ -17,11 +17,11 @@ void main() {
   uint stride = GIM_GROUP_TILES * gl_NumWorkGroups.y;
   for (uint k = gl_LocalInvocationIndex + GIM_GROUP_TILES * gl_WorkGroupID.y; k < q * q; k += stride) {
     uvec2 quad = t * q + uvec2(k % q, k / q);
-    uint d = texelFetch(flagsImage, lodAtlas(uvec3(a, quad)), 0).x & kFlagDiagonalBD;
+    uint d = sampleFlagBits(lodAtlas(uvec3(a, quad))) & kFlagDiagonalBD;
     uvec3 s[4];
     lodQuadCorners(t, a, quad, s);
     uvec3 p[4];
-    for (uint c = 0u; c < 4u; ++c) p[c] = floatBitsToUint(texelFetch(positionImage, lodAtlas(s[c]), 0).xyz);
+    for (uint c = 0u; c < 4u; ++c) p[c] = positionKey(lodAtlas(s[c]));
     uint mask = 0u;
     for (uint tri = 0u; tri < 2u; ++tri) {
       uint i = d * 6u + tri * 3u;

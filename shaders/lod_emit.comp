@@ -17,7 +17,7 @@ void main() {
     if ((info & 3u) == 0u) continue;
     uvec2 local = uvec2(k % q, k / q), quad = t * q + local;
     uint triangle = lodRowInfo[tile * q0 + local.y] + (info >> 2);
-    uint d = texelFetch(flagsImage, lodAtlas(uvec3(a, quad)), 0).x & kFlagDiagonalBD;
+    uint d = sampleFlagBits(lodAtlas(uvec3(a, quad))) & kFlagDiagonalBD;
     uvec3 s[4];
     lodQuadCorners(t, a, quad, s);
     for (uint tri = 0u; tri < 2u; ++tri) {

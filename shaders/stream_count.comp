@@ -7,28 +7,18 @@
 #include "stream.glsl"
 layout(local_size_x = GIM_GROUP_2D, local_size_y = GIM_GROUP_2D) in;
 
-bool samePosition(ivec2 a, ivec2 b) {
-  return floatBitsToUint(texelFetch(positionImage, a, 0).xyz) == floatBitsToUint(texelFetch(positionImage, b, 0).xyz);
-}
+bool samePosition(ivec2 a, ivec2 b) { return positionKey(a) == positionKey(b); }
 
 void main() {
   uvec2 pixel = gl_GlobalInvocationID.xy;
   if (pixel.x >= pc.n || pixel.y >= pc.n) return;
   ivec2 p = ivec2(pixel);
 
-  uvec3 normals[kOctants];
-  uint first = 0u;
-  for (uint k = 0u; k < kOctants; ++k) {
-    normals[k] = floatBitsToUint(texelFetch(normalImage, ivec3(p, int(k)), 0).xyz);
-    uint j = 0u;
-    while (normals[j] != normals[k]) ++j;  // stops at j == k at the latest
-    first |= j << (k * kOctantBits);
-  }
-  firstOctant[pixel.y * pc.n + pixel.x] = first;
+  firstOctant[pixel.y * pc.n + pixel.x] = firstOctants(p);
 
   uint q = pc.n - 1u;
   if (pixel.x >= q || pixel.y >= q) return;
-  uint d = texelFetch(flagsImage, p, 0).x & kFlagDiagonalBD;
+  uint d = sampleFlagBits(p) & kFlagDiagonalBD;
   uint mask = 0u;
   for (uint t = 0u; t < 2u; ++t) {
     ivec2 c[3];

@@ -11,7 +11,7 @@ void main() {
   if (quad.x >= q || quad.y >= q) return;
   uint info = quadInfo[quad.y * q + quad.x];
   uint triangle = rowInfo[quad.y] + (info >> 2);
-  uint d = texelFetch(flagsImage, ivec2(quad), 0).x & kFlagDiagonalBD;
+  uint d = sampleFlagBits(ivec2(quad)) & kFlagDiagonalBD;
   for (uint t = 0u; t < 2u; ++t) {
     if ((info & (1u << t)) == 0u) continue;
     for (uint i = 0u; i < 3u; ++i) {

@@ -13,6 +13,7 @@
 #include <bit>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <functional>
 #include <map>
@@ -40,6 +41,13 @@ namespace {
 
 vk::Renderer& gpu() {
   static vk::Renderer renderer(vk::RendererOptions{.validation = true});
+  return renderer;
+}
+
+// Today's float32 layout (RendererOptions::compact = false), the reference of the compact one
+// (gpu(), the default).
+vk::Renderer& gpuFloat() {
+  static vk::Renderer renderer(vk::RendererOptions{.validation = true, .compact = false});
   return renderer;
 }
 
@@ -395,27 +403,42 @@ TEST_CASE("triangle stream: baked scenes equal remesh()") {
   CHECK(gpu().validationMessages() == 0);
 }
 
-TEST_CASE("257 x 257: stream and render survive the device id layout") {
-  // Above 256 pixels a row, the renderer's device-side vertex ids (renderer.cpp idXBits) use a
-  // row stride of 512, not n, and swizzle x by row parity and octant: the read-back conversion
-  // and the vertex shader's decoding both get exercised beyond the 128-slot swizzle. A tilted,
-  // crinkled sheet with mixed diagonals, creased along every triangle edge so that octants
-  // other than 0 carry vertices; any decoding slip moves vertices and shows in stream or image.
+// 257 x 257: a tilted, crinkled sheet with mixed diagonals, creased along every triangle edge.
+GeometryImage crinkledSheet() {
   const int n = 257;
-  const GeometryImage image = facetedImage(
+  return facetedImage(
       n,
       [&](int x, int y) {
         const float u = float(x) / float(n - 1), v = float(y) / float(n - 1);
         return glm::vec3(u, v, 0.3f * u + 0.02f * float((x * 5 + y * 3) % 7) / 7.0f);
       },
       [](int x, int y) { return (x + 2 * y) % 3 == 0; });
+}
+
+TEST_CASE("257 x 257: stream and render survive the device id layout") {
+  // Above 256 pixels a row, the renderer's device-side vertex ids (renderer.cpp idXBits) use a
+  // row stride of 512, not n, and swizzle x by row parity and octant: the read-back conversion
+  // and the vertex shader's decoding both get exercised beyond the 128-slot swizzle. A tilted,
+  // crinkled sheet with mixed diagonals, creased along every triangle edge so that octants
+  // other than 0 carry vertices; any decoding slip moves vertices and shows in stream or image.
+  const GeometryImage image = crinkledSheet();
   checkStreamMatchesRemesh(image);
   const RemeshResult cpu = remesh(image);
   const vk::Camera camera = vk::frame(image.bounds);
-  const vk::Image a = gpu().renderGeometryImage(image, camera, small(vk::Shading::Normals));
   const vk::Image b = gpu().renderMesh(cpu.mesh, camera, small(vk::Shading::Normals));
+  // The float32 layout draws the CPU's vertices exactly.
+  const vk::Image a = gpuFloat().renderGeometryImage(image, camera, small(vk::Shading::Normals));
   CHECK(vk::compareImages(a, b).psnr >= 45.0);
+  // The compact layout's 16-bit positions move vertices by up to 8e-6 of the diagonal; with about
+  // 8 creased triangles a pixel that moves an edge across a few pixel centres (4 of 16384 here),
+  // each taking its neighbour facet's normal: 42 dB. A decoding slip would move whole rows.
+  const vk::Image c = gpu().renderGeometryImage(image, camera, small(vk::Shading::Normals));
+  size_t differ = 0;
+  for (size_t i = 0; i < c.rgba.size(); i += 4) differ += std::memcmp(&c.rgba[i], &b.rgba[i], 4) != 0;
+  CHECK(vk::compareImages(c, b).psnr >= 40.0);
+  CHECK(differ * 1000 <= c.rgba.size() / 4);
   CHECK(gpu().validationMessages() == 0);
+  CHECK(gpuFloat().validationMessages() == 0);
 }
 
 TEST_CASE("image-driven render equals conventional render of the CPU remesh") {
@@ -1328,4 +1351,109 @@ TEST_CASE("LOD: any number of workgroups per tile writes the same stream") {
     CHECK(got == lodStream(chart.image, chart.lod, topology, used));
     CHECK(renderer.validationMessages() == 0);
   }
+}
+
+TEST_CASE("compact layout: same streams as the float32 layout and remesh(), renders within 50 dB, <= 1/4 of its bytes") {
+  const GeometryImage torus = bakedChain(readMesh(std::string(GIM_SOURCE_DIR) + "/scenes/square_torus.obj"), 65).image;
+  struct Case {
+    std::string name;
+    GeometryImage image;
+  } cases[] = {{"tent", tentImage()}, {"figure4", bakedScene("figure4")}, {"open box", bakedScene("openbox")},
+               {"square torus", torus}, {"crinkled sheet", crinkledSheet()}};
+  for (const Case& c : cases) {
+    CAPTURE(c.name);
+    const GeometryImage& image = c.image;
+    const vk::ChartHandle compact = gpu().uploadChart(image), plain = gpuFloat().uploadChart(image);
+    // The ids (and so the position and normal each corner reads) are remesh()'s in both layouts.
+    const std::vector<uint32_t> stream = gpu().triangleStream(compact);
+    CHECK(stream == gpuFloat().triangleStream(plain));
+    checkStreamMatchesRemesh(image);
+    const vk::ChartDeviceBytes a = gpu().deviceBytes(compact), b = gpuFloat().deviceBytes(plain);
+    CHECK(a.compact);
+    CHECK(!b.compact);
+    CHECK(!b.quantized);
+    CHECK(b.levelSamples == image.pixels());
+    CHECK(b.positions + b.normals + b.samples == 148 * image.pixels());
+    CHECK(a.quantized);  // baked charts: 16 bits per axis suffice
+    CHECK(a.positions == 8 * image.pixels());
+    CHECK(a.samples == 8 * image.pixels());
+    CHECK(a.perSample() * 4.0 <= 148.0);
+    MESSAGE(c.name << ": " << a.perSample() << " device bytes a sample (float32 layout " << b.perSample() << ")");
+    const vk::Camera camera = vk::frame(image.bounds);
+    for (vk::Shading shading : {vk::Shading::Lit, vk::Shading::Normals}) {
+      const vk::Draw draws[] = {{compact, glm::mat4(1.0f), vk::kDefaultBaseColor}};
+      const vk::Draw plainDraws[] = {{plain, glm::mat4(1.0f), vk::kDefaultBaseColor}};
+      const vk::Image x = gpu().render(draws, camera, small(shading));
+      const vk::Image y = gpuFloat().render(plainDraws, camera, small(shading));
+      const vk::ImageDiff diff = vk::compareImages(x, y);
+      size_t differ = 0;
+      for (size_t i = 0; i < x.rgba.size(); i += 4) differ += std::memcmp(&x.rgba[i], &y.rgba[i], 4) != 0;
+      MESSAGE(c.name << " shading " << int(shading) << ": PSNR " << diff.psnr << " dB, max " << diff.maxAbsDiff << ", "
+                     << differ << " of " << x.rgba.size() / 4 << " pixels differ");
+      // The crinkled sheet has about 8 triangles a pixel, every edge a crease with normals tens of
+      // degrees apart: moving the vertices by 1e-5 of the diagonal (16 bits) moves some edges
+      // across pixel centres, and those pixels take the neighbouring facet's colour.
+      CHECK(diff.psnr >= (c.name == "crinkled sheet" ? 40.0 : 50.0));
+    }
+    gpu().release(compact);
+    gpuFloat().release(plain);
+  }
+  CHECK(gpu().validationMessages() == 0);
+  CHECK(gpuFloat().validationMessages() == 0);
+}
+
+TEST_CASE("compact layout: a LOD chain's stream is lodStream()'s, its atlas <= 1/4 of the float32 bytes") {
+  const Chart chart = bakedChain(readMesh(std::string(GIM_SOURCE_DIR) + "/scenes/square_torus.obj"), 65);
+  const LodTopology topology = lodTopology(chart.image, chart.lod);
+  const vk::ChartHandle compact = gpu().uploadChart(chart.image, nullptr, &chart.lod);
+  const vk::ChartHandle plain = gpuFloat().uploadChart(chart.image, nullptr, &chart.lod);
+  const vk::ChartDeviceBytes a = gpu().deviceBytes(compact), b = gpuFloat().deviceBytes(plain);
+  size_t samples = chart.image.pixels();
+  for (const GeometryImage& level : chart.lod.levels) samples += level.pixels();
+  CHECK(a.levelSamples == samples);
+  CHECK(a.quantized);
+  CHECK(a.total() * 4 <= b.total());
+  MESSAGE("LOD chain: " << a.perSample() << " device bytes a sample (float32 layout " << b.perSample() << ")");
+  const size_t T = size_t(chart.lod.tiles), L = chart.lod.levelCount();
+  std::vector<uint8_t> levels(T * T);
+  for (size_t t = 0; t < levels.size(); ++t) levels[t] = uint8_t((t * 3 + t / T) % L);
+  const vk::Camera camera = vk::frame(chart.image.bounds);
+  const std::vector<LodCorner> want = lodStream(chart.image, chart.lod, topology, levels);
+  CHECK(gpu().lodStream({compact, glm::mat4(1.0f), glm::vec4(1.0f), levels}, camera, lodOptions(1.0f)) == want);
+  CHECK(gpuFloat().lodStream({plain, glm::mat4(1.0f), glm::vec4(1.0f), levels}, camera, lodOptions(1.0f)) == want);
+  const vk::Draw draw{compact, glm::mat4(1.0f), vk::kDefaultBaseColor, levels};
+  const vk::Draw plainDraw{plain, glm::mat4(1.0f), vk::kDefaultBaseColor, levels};
+  const vk::Image x = gpu().render({&draw, 1}, camera, lodOptions(1.0f));
+  const vk::Image y = gpuFloat().render({&plainDraw, 1}, camera, lodOptions(1.0f));
+  CHECK(vk::compareImages(x, y).psnr >= 50.0);
+  gpu().release(compact);
+  gpuFloat().release(plain);
+  CHECK(gpu().validationMessages() == 0);
+  CHECK(gpuFloat().validationMessages() == 0);
+}
+
+TEST_CASE("compact layout: distinct positions keep distinct words, else positions stay float32") {
+  // Two samples 1e-6 apart (distinct floats; a quantization step is 1.5e-5 here) round to the same
+  // words: one takes a free neighbouring code within 1e-5 of the diagonal, so the stream passes,
+  // which compare stored words, still keep the triangles remesh() keeps (fandisk at 257 has such
+  // a pair).
+  GeometryImage image = tentImage();
+  image.position[1] = image.position[0] + glm::vec3(1e-6f, 0.0f, 0.0f);
+  REQUIRE(!sameBits(image.position[1], image.position[0]));
+  vk::ChartHandle handle = gpu().uploadChart(image);
+  vk::ChartDeviceBytes bytes = gpu().deviceBytes(handle);
+  CHECK(bytes.quantized);
+  CHECK(bytes.movedPositions == 1);
+  checkStreamMatchesRemesh(image);
+  gpu().release(handle);
+  // 40 distinct positions within one quantization cell: its 26 neighbours cannot hold them all.
+  for (int k = 0; k < 40; ++k) image.position[size_t(k)] = image.position[0] + glm::vec3(float(k) * 1e-7f, 0.0f, 0.0f);
+  handle = gpu().uploadChart(image);
+  bytes = gpu().deviceBytes(handle);
+  CHECK(bytes.compact);
+  CHECK(!bytes.quantized);
+  CHECK(bytes.positions == 16 * image.pixels());
+  checkStreamMatchesRemesh(image);
+  gpu().release(handle);
+  CHECK(gpu().validationMessages() == 0);
 }

@@ -131,13 +131,14 @@ struct Renderer::Impl {
   OwnedQueryPool frameQueries;       // timestamps: 0, 1 around the LOD passes, 2, 3 around the draws
   FrameStats stats;
   uint32_t lodWorkgroupsPerTile = 0;
+  bool compact = true;
 
   explicit Impl(const RendererOptions& options);
   ~Impl() {
     if (device.device) vkDeviceWaitIdle(device.device);
   }
 
-  UploadContext context() const { return {device, commands, pipelines, white}; }
+  UploadContext context() const { return {device, commands, pipelines, white, compact}; }
   // The uploaded chart or mesh of a handle; `what` starts the message for an unknown one.
   const GpuChart& chart(ChartHandle handle, const std::string& what) const;
   const GpuMesh& mesh(MeshHandle handle, const std::string& what) const;
@@ -157,7 +158,8 @@ struct Renderer::Impl {
   std::vector<double> intervalsMs(VkQueryPool queries, uint32_t intervals) const;
 };
 
-Renderer::Impl::Impl(const RendererOptions& options) : lodWorkgroupsPerTile(options.lodWorkgroupsPerTile) {
+Renderer::Impl::Impl(const RendererOptions& options)
+    : lodWorkgroupsPerTile(options.lodWorkgroupsPerTile), compact(options.compact) {
   createDevice(device, DeviceOptions{options.validation, options.preferDiscrete});
   commands = createCommands(device);
   createPipelines(pipelines, device);
@@ -488,6 +490,8 @@ Image Renderer::render(std::span<const Draw> draws, const Camera& camera, const 
 FrameStats Renderer::lastFrameStats() const { return impl_->stats; }
 
 uint32_t Renderer::lodLevelCount(ChartHandle chart) const { return impl_->chart(chart, "lodLevelCount").levels; }
+
+ChartDeviceBytes Renderer::deviceBytes(ChartHandle chart) const { return impl_->chart(chart, "deviceBytes").bytes; }
 
 std::vector<LodCorner> Renderer::lodStream(const Draw& draw, const Camera& camera, const RenderOptions& options,
                                            std::vector<uint8_t>* tileLevels) {

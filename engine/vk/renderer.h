@@ -7,7 +7,8 @@
 // one frame. renderScene() does all three for a gim::Scene. The older one-call functions
 // (renderGeometryImage, renderMesh, triangleStream, drawTimes) upload, draw and release.
 //
-// Image-driven path: a compute pass reads the flags, position and normal images and writes the
+// Image-driven path (sample layouts: RendererOptions::compact, shaders/gim_bindings.glsl): a
+// compute pass reads the chart's flags, positions and normals and writes the
 // triangle stream, 3 vertex ids per triangle, id = (pixel << kOctantBits) | octant
 // (gim_conventions.h), in quad order (row-major over quads, t0 then t1) with degenerate
 // triangles (two corners at bit-identical positions) left out: the order of remesh(). The
@@ -120,6 +121,30 @@ struct RendererOptions {
   // Workgroups per tile of the per-quad LOD passes; 0: one on a CPU device (lavapipe), else
   // about 4096 level-0 quads each. Any value gives the same stream (tests cover several).
   uint32_t lodWorkgroupsPerTile = 0;
+  // The compact sample layout on the device (ChartDeviceBytes): per sample one sample word
+  // (gim_packing.h: a 3-bit index per octant into the sample's distinct normals, the flags byte)
+  // and the base of its normals in a per-chart table of octahedral 2x16 codes; positions 16 bits
+  // per axis in the chart's box where that stays within 1e-5 of its diagonal and keeps distinct
+  // float32 positions distinct (a position whose nearest words another took takes free
+  // neighbouring ones), else float32. false: float32 positions, 8 float32 octant normals
+  // and the flags per sample (148 bytes). The same streams either way; renders within a few ULPs
+  // of a normal (octahedral codes, max about 0.003 deg) and 8e-6 of the diagonal.
+  bool compact = true;
+};
+
+// What a chart's samples take on the device (the stream's buffers, the same for both layouts,
+// and the base colour image are not counted).
+struct ChartDeviceBytes {
+  size_t positions = 0;  // the position image
+  size_t normals = 0;    // the octant normal image (float32 layout; compact: its 1x1 placeholder)
+  size_t samples = 0;    // the flags image (float32) or the sample word + normal base image (compact)
+  size_t table = 0;      // the chart table buffer: layout and box, the normal codes (compact)
+  size_t texels = 0;     // atlas texels (with a LOD chain, some are covered by no level)
+  size_t levelSamples = 0;  // samples of all levels
+  bool compact = false, quantized = false;  // the layout; positions in 16 bits
+  size_t movedPositions = 0;  // quantized: positions that took neighbouring words to stay distinct
+  size_t total() const { return positions + normals + samples + table; }
+  double perSample() const { return levelSamples ? double(total()) / double(levelSamples) : 0.0; }
 };
 
 // Handles of uploaded charts and meshes; valid until released or the renderer is destroyed.
@@ -205,6 +230,8 @@ public:
                                    std::vector<uint8_t>* tileLevels = nullptr);
   // Levels of the chart's chain (1 without one).
   uint32_t lodLevelCount(ChartHandle chart) const;
+  // The device bytes of the chart's samples.
+  ChartDeviceBytes deviceBytes(ChartHandle chart) const;
 
   // One call each: upload, render with kDefaultBaseColor (factor 1 when `texture` is given),
   // release.

@@ -1,13 +1,18 @@
 #include "vk/uploads.h"
 
 #include <algorithm>
+#include <array>
+#include <bit>
 #include <cmath>
 #include <cstring>
+#include <map>
 #include <string>
+#include <unordered_set>
 
 #include "core/error.h"
 #include "gim_conventions.h"
 #include "gim_layout.h"
+#include "gim_packing.h"
 #include "lod/lod.h"
 #include "vk/check.h"
 
@@ -86,7 +91,8 @@ void writeChartSet(const UploadContext& c, const GpuChart& chart) {
       {chart.rowInfo.buffer, 0, VK_WHOLE_SIZE},
       {chart.stream.buffer, 0, VK_WHOLE_SIZE},
       {chart.indirect.buffer, 0, VK_WHOLE_SIZE},
-      {chart.firstOctant.buffer, 0, VK_WHOLE_SIZE}};
+      {chart.firstOctant.buffer, 0, VK_WHOLE_SIZE},
+      {chart.table.buffer, 0, VK_WHOLE_SIZE}};
   VkWriteDescriptorSet writes[GIM_CHART_BINDINGS]{};
   for (uint32_t i = 0; i < GIM_CHART_BINDINGS; ++i) {
     writes[i].sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET;
@@ -104,28 +110,124 @@ void writeChartSet(const UploadContext& c, const GpuChart& chart) {
   vkUpdateDescriptorSets(c.device.device, GIM_CHART_BINDINGS, writes, 0, nullptr);
 }
 
-// Staging for a chart: positions (RGBA32F), normals layer by layer (RGBA32F), flags
-// (R32_UINT) of the atlas (width x height; texels no level covers are zero), then the base
-// colour image (RGBA8) when there is one. `levels`: level 0 first.
-struct ChartStaging {
-  Buffer buffer;
-  VkDeviceSize normalOffset = 0, flagOffset = 0, colorOffset = 0;
+// The sample layout of a chart on the device (gim_bindings.glsl): float32 (today's 148 bytes a
+// sample) or compact, with positions quantized where that is exact enough and keeps the stream.
+using PositionBits = std::array<uint32_t, 3>;
+struct ChartLayout {
+  bool compact = false, quantized = false;
+  glm::vec3 lo{0.0f}, hi{0.0f};  // the box of all levels' positions
+  // Positions whose nearest words another position took: the neighbouring words they take instead.
+  std::map<PositionBits, uint64_t> moved;
 };
 
+uint32_t quantize16(float v, float lo, float hi) {
+  if (!(hi > lo)) return 0u;
+  const double t = (double(v) - lo) / (double(hi) - lo) * pack::kQuantMax;
+  return uint32_t(std::clamp(std::floor(t + 0.5), 0.0, double(pack::kQuantMax)));
+}
+
+// The two position words of gim_packing.h dequantizeWords, (qx | qy << 16) | qz << 32.
+uint64_t packWords(uint32_t qx, uint32_t qy, uint32_t qz) { return uint64_t(qx | (qy << 16)) | (uint64_t(qz) << 32); }
+uint64_t nearestWords(const glm::vec3& v, const ChartLayout& layout) {
+  return packWords(quantize16(v.x, layout.lo.x, layout.hi.x), quantize16(v.y, layout.lo.y, layout.hi.y),
+                   quantize16(v.z, layout.lo.z, layout.hi.z));
+}
+double wordsError(uint64_t w, const glm::vec3& v, const ChartLayout& layout) {
+  const glm::vec3 d = pack::dequantizeWords(uint32_t(w), uint32_t(w >> 32), layout.lo, layout.hi);
+  return glm::length(glm::dvec3(d) - glm::dvec3(v));
+}
+uint64_t positionWords(const glm::vec3& v, const ChartLayout& layout) {
+  if (!layout.moved.empty())
+    if (const auto it = layout.moved.find(std::bit_cast<PositionBits>(v)); it != layout.moved.end()) return it->second;
+  return nearestWords(v, layout);
+}
+
+// Positions go in 16 bits per axis when every decoded position lies within 1e-5 of the box's
+// diagonal of its float32 value and positions with different float32 bits get different words:
+// the stream passes compare the stored words (positionKey) where remesh() and lodStream()
+// compare the float32 bits, so both then drop the same triangles. Where two distinct positions
+// round to the same words (closer than a quantization step: snapped samples a hair apart), the
+// later takes the nearest free neighbouring words still within 1e-5 of the diagonal; where
+// there is none, positions stay float32.
+ChartLayout chooseLayout(const std::vector<const GeometryImage*>& levels, bool compact) {
+  ChartLayout layout;
+  layout.compact = compact;
+  if (!compact) return layout;
+  layout.lo = layout.hi = levels[0]->position[0];
+  for (const GeometryImage* image : levels)
+    for (const glm::vec3& p : image->position) layout.lo = glm::min(layout.lo, p), layout.hi = glm::max(layout.hi, p);
+  const double tolerance = 1e-5 * glm::length(glm::dvec3(layout.hi) - glm::dvec3(layout.lo));
+  std::vector<std::pair<uint64_t, PositionBits>> keys;
+  for (const GeometryImage* image : levels)
+    for (const glm::vec3& p : image->position) {
+      const uint64_t w = nearestWords(p, layout);
+      if (!(wordsError(w, p, layout) < tolerance) && tolerance > 0.0) return layout;
+      keys.push_back({w, std::bit_cast<PositionBits>(p)});
+    }
+  std::sort(keys.begin(), keys.end());
+  keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
+  std::unordered_set<uint64_t> used;
+  for (const auto& k : keys) used.insert(k.first);
+  for (size_t i = 1; i < keys.size(); ++i) {
+    if (keys[i].first != keys[i - 1].first) continue;
+    const glm::vec3 p = std::bit_cast<glm::vec3>(keys[i].second);
+    const uint64_t w = keys[i].first;
+    const int q[3] = {int(w & 0xffffu), int((w >> 16) & 0xffffu), int((w >> 32) & 0xffffu)};
+    uint64_t best = 0;
+    double bestError = tolerance;
+    for (int dz = -1; dz <= 1; ++dz)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const int x = q[0] + dx, y = q[1] + dy, z = q[2] + dz;
+          if (x < 0 || y < 0 || z < 0 || x > int(pack::kQuantMax) || y > int(pack::kQuantMax) || z > int(pack::kQuantMax))
+            continue;
+          const uint64_t c = packWords(uint32_t(x), uint32_t(y), uint32_t(z));
+          const double e = wordsError(c, p, layout);
+          if (e < bestError && !used.count(c)) best = c, bestError = e;
+        }
+    if (bestError >= tolerance) return layout;
+    used.insert(best);
+    layout.moved[keys[i].second] = best;
+  }
+  layout.quantized = true;
+  return layout;
+}
+
+// Staging for a chart (atlas width x height; texels no level covers are zero): positions
+// (RGBA32_UINT float bits, or RG32_UINT words when quantized), the octant normals layer by layer
+// (RGBA32F; compact: one zero texel per layer), the samples (R32_UINT flags, or RG32_UINT sample
+// word and normal base), then the base colour image (RGBA8) when there is one; and the chart
+// table (gim_bindings.glsl ChartTable). `levels`: level 0 first. Compact: a sample's distinct
+// normals are its octant normals with distinct float32 bits, in order of first use, so octants
+// share an index exactly where their float32 normals are bit-identical (stream_count.comp's
+// first octants, and so the vertex ids, are those of the float32 layout).
+struct ChartStaging {
+  Buffer buffer;
+  VkDeviceSize normalOffset = 0, sampleOffset = 0, colorOffset = 0;
+  std::vector<uint32_t> table;
+};
+
+constexpr size_t kTableHeaderWords = 12;  // boxLo, boxHi, info (uvec4)
+
 ChartStaging stageChart(const Device& device, const std::vector<const GeometryImage*>& levels, uint32_t width,
-                        uint32_t height, const Rgba8Image* baseColor) {
+                        uint32_t height, const Rgba8Image* baseColor, const ChartLayout& layout) {
   const size_t pixels = size_t(width) * height;
+  const size_t positionBytes = layout.quantized ? 8 : 16;
   ChartStaging s;
-  s.normalOffset = pixels * 16;
-  s.flagOffset = s.normalOffset + pixels * 16 * conv::kOctants;
-  s.colorOffset = s.flagOffset + pixels * 4;
+  s.normalOffset = (pixels * positionBytes + 15) / 16 * 16;  // copies start at a multiple of the texel size
+  s.sampleOffset = s.normalOffset + (layout.compact ? 16 : pixels * 16) * conv::kOctants;
+  s.colorOffset = s.sampleOffset + pixels * (layout.compact ? 8 : 4);
   const size_t bytes = s.colorOffset + (baseColor ? baseColor->rgba.size() : 0);
   s.buffer = createBuffer(device, bytes, VK_BUFFER_USAGE_TRANSFER_SRC_BIT, true);
   char* base = static_cast<char*>(s.buffer.data);
-  if (levels.size() > 1) std::memset(base, 0, s.colorOffset);
-  auto* positions = reinterpret_cast<float*>(base);
+  if (levels.size() > 1 || layout.compact) std::memset(base, 0, s.colorOffset);
+  auto* positions = reinterpret_cast<uint32_t*>(base);
   auto* normals = reinterpret_cast<float*>(base + s.normalOffset);
-  auto* flags = reinterpret_cast<uint32_t*>(base + s.flagOffset);
+  auto* samples = reinterpret_cast<uint32_t*>(base + s.sampleOffset);
+  s.table.assign(kTableHeaderWords, 0u);
+  std::memcpy(&s.table[0], &layout.lo, sizeof(glm::vec3));
+  std::memcpy(&s.table[4], &layout.hi, sizeof(glm::vec3));
+  s.table[8] = (layout.quantized ? GIM_TABLE_QUANTIZED : 0u) | (layout.compact ? GIM_TABLE_COMPACT : 0u);
   const uint32_t n0 = uint32_t(levels[0]->n);
   for (uint32_t l = 0; l < levels.size(); ++l) {
     const GeometryImage& image = *levels[l];
@@ -134,14 +236,39 @@ ChartStaging stageChart(const Device& device, const std::vector<const GeometryIm
       for (size_t x = 0; x < n; ++x) {
         const size_t p = y * n + x, a = (oy + y) * width + ox + x;
         const glm::vec3& v = image.position[p];
-        float* out = positions + a * 4;
-        out[0] = v.x, out[1] = v.y, out[2] = v.z, out[3] = 1.0f;
+        if (layout.quantized) {
+          const uint64_t w = positionWords(v, layout);
+          positions[a * 2] = uint32_t(w), positions[a * 2 + 1] = uint32_t(w >> 32);
+        } else {
+          std::memcpy(positions + a * 4, &v, sizeof v);
+          positions[a * 4 + 3] = std::bit_cast<uint32_t>(1.0f);
+        }
+        if (!layout.compact) {
+          for (uint32_t o = 0; o < conv::kOctants; ++o) {
+            const glm::vec3& m = image.octantNormal(p, o);
+            float* nout = normals + (o * pixels + a) * 4;
+            nout[0] = m.x, nout[1] = m.y, nout[2] = m.z, nout[3] = 0.0f;
+          }
+          samples[a] = image.flags[p];
+          continue;
+        }
+        const uint32_t first = uint32_t(s.table.size() - kTableHeaderWords);
+        std::array<uint32_t, 3> distinct[conv::kOctants];
+        uint32_t count = 0, indices = 0;
         for (uint32_t o = 0; o < conv::kOctants; ++o) {
           const glm::vec3& m = image.octantNormal(p, o);
-          float* nout = normals + (o * pixels + a) * 4;
-          nout[0] = m.x, nout[1] = m.y, nout[2] = m.z, nout[3] = 0.0f;
+          const auto bits = std::bit_cast<std::array<uint32_t, 3>>(m);
+          uint32_t j = 0;
+          while (j < count && distinct[j] != bits) ++j;
+          if (j == count) {
+            distinct[count++] = bits;
+            const float len = std::abs(m.x) + std::abs(m.y) + std::abs(m.z);
+            s.table.push_back(std::isfinite(len) && len > 0.0f ? pack::octEncodeNearest(m) : pack::octPack(0, 0));
+          }
+          indices |= j << (pack::kIndexBits * o);
         }
-        flags[a] = image.flags[p];
+        samples[a * 2] = pack::packSampleWord(indices, image.flags[p] & 0x7fu);
+        samples[a * 2 + 1] = first;
       }
   }
   if (baseColor) std::memcpy(base + s.colorOffset, baseColor->rgba.data(), baseColor->rgba.size());
@@ -277,9 +404,15 @@ GpuChart uploadChart(const UploadContext& c, const GeometryImage& image, const R
   chart.textured = baseColor != nullptr;
   const uint32_t w = chart.atlasWidth, h = chart.atlasHeight;
   const VkImageUsageFlags usage = VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT;
-  chart.position = createTexture(device, w, h, 1, VK_FORMAT_R32G32B32A32_SFLOAT, usage, VK_IMAGE_ASPECT_COLOR_BIT);
-  chart.normal = createTexture(device, w, h, conv::kOctants, VK_FORMAT_R32G32B32A32_SFLOAT, usage, VK_IMAGE_ASPECT_COLOR_BIT);
-  chart.flags = createTexture(device, w, h, 1, VK_FORMAT_R32_UINT, usage, VK_IMAGE_ASPECT_COLOR_BIT);
+  const ChartLayout layout = chooseLayout(levels, c.compact);
+  const VkFormat positionFormat = layout.quantized ? VK_FORMAT_R32G32_UINT : VK_FORMAT_R32G32B32A32_UINT;
+  chart.position = createTexture(device, w, h, 1, positionFormat, usage, VK_IMAGE_ASPECT_COLOR_BIT);
+  chart.normal = layout.compact ? createTexture(device, 1, 1, conv::kOctants, VK_FORMAT_R32G32B32A32_SFLOAT, usage,
+                                                VK_IMAGE_ASPECT_COLOR_BIT)
+                                : createTexture(device, w, h, conv::kOctants, VK_FORMAT_R32G32B32A32_SFLOAT, usage,
+                                                VK_IMAGE_ASPECT_COLOR_BIT);
+  chart.flags = createTexture(device, w, h, 1, layout.compact ? VK_FORMAT_R32G32_UINT : VK_FORMAT_R32_UINT, usage,
+                              VK_IMAGE_ASPECT_COLOR_BIT);
   if (baseColor)
     chart.baseColor = createTexture(device, uint32_t(baseColor->width), uint32_t(baseColor->height), 1, kBaseColorFormat,
                                     usage, VK_IMAGE_ASPECT_COLOR_BIT);
@@ -303,19 +436,36 @@ GpuChart uploadChart(const UploadContext& c, const GeometryImage& image, const R
     chart.edgeGroup = hostBuffer(device, topology.edgeGroup.data(), topology.edgeGroup.size() * 4, storage);
   }
 
+  const ChartStaging staging = stageChart(device, levels, w, h, baseColor, layout);
+  // Device-local (the vertex shader reads it for every vertex), filled from a staging copy.
+  const Buffer tableStaging = hostBuffer(device, staging.table.data(), staging.table.size() * 4, VK_BUFFER_USAGE_TRANSFER_SRC_BIT);
+  chart.table = createBuffer(device, staging.table.size() * 4, storage | VK_BUFFER_USAGE_TRANSFER_DST_BIT, false);
+  ChartDeviceBytes& bytes = chart.bytes;
+  bytes.texels = size_t(w) * h;
+  for (const GeometryImage* level : levels) bytes.levelSamples += level->pixels();
+  bytes.compact = layout.compact;
+  bytes.quantized = layout.quantized;
+  bytes.movedPositions = layout.moved.size();
+  bytes.positions = bytes.texels * (layout.quantized ? 8 : 16);
+  bytes.normals = (layout.compact ? 1 : bytes.texels) * 16 * conv::kOctants;
+  bytes.samples = bytes.texels * (layout.compact ? 8 : 4);
+  bytes.table = staging.table.size() * 4;
+
   chart.pool = createPool(device, GIM_CHART_IMAGES + 1, GIM_CHART_BINDINGS - GIM_CHART_IMAGES, 2);
   chart.chartSet = allocateSet(device, chart.pool, c.pipelines.chartLayout);
   chart.colorSet = allocateSet(device, chart.pool, c.pipelines.colorLayout);
   writeChartSet(c, chart);
   writeColorSet(c, chart.colorSet, baseColor ? chart.baseColor : c.white, c.pipelines.linear);
 
-  const ChartStaging staging = stageChart(device, levels, w, h, baseColor);
   beginCommands(c.commands, device.device);
   VkCommandBuffer cmd = c.commands.cmd;
   const VkPipelineStageFlags readers = VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_VERTEX_SHADER_BIT;
   recordUpload(cmd, chart.position, staging.buffer.buffer, 0, readers);
   recordUpload(cmd, chart.normal, staging.buffer.buffer, staging.normalOffset, readers);
-  recordUpload(cmd, chart.flags, staging.buffer.buffer, staging.flagOffset, readers);
+  recordUpload(cmd, chart.flags, staging.buffer.buffer, staging.sampleOffset, readers);
+  const VkBufferCopy tableCopy{0, 0, staging.table.size() * 4};
+  vkCmdCopyBuffer(cmd, tableStaging.buffer, chart.table.buffer, 1, &tableCopy);
+  memoryBarrier(cmd, VK_ACCESS_TRANSFER_WRITE_BIT, VK_ACCESS_SHADER_READ_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT, readers);
   if (baseColor)
     recordUpload(cmd, chart.baseColor, staging.buffer.buffer, staging.colorOffset,
                  VK_PIPELINE_STAGE_VERTEX_SHADER_BIT | VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT);

@@ -21,6 +21,7 @@ struct UploadContext {
   const Commands& commands;
   const Pipelines& pipelines;
   const Texture& white;  // 1x1 white base colour, for charts and meshes without one
+  bool compact = true;   // RendererOptions::compact
 };
 
 // A chart. Without a LOD chain its images are the geometry image; with one they are the atlas of
@@ -36,7 +37,9 @@ struct GpuChart {
   bool textured = false;  // has its own base colour image
   Texture position, normal, flags, baseColor;
   Buffer quadInfo, rowInfo, stream, indirect, firstOctant;
+  Buffer table;  // gim_bindings.glsl ChartTable
   Buffer lodBounds, cornerGroup, edgeGroup;  // with a chain: shaders/lod.glsl's chart buffers
+  ChartDeviceBytes bytes;
   OwnedDescriptorPool pool;  // owns chartSet and colorSet
   VkDescriptorSet chartSet = VK_NULL_HANDLE, colorSet = VK_NULL_HANDLE;
 };
