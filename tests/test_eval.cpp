@@ -127,6 +127,27 @@ TEST_CASE("a mesh against itself has zero error and full recall") {
   CHECK(r.reconstructionSharpEdges == 16);
   CHECK(r.openEdges == 8);
   CHECK(r.openEdges == boundaryEdges(box));
+  CHECK(r.nonManifoldEdges == 0);
+  CHECK(r.flippedShare == 0.0);
+}
+
+TEST_CASE("a reversed face is flipped area, a fin makes non-manifold edges") {
+  const SurfaceMesh cube = SurfaceMesh::build(cubePoints(), cubeTriangles(), "<cube>");
+  // The z = 0 face (2 of the 12 triangles, 1/6 of the area) turned inside out.
+  std::vector<Triangle> reversed = cubeTriangles();
+  for (int t = 0; t < 2; ++t) std::swap(reversed[size_t(t)][1], reversed[size_t(t)][2]);
+  const EvalResult r = evaluate(cube, faceted(cubePoints(), reversed), fast());
+  CHECK(r.rms < 1e-12);  // the same surface, only facing the other way
+  CHECK(r.flippedShare == doctest::Approx(1.0 / 6.0).epsilon(0.01));
+  CHECK(r.nonManifoldEdges == 0);
+  // A fin: one more triangle on the edge 0-1, standing inside the cube.
+  std::vector<Vec3> points = cubePoints();
+  points.push_back(Vec3(0.5, 0.5, 0.5));
+  std::vector<Triangle> fin = cubeTriangles();
+  fin.push_back({0, 1, 8});
+  const EvalResult f = evaluate(cube, faceted(points, fin), fast());
+  CHECK(f.nonManifoldEdges == 1);
+  CHECK(f.openEdges == 2);  // the fin's other two edges
 }
 
 TEST_CASE("a flat square moved by t along z is exactly t away everywhere") {

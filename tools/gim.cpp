@@ -398,6 +398,8 @@ int runEval(int argc, char** argv) {
     o.num("normalP95Deg", r.normalP95Deg, 4);
     o.num("sharpRecall", r.sharpRecall, 4);
     o.count("openEdges", r.openEdges);
+    o.count("nonManifoldEdges", r.nonManifoldEdges);
+    o.num("flippedShare", r.flippedShare, 6);
     o.count("originalSharpEdges", r.originalSharpEdges);
     o.count("reconstructionSharpEdges", r.reconstructionSharpEdges);
     if (colour) o.num("colorPsnr", colour->psnr, 3);
@@ -406,8 +408,10 @@ int runEval(int argc, char** argv) {
     std::printf("rms %.6f  hausdorff %.6f  psnr %s dB  (fractions of the diagonal %.6g)\n", r.rms, r.hausdorff,
                 fixed(r.psnr, 2).c_str(), r.diagonal);
     std::printf("normal error: mean %.3f deg, 95th percentile %.3f deg\n", r.normalMeanDeg, r.normalP95Deg);
-    std::printf("sharp-edge recall %.4f (%zu original / %zu reconstructed sharp edges), %zu open edges\n",
-                r.sharpRecall, r.originalSharpEdges, r.reconstructionSharpEdges, r.openEdges);
+    std::printf("sharp-edge recall %.4f (%zu original / %zu reconstructed sharp edges), %zu open edges, "
+                "%zu non-manifold edges, flipped share %.6f of the area\n",
+                r.sharpRecall, r.originalSharpEdges, r.reconstructionSharpEdges, r.openEdges, r.nonManifoldEdges,
+                r.flippedShare);
     if (colour) std::printf("base colour: psnr %s dB over sRGB bytes (rms %.2f)\n", fixed(colour->psnr, 2).c_str(), colour->rms);
   }
   return 0;

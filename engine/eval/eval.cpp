@@ -165,9 +165,9 @@ struct Segment {
 // Open edges and sharp edges of the welded reconstruction. An edge is sharp when its two
 // triangles' face normals differ by more than the angle, or when their corner normals differ
 // by more than the angle at both ends (a shading crease, as between coplanar triangles whose
-// normals were split). Edges of more than two triangles are neither open nor sharp.
+// normals were split). Edges of more than two triangles are non-manifold, never sharp.
 std::vector<Segment> reconstructionEdges(const RenderMesh& m, const Welded& w, double sharpAngleDeg,
-                                         size_t* openEdges) {
+                                         size_t* openEdges, size_t* nonManifoldEdges) {
   struct HalfEdge {
     uint32_t lo, hi, tri;
     bool operator<(const HalfEdge& o) const {
@@ -207,10 +207,12 @@ std::vector<Segment> reconstructionEdges(const RenderMesh& m, const Welded& w, d
 
   std::vector<Segment> sharp;
   *openEdges = 0;
+  *nonManifoldEdges = 0;
   for (size_t i = 0; i < edges.size();) {
     size_t j = i;
     while (j < edges.size() && edges[j].lo == edges[i].lo && edges[j].hi == edges[i].hi) ++j;
     if (j - i == 1) ++*openEdges;
+    if (j - i > 2) ++*nonManifoldEdges;
     if (j - i == 2) {
       const uint32_t t0 = edges[i].tri, t1 = edges[i + 1].tri, a = edges[i].lo, b = edges[i].hi;
       const bool crease = differ(faceNormal(t0), faceNormal(t1)) ||
@@ -275,9 +277,12 @@ EvalResult evaluate(const SurfaceMesh& original, const RenderMesh& reconstructio
   std::vector<double> normalError;
   normalError.reserve(options.samplesPerMesh);
   hint = kInvalid;
-  for (const SurfaceSample& s : sampleSurface(rec, options.samplesPerMesh, kSeedReconstruction)) {
+  size_t flippedSamples = 0;
+  const std::vector<SurfaceSample> recSamples = sampleSurface(rec, options.samplesPerMesh, kSeedReconstruction);
+  for (const SurfaceSample& s : recSamples) {
     const eval::Nearest near = query(orig, s.p);
     const size_t t = s.tri;
+    if (glm::dot(rec.areaNormal(t), original.faceNormal(Face(near.primitive))) < 0) ++flippedSamples;
     Vec3 n(0);
     for (int k = 0; k < 3; ++k)
       n += s.bary[k] * Vec3(reconstruction.normals[reconstruction.indices[3 * t + size_t(k)]]);
@@ -287,6 +292,7 @@ EvalResult evaluate(const SurfaceMesh& original, const RenderMesh& reconstructio
   hint = kInvalid;
   for (const Vec3& p : rec.points) query(orig, p);
 
+  result.flippedShare = double(flippedSamples) / double(recSamples.size());
   result.rms = std::sqrt(sum2 / double(count)) / diag;
   result.hausdorff = std::sqrt(max2) / diag;
   result.psnr = result.rms > 0 ? 20.0 * std::log10(1.0 / result.rms) : std::numeric_limits<double>::infinity();
@@ -301,7 +307,8 @@ EvalResult evaluate(const SurfaceMesh& original, const RenderMesh& reconstructio
   // Sharp-edge recall: original sharp edges sampled at spacing <= tolerance / 2, each sample
   // standing for its share of the edge length.
   const std::vector<Segment> recSharp =
-      reconstructionEdges(reconstruction, welded, options.sharpAngleDeg, &result.openEdges);
+      reconstructionEdges(reconstruction, welded, options.sharpAngleDeg, &result.openEdges,
+                          &result.nonManifoldEdges);
   result.reconstructionSharpEdges = recSharp.size();
   std::vector<Box> segBoxes(recSharp.size());
   for (size_t i = 0; i < recSharp.size(); ++i) {

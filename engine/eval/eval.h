@@ -27,6 +27,8 @@ struct EvalResult {
   double normalP95Deg = 0;
   double sharpRecall = 0;    // share of original sharp-edge length within tolerance of a reconstructed sharp edge
   size_t openEdges = 0;      // boundary edges of the reconstruction after welding by position
+  size_t nonManifoldEdges = 0;  // welded edges of three or more triangles
+  double flippedShare = 0;   // share of the reconstruction's area facing against the original
   size_t originalSharpEdges = 0;
   size_t reconstructionSharpEdges = 0;
 };
@@ -41,7 +43,9 @@ struct EvalResult {
 //    a blurred crease shows up here.
 //  - Reconstruction sharp edges: welded edges of exactly two triangles whose face normals differ
 //    by more than sharpAngleDeg, or whose corner normals differ by more than it at both ends
-//    (a shading crease). Edges of one triangle are open; of three or more, neither.
+//    (a shading crease). Edges of one triangle are open; of three or more, non-manifold.
+//  - Flipped share: the share of the reconstruction samples whose triangle's face normal points
+//    against the face normal of the closest original triangle (dot < 0): the area of folds.
 //  - Recall: each original sharp edge is cut into pieces of length <= tolerance / 2; a piece
 //    counts when its midpoint is within tolerance of a reconstruction sharp edge. 1 when the
 //    original has no sharp edges.
