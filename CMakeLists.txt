@@ -86,12 +86,13 @@ endif()
 gim_module(cut      DEPS gim_features)
 gim_module(snap     DEPS gim_features gim_param)
 gim_module(seam     DEPS gim_cut gim_param gim_snap)   # seamless square boundary of a cut mesh
+gim_module(charts   DEPS gim_seam gim_features)   # multi-chart segmentation and border spacings
 gim_module(sample   DEPS gim_snap gim_gimage)
 gim_module(format   DEPS gim_gimage OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json)
 gim_module(remesh   DEPS gim_gimage)
 gim_module(lod      DEPS gim_gimage)     # level-of-detail selection and crack-free stream (CPU reference)
 gim_module(eval     DEPS gim_features gim_io gim_remesh gim_lod)
-gim_module(bake     DEPS gim_sample gim_param gim_features gim_cut gim_seam gim_eval gim_lod)
+gim_module(bake     DEPS gim_sample gim_param gim_features gim_cut gim_seam gim_charts gim_eval gim_lod)
 # Scenes (issue: glTF scenes). Each line is enabled by whoever creates its folder.
 gim_module(repair   DEPS gim_mesh)                       # polygon-soup repair, components
 # CGAL 5.5 (header-only): the oracle of tests/test_repair.cpp (engine/repair/repair.h says why
@@ -105,7 +106,7 @@ gim_module(scenebake DEPS gim_bake gim_repair gim_attrib gim_io)      # input sc
 gim_module(sceneeval DEPS gim_attrib gim_eval gim_remesh gim_io)     # colour fidelity of scenes
 
 add_library(gim_engine INTERFACE)
-target_link_libraries(gim_engine INTERFACE gim_gimage gim_scenes gim_io gim_features gim_param gim_snap gim_sample gim_format gim_remesh gim_lod gim_eval gim_cut gim_seam gim_bake gim_export gim_repair gim_attrib gim_scenebake gim_sceneeval)
+target_link_libraries(gim_engine INTERFACE gim_gimage gim_scenes gim_io gim_features gim_param gim_snap gim_sample gim_format gim_remesh gim_lod gim_eval gim_cut gim_seam gim_charts gim_bake gim_export gim_repair gim_attrib gim_scenebake gim_sceneeval)
 
 if(GIM_BUILD_VULKAN AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cmake/vulkan.cmake)
   include(cmake/vulkan.cmake)   # defines gim_vk (renderer + embedded SPIR-V)

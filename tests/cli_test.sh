@@ -47,6 +47,11 @@ PY
 "$gim" bake "$src/scenes/square_torus.obj" -o "$tmp/torus.gim.exr" --resolution 33 --quiet && "$gim" remesh "$tmp/torus.gim.exr" -o "$tmp/torus.obj" >/dev/null && ok || bad "bake + remesh the square torus"
 "$gim" eval "$src/scenes/square_torus.obj" "$tmp/torus.obj" --json --samples 5000 | grep -q '"openEdges": 0,' && ok || bad "the square torus reconstructs watertight"
 
+# Multi-chart (issue 9): one chart per face of the square torus, watertight, every sharp edge kept.
+"$gim" bake "$src/scenes/square_torus.obj" -o "$tmp/torus_mc.gim.exr" --charts auto --budget 4225 >"$tmp/log" 2>&1 && grep -q "7 charts" "$tmp/log" && ok || { bad "bake --charts auto"; cat "$tmp/log"; }
+"$gim" eval "$src/scenes/square_torus.obj" "$tmp/torus_mc.gim.exr" --json --samples 5000 | python3 -c 'import json,sys; d=json.loads(sys.stdin.read().strip().splitlines()[-1]); assert d["openEdges"] == 0 and d["nonManifoldEdges"] == 0 and d["sharpRecall"] > 0.999, d' && ok || bad "--charts auto reconstructs watertight"
+"$gim" bake "$src/scenes/square_torus.obj" -o "$tmp/x.gim.exr" --charts 3 >/dev/null 2>&1 && bad "--charts 3 accepted" || ok
+
 # Determinism: same input and options, same bytes.
 "$gim" bake "$src/scenes/open_box.obj" -o "$tmp/box2.gim.exr" --resolution 33 --quiet && cmp -s "$tmp/box.gim.exr" "$tmp/box2.gim.exr" && ok || bad "bake is not byte-identical"
 "$gim" bake "$src/scenes/open_box.obj" -o "$tmp/plain.gim.exr" --resolution 33 --no-snap --quiet && ok || bad "bake --no-snap"

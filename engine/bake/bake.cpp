@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include "core/error.h"
+#include "charts/charts.h"
 #include "cut/cut.h"
 #include "eval/lod_bounds.h"
 #include "lod/lod.h"
@@ -124,7 +125,7 @@ Features findFeatures(const SurfaceMesh& mesh, const BakeOptions& options, BakeR
 // Cut -> seamless square boundary -> interior parameterization -> snapping with mates ->
 // sampling with the seam post-process.
 GeometryImage bakeCut(const SurfaceMesh& input, const BakeOptions& options, BakeReport& report, Stopwatch& watch,
-                      Parameterization* paramOut, LodChain* lod) {
+                      Parameterization* paramOut, LodChain* lod, const ChartBorder* border = nullptr) {
   const Features inputFeatures = findFeatures(input, options, report);
   CutGraph graph = computeCut(input, inputFeatures);
   watch.lap("cut");
@@ -136,14 +137,14 @@ GeometryImage bakeCut(const SurfaceMesh& input, const BakeOptions& options, Bake
     for (int tiles = kLodTiles;; tiles *= 2) {
       layoutN = tiles + 1;
       try {
-        layout = layoutSeams(input, inputFeatures, cutAlong(input, graph), layoutN);
+        layout = layoutSeams(input, inputFeatures, cutAlong(input, graph), layoutN, border);
         break;
       } catch (const Error& e) {
         if (e.kind() != ErrorKind::InvalidArgument || 2 * tiles + 1 > options.resolution) throw;
       }
     }
   } else {
-    layout = layoutSeams(input, inputFeatures, cutAlong(input, graph), layoutN);
+    layout = layoutSeams(input, inputFeatures, cutAlong(input, graph), layoutN, border);
   }
   Parameterization param = parameterizeWithBoundary(layout.disk, layout.boundaryUv, options.param);
   watch.lap("parameterize");
@@ -158,7 +159,7 @@ GeometryImage bakeCut(const SurfaceMesh& input, const BakeOptions& options, Bake
     if (!augmentCut(input, inputFeatures, trial, worst)) break;
     SeamLayout trialLayout;
     try {
-      trialLayout = layoutSeams(input, inputFeatures, cutAlong(input, trial), layoutN);
+      trialLayout = layoutSeams(input, inputFeatures, cutAlong(input, trial), layoutN, border);
     } catch (const Error&) {
       break;  // too many segments for the border at this resolution
     }
@@ -301,6 +302,98 @@ GeometryImage bake(const SurfaceMesh& input, const BakeOptions& options, BakeRep
   }
   if (reportOut) *reportOut = std::move(report);
   return image;
+}
+
+std::vector<int> chartSizes(const ChartSet& charts, double spacing) {
+  const std::vector<uint32_t> perimeter = chartPerimeters(charts);
+  std::vector<int> n(charts.count);
+  for (uint32_t c = 0; c < charts.count; ++c) {
+    if (charts.disk[c]) {
+      n[c] = int(perimeter[c] / 4) + 1;
+    } else {
+      const double side = std::ceil(std::sqrt(charts.area[c]) / spacing);
+      n[c] = int(std::max(side, double((perimeter[c] + 2 + 3) / 4))) + 1;
+    }
+  }
+  return n;
+}
+
+std::vector<ChartBake> bakeCharts(const SurfaceMesh& mesh, const BakeOptions& options, size_t samples,
+                                  ChartSet* chartsOut) {
+  if (samples < 9) throw Error(ErrorKind::InvalidArgument, "multi-chart bake: " + std::to_string(samples) + " samples is below 9");
+  if (mesh.numComponents() != 1)
+    throw Error(ErrorKind::Topology, "multi-chart bake: the mesh has " + std::to_string(mesh.numComponents()) + " components");
+  FeatureOptions fo;
+  fo.sharpAngleDeg = options.sharpAngleDeg;
+  fo.userEdges = options.userEdges;
+  const Features features = detectFeatures(mesh, fo);
+  ChartSet charts = segmentCharts(mesh, features);
+  // Where a chart's cut (the one bakeCut makes: the same chart mesh and features) meets the
+  // chart's boundary, the border gets a node.
+  {
+    std::vector<uint8_t> cutNodes(mesh.numVertices(), 0);
+    bool any = false;
+    for (uint32_t c = 0; c < charts.count; ++c) {
+      if (charts.disk[c]) continue;
+      const ChartMesh chart = extractChart(mesh, charts, c);
+      FeatureOptions cf;
+      cf.sharpAngleDeg = options.sharpAngleDeg;
+      const CutGraph graph = computeCut(chart.mesh, detectFeatures(chart.mesh, cf));
+      for (Vertex v : graph.nodes)
+        if (chart.mesh.isBoundary(v)) cutNodes[chart.vertexOf[v.idx]] = 1, any = true;
+    }
+    if (any) charts = segmentCharts(mesh, features, cutNodes);
+  }
+  double area = 0;
+  for (double a : charts.area) area += a;
+  if (!(area > 0)) throw Error(ErrorKind::EmptyMesh, "multi-chart bake: the mesh has no area");
+  // The spacing that gives about `samples` samples: from the area, then corrected by what the
+  // perimeters asked for.
+  double spacing = std::sqrt(area / double(samples));
+  std::vector<int> sizes;
+  for (int attempt = 0; attempt < 6; ++attempt) {
+    assignChartSpacings(charts, spacing);
+    sizes = chartSizes(charts, spacing);
+    double total = 0;
+    for (int n : sizes) total += double(n) * double(n);
+    if (total <= 1.1 * double(samples) && total >= 0.8 * double(samples)) break;
+    spacing *= std::sqrt(total / double(samples));
+  }
+  std::vector<ChartBake> out(charts.count);
+  for (uint32_t c = 0; c < charts.count; ++c) {
+    const ChartMesh chart = extractChart(mesh, charts, c);
+    BakeOptions bo = options;
+    bo.levels = 1;
+    bo.userEdges.clear();
+    std::vector<uint32_t> local(mesh.numVertices(), kInvalid);
+    for (uint32_t v = 0; v < chart.vertexOf.size(); ++v) local[chart.vertexOf[v]] = v;
+    for (auto [a, b] : options.userEdges)
+      if (a < local.size() && b < local.size() && local[a] != kInvalid && local[b] != kInvalid)
+        bo.userEdges.push_back({local[a], local[b]});
+    ChartBake& cb = out[c];
+    // A chart cut open may need more spacings for its cut than its area gave: grow it.
+    for (int n = sizes[c];; n += std::max(2, n / 8)) {
+      bo.resolution = n;
+      checkResolution(n);
+      try {
+        const std::function<void(const StageTime&)> quiet;
+        Stopwatch watch(cb.report, quiet);
+        cb.image = bakeCut(chart.mesh, bo, cb.report, watch, &cb.param, nullptr, &chart.border);
+        break;
+      } catch (const Error& e) {
+        if (e.kind() != ErrorKind::InvalidArgument || charts.disk[c] || n > 4 * sizes[c] + 16)
+          throw Error(e.kind(), "chart " + std::to_string(c) + " (" + std::to_string(chart.faceOf.size()) +
+                                    " faces): " + e.what());
+        cb.report = BakeReport{};
+      }
+    }
+    cb.image.sharpAngleDeg = options.sharpAngleDeg;
+    cb.image.snapped = options.snap;
+    cb.image.source = options.source;
+    cb.faceOf = chart.faceOf;
+  }
+  if (chartsOut) *chartsOut = std::move(charts);
+  return out;
 }
 
 }  // namespace gim

@@ -75,6 +75,29 @@ void checkResolution(int n);
 // (its cut nodes sit on that coarser grid), so a chain bake differs from a plain one.
 // Throws gim::Error(Topology) for a mesh of several connected components,
 // gim::Error(InvalidArgument) for levels != 1 without resolution 2^k + 1 >= 9 or levels < 0.
+struct ChartSet;
+
+// One chart of a multi-chart bake.
+struct ChartBake {
+  GeometryImage image;
+  Parameterization param;         // on the chart's disk (the chart's own mesh, cut open)
+  BakeReport report;
+  std::vector<uint32_t> faceOf;   // chart mesh face -> input face
+};
+
+// Multi-chart bake of a one-component mesh (engine/charts): charts bounded by its sharp edges,
+// each an n x n image, about `samples` samples in all (a spacing from the area, corrected for the
+// perimeters the border paths ask for). Every border path is sampled at the same points by the
+// two charts beside it, so their reconstructions meet without cracks or T-junctions. A chart
+// that is not a disk is cut open as bake() does (its own seams), and grown while its cut does not
+// fit. options.resolution and options.levels are not used (no chain). `charts`, when set,
+// receives the segmentation. Throws gim::Error like bake(), naming the chart that failed.
+std::vector<ChartBake> bakeCharts(const SurfaceMesh& mesh, const BakeOptions& options, size_t samples,
+                                  ChartSet* charts = nullptr);
+// n per chart for `spacing`: a disk's n - 1 is its perimeter / 4; another chart's is the larger
+// of sqrt(area) / spacing and what leaves its cut at least 2 spacings.
+std::vector<int> chartSizes(const ChartSet& charts, double spacing);
+
 GeometryImage bake(const SurfaceMesh& mesh, const BakeOptions& options, BakeReport* report = nullptr,
                    const std::function<void(const StageTime&)>& progress = {}, Parameterization* param = nullptr,
                    LodChain* lod = nullptr);

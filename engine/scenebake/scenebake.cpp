@@ -317,6 +317,46 @@ Scene bakeScene(const InputScene& input, const SceneBakeOptions& options, SceneB
     bo.cutAugmentations = options.cutAugmentations;
     bo.source = input.source;
     const std::string where = prim.label + (jobs.size() > 1 ? " component " + std::to_string(job.component) : "");
+    const InputMaterial* material =
+        prim.material >= 0 && size_t(prim.material) < input.materials.size() ? &input.materials[size_t(prim.material)] : nullptr;
+    if (options.charts == 0) {
+      const bool attributes = (material && material->baseColorTexture.texture >= 0 && !prim.texcoords.empty()) ||
+                              !prim.colors.empty();
+      std::vector<ChartBake> baked;
+      if (attributes) {
+        note(where + ": one chart (multi-chart bakes keep no base colour yet)");
+      } else {
+        try {
+          baked = bakeCharts(job.comp.mesh, bo, size_t(resolution[j]) * size_t(resolution[j]));
+        } catch (const Error& e) {
+          note(where + ": one chart (multi-chart bake failed: " + std::string(e.what()) + ")");
+        }
+      }
+      if (!baked.empty()) {
+        const double perChart = seconds(t0) / double(baked.size());
+        for (size_t c = 0; c < baked.size(); ++c) {
+          ChartReport r = cr;
+          r.faces = baked[c].faceOf.size();
+          r.resolution = baked[c].image.n;
+          r.bake = std::move(baked[c].report);
+          r.seconds = perChart;
+          Chart chart;
+          chart.image = std::move(baked[c].image);
+          chart.mesh = uint32_t(meshIndex[job.mesh]);
+          chart.material = material ? uint32_t(prim.material) : defaultMaterial;
+          defaultUsed |= !material;
+          scene.meshes[chart.mesh].charts.push_back(uint32_t(scene.charts.size()));
+          scene.charts.push_back(std::move(chart));
+          report.charts.push_back(std::move(r));
+        }
+        if (progress) {
+          char buf[160];
+          std::snprintf(buf, sizeof buf, "%zu charts: %zu faces, %.3f s", baked.size(), cr.faces, seconds(t0));
+          progress(where + ": " + buf);
+        }
+        continue;
+      }
+    }
     GeometryImage image;
     Parameterization param;
     LodChain lod;
@@ -346,8 +386,6 @@ Scene bakeScene(const InputScene& input, const SceneBakeOptions& options, SceneB
       note(where + ": not baked (" + lastError + ")");
       continue;
     }
-    const InputMaterial* material =
-        prim.material >= 0 && size_t(prim.material) < input.materials.size() ? &input.materials[size_t(prim.material)] : nullptr;
     const InputTexture* texture = material && material->baseColorTexture.texture >= 0 &&
                                           size_t(material->baseColorTexture.texture) < input.textures.size() &&
                                           !input.textures[size_t(material->baseColorTexture.texture)].image.empty()

@@ -49,6 +49,11 @@ struct SceneBakeOptions {
   // Level-of-detail chain per chart (BakeOptions::levels: 1 none, 0 all, K at most K levels);
   // a chart whose N is not 2^k + 1 >= 9 gets none, with a note.
   int levels = 1;
+  // Charts per component: 1, the paper's single square chart; 0 (auto), one chart per region
+  // bounded by sharp edges (bakeCharts, engine/charts) with watertight borders and about the
+  // same samples as the single chart would have had. A textured or coloured primitive, or a
+  // component whose multi-chart bake fails, keeps the single chart (with a note). No LOD chain.
+  int charts = 1;
   // Extra sharp edges given by their end points (exact positions in the mesh's space): only for
   // an input of one chart; a pair that is not an edge of it is an error.
   std::vector<std::pair<Vec3, Vec3>> userEdges;

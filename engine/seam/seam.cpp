@@ -142,7 +142,7 @@ void fillBorder(SeamLayout& out) {
         info.ahead[p] = across;
         if (p != s.start) info.mate[p] = across;
       }
-      if (p == s.start || p % uint32_t(n - 1) == 0) info.fixed[p] = 1;
+      if (p == s.start || p % uint32_t(n - 1) == 0 || s.prescribed) info.fixed[p] = 1;
     }
   }
   for (uint32_t corner = 0; corner < M; corner += uint32_t(n - 1))
@@ -156,10 +156,13 @@ Vec3 seamPoint(const SurfaceMesh& input, const SeamLayout& layout, uint32_t segm
   const double k = s.spacings;
   along = std::clamp(along, 0.0, k);
   const SeamSegment& c = s.canonical ? s : layout.segments.at(s.mate);
-  return pointOnPath(input, c, (s.canonical ? along : k - along) / k);
+  double a = s.canonical ? along : k - along;
+  if (c.reversed) a = k - a;
+  return pointOnPath(input, c, a / k);
 }
 
-SeamLayout layoutSeams(const SurfaceMesh& input, const Features& features, const CutMesh& cut, int n) {
+SeamLayout layoutSeams(const SurfaceMesh& input, const Features& features, const CutMesh& cut, int n,
+                       const ChartBorder* border) {
   if (n < 3) throw Error(ErrorKind::InvalidArgument, "seam layout: resolution " + std::to_string(n) + " is below 3");
   const SurfaceMesh& disk = cut.disk;
   if (cut.original.size() != disk.numVertices() || cut.mate.size() != disk.numHalfedges() ||
@@ -201,9 +204,13 @@ SeamLayout layoutSeams(const SurfaceMesh& input, const Features& features, const
     valence2[orig(ring0[(j + 1) % L])] += w;
   }
   std::vector<uint8_t> nodeVertex(input.numVertices(), 0);
+  if (border && border->node.size() != input.numVertices())
+    throw Error(ErrorKind::InvalidArgument, "seam layout: the chart border has " + std::to_string(border->node.size()) +
+                                                " node flags for " + std::to_string(input.numVertices()) + " vertices");
   bool anyNode = false;
   for (size_t j = 0; j < L; ++j)
-    if (valence2[orig(ring0[j])] != 4) nodeVertex[orig(ring0[j])] = 1, anyNode = true;
+    if (valence2[orig(ring0[j])] != 4 || (border && border->node[orig(ring0[j])]))
+      nodeVertex[orig(ring0[j])] = 1, anyNode = true;
   size_t r0 = L;
   for (size_t j = 0; j < L; ++j)
     if ((!anyNode || nodeVertex[orig(ring0[j])]) && (r0 == L || orig(ring0[j]) < orig(ring0[r0]))) r0 = j;
@@ -259,9 +266,43 @@ SeamLayout layoutSeams(const SurfaceMesh& input, const Features& features, const
       out.cutEdges += e - a;
     }
   }
+  // Chart border paths by their first directed edge, either way round.
+  std::unordered_map<uint64_t, std::pair<uint32_t, bool>> borderPath;
+  if (border)
+    for (uint32_t q = 0; q < border->paths.size(); ++q) {
+      const ChartBorderPath& bp = border->paths[q];
+      const size_t len = bp.vertices.size();
+      if (len < 2 || bp.fraction.size() != len || bp.spacings == 0)
+        throw Error(ErrorKind::InvalidArgument, "seam layout: chart border path " + std::to_string(q) + " is malformed");
+      borderPath[directed(bp.vertices[0], bp.vertices[1])] = {q, false};
+      borderPath[directed(bp.vertices[len - 1], bp.vertices[len - 2])] = {q, true};
+    }
+  uint32_t prescribedSpacings = 0;
   for (size_t i : items) {
     SeamSegment& s = out.segments[i];
     const size_t a = first[i], e = first[i + 1];
+    if (border && s.mate == kInvalid) {
+      const auto it = borderPath.find(directed(orig(ring[a]), orig(ring[(a + 1) % L])));
+      if (it == borderPath.end())
+        throw Error(ErrorKind::InvalidArgument, "seam layout: boundary segment from vertex " +
+                                                    std::to_string(orig(ring[a])) + " is not a chart border path");
+      const ChartBorderPath& bp = border->paths[it->second.first];
+      const bool rev = it->second.second;
+      const size_t len = bp.vertices.size();
+      bool same = len == e - a + 1;
+      for (size_t t = 0; same && t < len; ++t) same = orig(ring[(a + t) % L]) == bp.vertices[rev ? len - 1 - t : t];
+      if (!same)
+        throw Error(ErrorKind::InvalidArgument, "seam layout: boundary segment from vertex " +
+                                                    std::to_string(orig(ring[a])) + " does not follow its border path");
+      s.path = bp.vertices;
+      s.fraction = bp.fraction;
+      s.prescribed = true;
+      s.reversed = rev;
+      s.spacings = bp.spacings;
+      prescribedSpacings += bp.spacings;
+      for (size_t j = a; j < e; ++j) length[i] += edgeLength(j);
+      continue;
+    }
     std::vector<double> cum{0.0};
     for (size_t j = a; j < e; ++j) cum.push_back(cum.back() + edgeLength(j));
     length[i] = cum.back();
@@ -277,21 +318,30 @@ SeamLayout layoutSeams(const SurfaceMesh& input, const Features& features, const
   std::vector<int> itemWeight;
   std::vector<uint32_t> itemMinimum;
   uint32_t needed = 0;
-  for (size_t i : items) {
+  std::vector<size_t> free;
+  for (size_t i : items)
+    if (!out.segments[i].prescribed) free.push_back(i);
+  if (prescribedSpacings + (free.empty() ? 0 : 1) > M || (free.empty() && prescribedSpacings != M))
+    throw Error(ErrorKind::InvalidArgument, "resolution " + std::to_string(n) + " does not fit the chart's border: " +
+                                                std::to_string(prescribedSpacings) + " spacings given of the " +
+                                                std::to_string(M) + " border spacings");
+  for (size_t i : free) {
     const SeamSegment& s = out.segments[i];
     itemLength.push_back(length[i]);
     itemWeight.push_back(weight[i]);
     itemMinimum.push_back(s.mate == kInvalid && s.path.front() == s.path.back() ? 3 : 1);
     needed += uint32_t(weight[i]) * itemMinimum.back();
   }
-  if (needed > M)
+  if (needed + prescribedSpacings > M)
     throw Error(ErrorKind::InvalidArgument, "resolution " + std::to_string(n) + " is too small for this cut: its " +
                                                 std::to_string(S) + " boundary segments need at least " +
-                                                std::to_string(needed) + " of the " + std::to_string(M) +
-                                                " border spacings");
-  const std::vector<uint32_t> counts = distributeSpacings(itemLength, itemWeight, itemMinimum, M);
-  for (size_t k = 0; k < items.size(); ++k) {
-    SeamSegment& s = out.segments[items[k]];
+                                                std::to_string(needed + prescribedSpacings) + " of the " +
+                                                std::to_string(M) + " border spacings");
+  const std::vector<uint32_t> counts =
+      free.empty() ? std::vector<uint32_t>{}
+                   : distributeSpacings(itemLength, itemWeight, itemMinimum, M - prescribedSpacings);
+  for (size_t k = 0; k < free.size(); ++k) {
+    SeamSegment& s = out.segments[free[k]];
     s.spacings = counts[k];
     if (s.mate != kInvalid) out.segments[s.mate].spacings = counts[k];
   }
@@ -309,7 +359,7 @@ SeamLayout layoutSeams(const SurfaceMesh& input, const Features& features, const
     const size_t a = first[i], e = first[i + 1];
     const double k = s.spacings;
     for (size_t t = 1; t < e - a; ++t) {
-      coord[a + t] = s.start + k * s.fraction[t];
+      coord[a + t] = s.reversed ? s.start + (k - k * s.fraction[e - a - t]) : s.start + k * s.fraction[t];
       if (s.mate != kInvalid) {
         const SeamSegment& m = out.segments[s.mate];
         coord[first[s.mate] + (e - a - t)] = m.start + (k - k * s.fraction[t]);

@@ -34,6 +34,24 @@ struct SeamSegment {
   // fractions (0 at the first, exactly 1 at the last).
   std::vector<uint32_t> path;
   std::vector<double> fraction;
+  // A chart border (ChartBorder): its spacings were given, its samples never move, and `path`
+  // runs the other way (from the segment's last node to its first) when `reversed`.
+  bool prescribed = false;
+  bool reversed = false;
+};
+
+// One chart of a multi-chart bake (engine/charts): the input is the chart's own mesh, and the
+// parts of its boundary shared with other charts are border paths whose grid spacings, nodes and
+// arc-length fractions are given, the same for the chart on either side, so that both sample
+// each path at bit-identical points.
+struct ChartBorderPath {
+  std::vector<uint32_t> vertices;   // input vertices along the input boundary, nodes at both ends
+  std::vector<double> fraction;     // arc length fractions, 0 at the front, exactly 1 at the back
+  uint32_t spacings = 0;            // >= 1
+};
+struct ChartBorder {
+  std::vector<uint8_t> node;        // per input vertex: a cut node whatever its valence
+  std::vector<ChartBorderPath> paths;
 };
 
 struct SeamLayout {
@@ -60,7 +78,11 @@ struct SeamLayout {
 // (InvalidArgument) for n < 3 or a cut or features of another mesh, (Topology) for a cut mesh that
 // is not one disk or whose mates do not pair up, (InvalidArgument) when the 4(n-1) border spacings
 // are fewer than the boundary's segments. Deterministic.
-SeamLayout layoutSeams(const SurfaceMesh& input, const Features& features, const CutMesh& cut, int n);
+// With `border`: every input boundary segment (between nodes, border.node included) must be one of
+// its paths, in either direction; those keep their spacings and points, the cut's pairs share
+// the rest of the 4(n-1) (InvalidArgument when that does not come out).
+SeamLayout layoutSeams(const SurfaceMesh& input, const Features& features, const CutMesh& cut, int n,
+                       const ChartBorder* border = nullptr);
 
 // The 3D point of segment `segment` at offset `along` (grid spacings from its start, clamped to
 // [0, spacings]), interpolated on the input edge under it from its lower-index vertex. Mates at

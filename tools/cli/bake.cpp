@@ -19,7 +19,7 @@ namespace {
 constexpr const char* kBakeUsage =
     "gim bake IN -o OUT.gim.exr [--budget S] [--resolution N] [--sharp-angle DEG] [--sharp auto|angle|normals|both] "
     "[--sharp-from-normals] [--sharp-edges FILE] [--no-snap] [--texture-scale K] [--scene K] [--stretch-iterations K] "
-    "[--cut-augmentations K] [--lod] [--levels K] [--compact] [--quiet]";
+    "[--cut-augmentations K] [--lod] [--levels K] [--compact] [--charts 1|auto] [--quiet]";
 
 constexpr const char* kBakeHelp =
     "Bakes a mesh (.obj .off .ply) or a glTF 2.0 scene (.gltf .glb) into geometry images whose sampling\n"
@@ -46,6 +46,9 @@ constexpr const char* kBakeHelp =
     "  --lod                  store a level-of-detail chain per chart: levels N, (N+1)/2, ... down to 9,\n"
     "                         each snapped on its own, with per-tile error bounds (gim render --lod)\n"
     "  --levels K             the same with at most K levels (K >= 2)\n"
+    "  --charts 1|auto        1 (default): one square chart per component, the paper's method;\n"
+    "                         auto: one chart per region bounded by sharp edges, each its own\n"
+    "                         image, borders sampled alike on both sides (watertight); no LOD chain\n"
     "  --compact              compact geometry parts (file version 3): each sample's distinct normals\n"
     "                         only, octahedral 2 x 16 bits, positions 16 bits per axis in the chart's box\n"
     "                         where that errs less than 1e-5 of its diagonal (else float32)\n"
@@ -61,7 +64,7 @@ bool isSceneFileName(const std::string& path) {
 
 int runBake(int argc, char** argv) {
   Args args(argc, argv, {"output", "resolution", "budget", "sharp-angle", "sharp", "sharp-edges", "stretch-iterations",
-                         "cut-augmentations", "texture-scale", "scene", "levels"});
+                         "cut-augmentations", "texture-scale", "scene", "levels", "charts"});
   if (args.flag("help")) {
     std::printf("%s\n\n%s", kBakeUsage, kBakeHelp);
     return 0;
@@ -83,6 +86,7 @@ int runBake(int argc, char** argv) {
   const std::string edgesFile = args.str("sharp-edges");
   const bool fromNormals = args.flag("sharp-from-normals");
   const std::string output = args.str("output");
+  const std::string charts = args.str("charts");
   const bool resolutionGiven = options.resolution != 0;
   args.finish(1, 1, kBakeUsage);
   if (output.empty()) throw Error(ErrorKind::InvalidArgument, "missing -o OUT.gim.exr (usage: " + std::string(kBakeUsage) + ")");
@@ -96,6 +100,10 @@ int runBake(int argc, char** argv) {
   if (!(budget >= 64 && budget <= 1e9)) throw Error(ErrorKind::InvalidArgument, "--budget must be between 64 and 1e9 cells");
   options.budget = size_t(budget);
   if (sceneIndex < -1) throw Error(ErrorKind::InvalidArgument, "--scene must be >= 0");
+  if (!charts.empty() && charts != "1" && charts != "auto")
+    throw Error(ErrorKind::InvalidArgument, "--charts must be 1 or auto (got '" + charts + "')");
+  options.charts = charts == "auto" ? 0 : 1;
+  if (options.charts == 0 && lod) throw Error(ErrorKind::InvalidArgument, "--charts auto keeps no LOD chain: drop --lod");
   if (levels == 1 || levels < 0) throw Error(ErrorKind::InvalidArgument, "--levels must be at least 2");
   if (lod) {
     options.levels = levels;  // 0: every level down to 9
