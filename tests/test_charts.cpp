@@ -60,13 +60,11 @@ Outcome bakeAndEvaluate(const SurfaceMesh& mesh, size_t samples, ChartSet* set =
 
 // Chart borders are sampled at the same points by both charts: welded by exact position, the
 // reconstruction is closed and manifold.
-// `flipsAllowed`: the 23-hole face of the genus-23 slab, cut open into one disk, keeps a few
-// flipped parameter triangles (a badly scaled solve); its border is watertight all the same.
-void checkWatertight(const Outcome& r, bool flipsAllowed = false) {
+void checkWatertight(const Outcome& r) {
   CHECK(r.eval.openEdges == 0);
   CHECK(r.eval.nonManifoldEdges == 0);
   CHECK(r.droppedCorners == 0);
-  if (!flipsAllowed) CHECK(r.flippedParam == 0);
+  CHECK(r.flippedParam == 0);
   CHECK(r.eval.sharpRecall >= 0.999);
 }
 
@@ -133,12 +131,35 @@ TEST_CASE("the square torus and the pipe-hole: charts with holes are cut open, b
   }
   // The square torus: 6 cube faces and the hole's wall; top, bottom and wall are annuli.
   const SurfaceMesh torus = scenes::squareTorus(16);
-  const ChartSet set = segmentCharts(torus, detectFeatures(torus));
-  CHECK(set.count == 7);
+  const Features features = detectFeatures(torus);
+  const ChartSet whole = segmentCharts(torus, features, {}, false);
+  CHECK(whole.count == 7);
   size_t disks = 0;
-  for (uint32_t c = 0; c < set.count; ++c) disks += set.disk[c];
+  for (uint32_t c = 0; c < whole.count; ++c) disks += whole.disk[c];
   CHECK(disks == 4);
-  CHECK(set.paths.size() == 14);  // 12 cube edges, 2 rims (loops from their lowest vertex)
+  CHECK(whole.paths.size() == 14);  // 12 cube edges, 2 rims (loops from their lowest vertex)
+  // Split into disks: each annulus into pieces, every chart a disk.
+  const ChartSet split = segmentCharts(torus, features);
+  CHECK(split.count > 7);
+  for (uint32_t c = 0; c < split.count; ++c) CHECK(split.disk[c]);
+}
+
+TEST_CASE("planar cuts: square holes and long strips become convex, squarish pieces") {
+  // A slab's top face with 2 square holes: its 8 reflex corners are cut along the holes' sides.
+  const SurfaceMesh slab = scenes::holedSlab(2);
+  const PlanarCuts cuts = cutPlanarCharts(slab, 30.0, 256, 0.1);
+  CHECK(cuts.cuts >= 4);
+  CHECK(!cuts.borders.empty());
+  CHECK(cuts.mesh.numFaces() > slab.numFaces());
+  double before = 0, after = 0;
+  for (uint32_t f = 0; f < slab.numFaces(); ++f) before += slab.faceArea(Face(f));
+  for (uint32_t f = 0; f < cuts.mesh.numFaces(); ++f) after += cuts.mesh.faceArea(Face(f));
+  CHECK(after == doctest::Approx(before).epsilon(1e-12));  // the same surface
+  const ChartSet set = segmentCharts(cuts.mesh, detectFeatures(cuts.mesh), {}, false, cuts.borders);
+  for (uint32_t c = 0; c < set.count; ++c) CHECK(set.disk[c]);  // no split needed: all disks
+  // No cut at all on a convex solid; a wide minimum width stops the strip cuts.
+  CHECK(cutPlanarCharts(scenes::tetrahedron(), 30.0, 256, 0.1).cuts == 0);
+  CHECK(cutPlanarCharts(slab, 30.0, 0, 0.1).cuts == 0);
 }
 
 TEST_CASE("slabs of genus 10 and 23 bake watertight with every corner, deterministically") {
@@ -146,11 +167,13 @@ TEST_CASE("slabs of genus 10 and 23 bake watertight with every corner, determini
     const SurfaceMesh mesh = scenes::holedSlab(holes);
     ChartSet set;
     const Outcome r = bakeAndEvaluate(mesh, 8000, &set);
-    checkWatertight(r, holes == 23);
+    checkWatertight(r);
     checkPerimeters(set);
-    // 2 faces with holes, 4 outer sides and 4 walls per hole.
-    CHECK(set.count == uint32_t(2 + 4 + 4 * holes));
-    CHECK(r.eval.psnr > 55);
+    // 2 faces with holes, 4 outer sides and 4 walls per hole before the planar cuts.
+    CHECK(segmentCharts(mesh, detectFeatures(mesh), {}, false).count == uint32_t(2 + 4 + 4 * holes));
+    for (uint32_t c = 0; c < set.count; ++c) CHECK(set.disk[c]);
+    CHECK(r.eval.psnr > 200);  // every chart a convex planar piece: exact up to round-off
+    CHECK(r.eval.flippedShare <= 1e-3);
   }
   const SurfaceMesh mesh = scenes::holedSlab(3);
   BakeOptions o;

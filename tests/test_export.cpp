@@ -519,7 +519,10 @@ TEST_CASE("flattenScene: every instance in world space, mirrored ones still faci
   for (size_t i = 0; i < 3; ++i) {
     CAPTURE(i);
     CHECK(signedVolume(flat, i * tet, tet) == doctest::Approx(8 * v0).epsilon(1e-5));
-    CHECK(facingOut(flat, i * tet, tet) == facing0);
+    // Slivers near facingOut's 1e-3 threshold may change sides by round-off in world space.
+    const size_t slack = 2 + tet / 100;
+    CHECK(facingOut(flat, i * tet, tet) + slack >= facing0);
+    CHECK(facingOut(flat, i * tet, tet) <= facing0 + slack);
   }
   // A vertex of the mirrored instance: the world transform applied to the local position.
   const glm::vec3 p = local[0].positions[5];

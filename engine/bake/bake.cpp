@@ -318,16 +318,30 @@ std::vector<int> chartSizes(const ChartSet& charts, double spacing) {
   return n;
 }
 
-std::vector<ChartBake> bakeCharts(const SurfaceMesh& mesh, const BakeOptions& options, size_t samples,
+constexpr size_t kMaxPlanarCuts = 256;
+
+std::vector<ChartBake> bakeCharts(const SurfaceMesh& input, const BakeOptions& options, size_t samples,
                                   ChartSet* chartsOut) {
   if (samples < 9) throw Error(ErrorKind::InvalidArgument, "multi-chart bake: " + std::to_string(samples) + " samples is below 9");
-  if (mesh.numComponents() != 1)
-    throw Error(ErrorKind::Topology, "multi-chart bake: the mesh has " + std::to_string(mesh.numComponents()) + " components");
+  if (input.numComponents() != 1)
+    throw Error(ErrorKind::Topology, "multi-chart bake: the mesh has " + std::to_string(input.numComponents()) + " components");
+  // Better-shaped triangles first: no edge longer than twice the grid spacing the budget gives.
+  double inputArea = 0;
+  for (uint32_t f = 0; f < input.numFaces(); ++f) inputArea += input.faceArea(Face(f));
+  // Planar faces cut straight at their reflex corners and holes, then no edge longer than twice
+  // the grid spacing the budget gives.
+  std::vector<std::pair<uint32_t, uint32_t>> userEdges = options.userEdges;
+  const double spacing0 = std::sqrt(inputArea / double(samples));
+  PlanarCuts planar = cutPlanarCharts(input, options.sharpAngleDeg, kMaxPlanarCuts, spacing0, &userEdges);
+  const SurfaceMesh mesh =
+      inputArea > 0 ? refineLongEdges(planar.mesh, 2 * spacing0,
+                                      std::max(planar.mesh.numFaces(), 8 * samples), {&userEdges, &planar.borders})
+                    : std::move(planar.mesh);
   FeatureOptions fo;
   fo.sharpAngleDeg = options.sharpAngleDeg;
-  fo.userEdges = options.userEdges;
+  fo.userEdges = userEdges;
   const Features features = detectFeatures(mesh, fo);
-  ChartSet charts = segmentCharts(mesh, features);
+  ChartSet charts = segmentCharts(mesh, features, {}, true, planar.borders);
   // Where a chart's cut (the one bakeCut makes: the same chart mesh and features) meets the
   // chart's boundary, the border gets a node.
   {
@@ -342,7 +356,7 @@ std::vector<ChartBake> bakeCharts(const SurfaceMesh& mesh, const BakeOptions& op
       for (Vertex v : graph.nodes)
         if (chart.mesh.isBoundary(v)) cutNodes[chart.vertexOf[v.idx]] = 1, any = true;
     }
-    if (any) charts = segmentCharts(mesh, features, cutNodes);
+    if (any) charts = segmentCharts(mesh, features, cutNodes, true, planar.borders);
   }
   double area = 0;
   for (double a : charts.area) area += a;
@@ -367,7 +381,7 @@ std::vector<ChartBake> bakeCharts(const SurfaceMesh& mesh, const BakeOptions& op
     bo.userEdges.clear();
     std::vector<uint32_t> local(mesh.numVertices(), kInvalid);
     for (uint32_t v = 0; v < chart.vertexOf.size(); ++v) local[chart.vertexOf[v]] = v;
-    for (auto [a, b] : options.userEdges)
+    for (auto [a, b] : userEdges)
       if (a < local.size() && b < local.size() && local[a] != kInvalid && local[b] != kInvalid)
         bo.userEdges.push_back({local[a], local[b]});
     ChartBake& cb = out[c];

@@ -2,6 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <numbers>
+#include <queue>
+#include <tuple>
+#include <unordered_map>
 #include <string>
 
 #include "core/error.h"
@@ -15,21 +20,28 @@ bool isBorder(const SurfaceMesh& mesh, const std::vector<uint32_t>& chartOf, Edg
   return chartOf[mesh.face(mesh.halfedge(e, 0)).idx] != chartOf[mesh.face(mesh.halfedge(e, 1)).idx];
 }
 
-}  // namespace
+// Per edge: sharp, or one of `borders`.
+std::vector<uint8_t> barrierEdges(const SurfaceMesh& mesh, const Features& features,
+                                  const std::vector<std::pair<uint32_t, uint32_t>>& borders) {
+  std::vector<uint8_t> barrier(features.sharp.begin(), features.sharp.end());
+  for (auto [a, b] : borders) {
+    const Halfedge h = a < mesh.numVertices() && b < mesh.numVertices() ? mesh.findHalfedge(Vertex(a), Vertex(b)) : Halfedge();
+    if (!h.valid())
+      throw Error(ErrorKind::InvalidArgument, "segmentCharts: border " + std::to_string(a) + "-" + std::to_string(b) +
+                                                  " is not an edge");
+    barrier[SurfaceMesh::edge(h).idx] = 1;
+  }
+  return barrier;
+}
 
-ChartSet segmentCharts(const SurfaceMesh& mesh, const Features& features, const std::vector<uint8_t>& extraNodes) {
-  checkFeaturesMatch(mesh, features, "segmentCharts");
-  if (!extraNodes.empty() && extraNodes.size() != mesh.numVertices())
-    throw Error(ErrorKind::InvalidArgument, "segmentCharts: " + std::to_string(extraNodes.size()) + " node flags for " +
-                                                std::to_string(mesh.numVertices()) + " vertices");
-  ChartSet out;
-  const size_t F = mesh.numFaces(), V = mesh.numVertices();
-  out.chartOf.assign(F, kInvalid);
-  std::vector<uint32_t> stack;
-  for (uint32_t seed = 0; seed < F; ++seed) {
-    if (out.chartOf[seed] != kInvalid) continue;
-    const uint32_t c = out.count++;
-    out.chartOf[seed] = c;
+// Connected regions of faces across edges that are not barriers, numbered by their first face.
+std::vector<uint32_t> floodRegions(const SurfaceMesh& mesh, const std::vector<uint8_t>& barrier, uint32_t& count) {
+  std::vector<uint32_t> chartOf(mesh.numFaces(), kInvalid), stack;
+  count = 0;
+  for (uint32_t seed = 0; seed < mesh.numFaces(); ++seed) {
+    if (chartOf[seed] != kInvalid) continue;
+    const uint32_t c = count++;
+    chartOf[seed] = c;
     stack.push_back(seed);
     while (!stack.empty()) {
       const Face f(stack.back());
@@ -37,11 +49,450 @@ ChartSet segmentCharts(const SurfaceMesh& mesh, const Features& features, const 
       Halfedge h = mesh.halfedge(f);
       for (int k = 0; k < 3; ++k, h = mesh.next(h)) {
         const Halfedge o = SurfaceMesh::opposite(h);
-        if (mesh.isBoundary(o) || features.isSharp(SurfaceMesh::edge(h))) continue;
+        if (mesh.isBoundary(o) || barrier[SurfaceMesh::edge(h).idx]) continue;
         const uint32_t g = mesh.face(o).idx;
-        if (out.chartOf[g] == kInvalid) out.chartOf[g] = c, stack.push_back(g);
+        if (chartOf[g] == kInvalid) chartOf[g] = c, stack.push_back(g);
       }
     }
+  }
+  return chartOf;
+}
+
+double cornerAngle(const Vec3& p, const Vec3& a, const Vec3& b) {
+  const Vec3 u = a - p, v = b - p;
+  return std::atan2(glm::length(glm::cross(u, v)), glm::dot(u, v));
+}
+
+// Per chart: 1 when its faces form a manifold disk: around every vertex they make at most one
+// fan, and V - E + F = 1 (a connected region).
+std::vector<uint8_t> diskCharts(const SurfaceMesh& mesh, const std::vector<uint32_t>& chartOf, uint32_t count) {
+  std::vector<long> chi(count, 0);
+  std::vector<uint8_t> manifold(count, 1);
+  for (uint32_t f = 0; f < mesh.numFaces(); ++f) ++chi[chartOf[f]];
+  for (uint32_t e = 0; e < mesh.numEdges(); ++e) {
+    const Halfedge h0 = mesh.halfedge(Edge(e), 0), h1 = mesh.halfedge(Edge(e), 1);
+    const uint32_t c0 = mesh.isBoundary(h0) ? kInvalid : chartOf[mesh.face(h0).idx];
+    const uint32_t c1 = mesh.isBoundary(h1) ? kInvalid : chartOf[mesh.face(h1).idx];
+    if (c0 != kInvalid) --chi[c0];
+    if (c1 != kInvalid && c1 != c0) --chi[c1];
+  }
+  std::vector<uint32_t> fans;
+  for (uint32_t v = 0; v < mesh.numVertices(); ++v) {
+    // Fans: runs of one chart's faces around v, split by half-edges whose faces differ.
+    std::vector<uint32_t> ring;  // chart of the face of each outgoing half-edge (kInvalid: none)
+    const Halfedge start = mesh.halfedge(Vertex(v));
+    Halfedge g = start;
+    do {
+      ring.push_back(mesh.isBoundary(g) ? kInvalid : chartOf[mesh.face(g).idx]);
+      g = mesh.nextAroundVertex(g);
+    } while (g != start);
+    fans.clear();
+    const size_t r = ring.size();
+    bool all = true;
+    for (size_t i = 0; i < r; ++i) all = all && ring[i] == ring[0];
+    if (all) {
+      if (ring[0] != kInvalid) ++chi[ring[0]];
+      continue;
+    }
+    for (size_t i = 0; i < r; ++i)
+      if (ring[i] != kInvalid && ring[i] != ring[(i + r - 1) % r]) fans.push_back(ring[i]);
+    std::sort(fans.begin(), fans.end());
+    for (size_t i = 0; i < fans.size(); ++i) {
+      if (i > 0 && fans[i] == fans[i - 1]) manifold[fans[i]] = 0;
+      else ++chi[fans[i]];
+    }
+  }
+  std::vector<uint8_t> disk(count);
+  for (uint32_t c = 0; c < count; ++c) disk[c] = manifold[c] && chi[c] == 1;
+  return disk;
+}
+
+// Splits chart c into k regions of faces nearest (across its own edges, by centroid distance)
+// to k seeds placed farthest-point first, for k = 2, 3, ... until every region is a disk or
+// kMaxPieces; the regions get c and new chart numbers. Returns false (chartOf unchanged) when no k
+// works.
+bool splitIntoDisks(const SurfaceMesh& mesh, std::vector<uint32_t>& chartOf, uint32_t& count, uint32_t c) {
+  std::vector<uint32_t> faces;
+  for (uint32_t f = 0; f < mesh.numFaces(); ++f)
+    if (chartOf[f] == c) faces.push_back(f);
+  if (faces.size() < 2) return false;
+  std::vector<uint32_t> localOf(mesh.numFaces(), kInvalid);
+  for (uint32_t i = 0; i < faces.size(); ++i) localOf[faces[i]] = i;
+  std::vector<Vec3> centroid(faces.size());
+  for (uint32_t i = 0; i < faces.size(); ++i) {
+    const auto v = mesh.vertices(Face(faces[i]));
+    centroid[i] = (mesh.position(v[0]) + mesh.position(v[1]) + mesh.position(v[2])) / 3.0;
+  }
+  auto neighbours = [&](uint32_t i, auto&& visit) {
+    Halfedge h = mesh.halfedge(Face(faces[i]));
+    for (int k = 0; k < 3; ++k, h = mesh.next(h)) {
+      const Halfedge o = SurfaceMesh::opposite(h);
+      if (mesh.isBoundary(o)) continue;
+      const uint32_t j = localOf[mesh.face(o).idx];
+      if (j != kInvalid) visit(j);
+    }
+  };
+  // Multi-source Dijkstra: distance and nearest seed of each face (ties: the lower seed).
+  auto grow = [&](const std::vector<uint32_t>& seeds, std::vector<double>& dist, std::vector<uint32_t>& owner) {
+    dist.assign(faces.size(), std::numeric_limits<double>::infinity());
+    owner.assign(faces.size(), kInvalid);
+    std::priority_queue<std::tuple<double, uint32_t, uint32_t>, std::vector<std::tuple<double, uint32_t, uint32_t>>,
+                        std::greater<>> queue;
+    for (uint32_t s = 0; s < seeds.size(); ++s) queue.push({0.0, s, seeds[s]});
+    while (!queue.empty()) {
+      const auto [d, s, i] = queue.top();
+      queue.pop();
+      if (owner[i] != kInvalid) continue;
+      owner[i] = s;
+      dist[i] = d;
+      neighbours(i, [&](uint32_t j) {
+        if (owner[j] == kInvalid) queue.push({d + glm::length(centroid[j] - centroid[i]), s, j});
+      });
+    }
+  };
+  constexpr uint32_t kMaxPieces = 256;
+  std::vector<uint32_t> seeds{0};
+  std::vector<double> dist;
+  std::vector<uint32_t> owner;
+  grow(seeds, dist, owner);
+  const uint32_t limit = std::min<uint32_t>(kMaxPieces, uint32_t(faces.size()));
+  while (seeds.size() < limit) {
+    // The next seed: the face farthest from the seeds so far (unreachable ones first).
+    uint32_t far = 0;
+    for (uint32_t i = 1; i < faces.size(); ++i)
+      if (dist[i] > dist[far]) far = i;
+    if (!(dist[far] > 0)) break;
+    seeds.push_back(far);
+    grow(seeds, dist, owner);
+    std::vector<uint32_t> trial = chartOf;
+    for (uint32_t i = 0; i < faces.size(); ++i) trial[faces[i]] = owner[i] == 0 ? c : count + owner[i] - 1;
+    const uint32_t trialCount = count + uint32_t(seeds.size()) - 1;
+    const std::vector<uint8_t> disk = diskCharts(mesh, trial, trialCount);
+    bool ok = disk[c];
+    for (uint32_t q = count; ok && q < trialCount; ++q) ok = disk[q];
+    if (ok) {
+      chartOf = std::move(trial);
+      count = trialCount;
+      return true;
+    }
+  }
+  return false;
+}
+
+}  // namespace
+
+SurfaceMesh refineLongEdges(const SurfaceMesh& mesh, double maxLength, size_t maxFaces,
+                            const std::vector<std::vector<std::pair<uint32_t, uint32_t>>*>& lists) {
+  if (!(maxLength > 0)) throw Error(ErrorKind::InvalidArgument, "refineLongEdges: length " + std::to_string(maxLength) + " is not positive");
+  std::vector<Vec3> points = mesh.positions();
+  std::vector<Triangle> tris = mesh.triangles();
+  const auto key = [](uint32_t a, uint32_t b) { return uint64_t(std::min(a, b)) << 32 | std::max(a, b); };
+  std::unordered_map<uint64_t, uint32_t> faceOf;  // directed edge -> face
+  std::unordered_map<uint64_t, uint32_t> midpoint;  // undirected edge -> its midpoint
+  const auto directed = [](uint32_t a, uint32_t b) { return uint64_t(a) << 32 | b; };
+  const auto addFace = [&](uint32_t f) {
+    for (int k = 0; k < 3; ++k) faceOf[directed(tris[f][size_t(k)], tris[f][size_t((k + 1) % 3)])] = f;
+  };
+  for (uint32_t f = 0; f < tris.size(); ++f) addFace(f);
+  const double max2 = maxLength * maxLength;
+  for (bool changed = true; changed && tris.size() < maxFaces;) {
+    changed = false;
+    for (uint32_t f = 0; f < tris.size() && tris.size() < maxFaces; ++f) {
+      int longest = -1;
+      double best = max2;
+      for (int k = 0; k < 3; ++k) {
+        const Vec3 d = points[tris[f][size_t((k + 1) % 3)]] - points[tris[f][size_t(k)]];
+        const double l2 = glm::dot(d, d);
+        if (l2 > best) best = l2, longest = k;
+      }
+      if (longest < 0) continue;
+      const uint32_t a = tris[f][size_t(longest)], b = tris[f][size_t((longest + 1) % 3)];
+      const uint32_t m = uint32_t(points.size());
+      points.push_back((points[a] + points[b]) * 0.5);
+      midpoint[key(a, b)] = m;
+      for (auto [u, v] : {std::pair(a, b), std::pair(b, a)}) {
+        const auto it = faceOf.find(directed(u, v));
+        if (it == faceOf.end()) continue;
+        const uint32_t g = it->second;
+        faceOf.erase(it);
+        uint32_t c = kInvalid;
+        for (int k = 0; k < 3; ++k)
+          if (tris[g][size_t(k)] == u && tris[g][size_t((k + 1) % 3)] == v) c = tris[g][size_t((k + 2) % 3)];
+        faceOf.erase(directed(v, c));
+        faceOf.erase(directed(c, u));
+        tris[g] = {u, m, c};
+        tris.push_back({m, v, c});
+        addFace(g);
+        addFace(uint32_t(tris.size() - 1));
+      }
+      changed = true;
+    }
+  }
+  for (std::vector<std::pair<uint32_t, uint32_t>>* edges : lists) {
+    std::vector<std::pair<uint32_t, uint32_t>> out, todo(edges->rbegin(), edges->rend());
+    while (!todo.empty()) {
+      const auto [a, b] = todo.back();
+      todo.pop_back();
+      const auto it = midpoint.find(key(a, b));
+      if (it == midpoint.end()) {
+        out.push_back({a, b});
+      } else {
+        todo.push_back({it->second, b});
+        todo.push_back({a, it->second});
+      }
+    }
+    *edges = std::move(out);
+  }
+  return SurfaceMesh::build(std::move(points), tris, "<refined>");
+}
+
+PlanarCuts cutPlanarCharts(const SurfaceMesh& input, double sharpAngleDeg, size_t maxCuts, double minWidth,
+                           std::vector<std::pair<uint32_t, uint32_t>>* edges) {
+  PlanarCuts out;
+  std::vector<Vec3> points = input.positions();
+  std::vector<Triangle> tris = input.triangles();
+  std::vector<std::pair<uint32_t, uint32_t>> userEdges = edges ? *edges : std::vector<std::pair<uint32_t, uint32_t>>{};
+  std::unordered_map<uint64_t, uint32_t> midpoint;  // undirected edge -> the vertex that split it
+  const auto key = [](uint32_t a, uint32_t b) { return uint64_t(std::min(a, b)) << 32 | std::max(a, b); };
+  const auto directed = [](uint32_t a, uint32_t b) { return uint64_t(a) << 32 | b; };
+  const double cosPlanar = std::cos(0.1 * std::numbers::pi / 180.0);
+  SurfaceMesh mesh = input;
+  std::vector<uint8_t> tried(points.size(), 0);  // vertices whose cut added no border
+  for (bool cut = true; cut && out.cuts < maxCuts;) {
+    cut = false;
+    FeatureOptions fo;
+    fo.sharpAngleDeg = sharpAngleDeg;
+    fo.userEdges = userEdges;
+    const Features features = detectFeatures(mesh, fo);
+    const std::vector<uint8_t> barrier = barrierEdges(mesh, features, out.borders);
+    uint32_t count = 0;
+    const std::vector<uint32_t> chartOf = floodRegions(mesh, barrier, count);
+    const std::vector<uint8_t> disk = diskCharts(mesh, chartOf, count);
+    // Per region: planar?, its normal, and its most reflex border vertex.
+    std::vector<Vec3> normal(count, Vec3(0));
+    std::vector<uint8_t> planar(count, 1);
+    for (uint32_t f = 0; f < mesh.numFaces(); ++f) {
+      const Vec3 n = mesh.faceNormal(Face(f));
+      Vec3& r = normal[chartOf[f]];
+      if (r == Vec3(0)) r = n;
+      else if (glm::dot(r, n) < cosPlanar) planar[chartOf[f]] = 0;
+    }
+    std::vector<std::pair<double, uint32_t>> best(count, {0.0, kInvalid});  // (angle, vertex)
+    std::vector<Halfedge> bestEdge(count);
+    for (uint32_t v = 0; v < mesh.numVertices(); ++v) {
+      // Sum of the face angles at v per region; v must be on that region's border.
+      std::vector<std::pair<uint32_t, double>> sums;
+      std::vector<uint32_t> onBorder;
+      const Halfedge start = mesh.halfedge(Vertex(v));
+      Halfedge g = start;
+      do {
+        if (!mesh.isBoundary(g)) {
+          const uint32_t c = chartOf[mesh.face(g).idx];
+          const double a = cornerAngle(mesh.position(Vertex(v)), mesh.position(mesh.toVertex(g)),
+                                       mesh.position(mesh.fromVertex(mesh.prev(g))));
+          auto it = std::find_if(sums.begin(), sums.end(), [&](auto& x) { return x.first == c; });
+          if (it == sums.end()) sums.push_back({c, a});
+          else it->second += a;
+          const Halfedge o = SurfaceMesh::opposite(g);
+          if (barrier[SurfaceMesh::edge(g).idx] || mesh.isBoundary(o) || chartOf[mesh.face(o).idx] != c)
+            onBorder.push_back(c);
+        }
+        g = mesh.nextAroundVertex(g);
+      } while (g != start);
+      for (auto [c, a] : sums) {
+        if (!planar[c] || std::find(onBorder.begin(), onBorder.end(), c) == onBorder.end()) continue;
+        const double over = a - std::numbers::pi;
+        const double need = 30.0 * std::numbers::pi / 180.0;
+        if (over > need && over > best[c].first + 1e-12 && !tried[v]) best[c] = {over, v};
+      }
+    }
+    // The cut: the first region's plane, through its vertex along its longer border edge.
+    struct Plane {
+      uint32_t region, vertex;
+      Vec3 point, normal;
+    };
+    std::vector<Plane> planes;
+    for (uint32_t c = 0; c < count && out.cuts + planes.size() < maxCuts; ++c) {
+      const uint32_t v = best[c].second;
+      if (v == kInvalid) continue;
+      Vec3 dir(0);
+      double longest = 0;
+      const Halfedge start = mesh.halfedge(Vertex(v));
+      Halfedge g = start;
+      do {
+        // A border edge of region c at v: one of its sides is c, the other is not (or is a barrier).
+        const Halfedge o = SurfaceMesh::opposite(g);
+        const bool left = !mesh.isBoundary(g) && chartOf[mesh.face(g).idx] == c;
+        const bool right = !mesh.isBoundary(o) && chartOf[mesh.face(o).idx] == c;
+        if ((left || right) && (left != right || barrier[SurfaceMesh::edge(g).idx])) {
+          const Vec3 d = mesh.position(Vertex(v)) - mesh.position(mesh.toVertex(g));
+          if (glm::length(d) > longest) longest = glm::length(d), dir = d / glm::length(d);
+        }
+        g = mesh.nextAroundVertex(g);
+      } while (g != start);
+      const Vec3 n = glm::cross(dir, normal[c]);
+      if (!(glm::length(n) > 0.5)) {
+        tried[v] = 1;
+        continue;
+      }
+      planes.push_back({c, v, mesh.position(Vertex(v)), glm::normalize(n)});
+    }
+    // No reflex corner left: a planar region longer than twice its width is cut in the middle,
+    // across its longest extent (a square image would sample it anisotropically and fold).
+    for (uint32_t c = 0; c < count && planes.empty(); ++c) {
+      if (!planar[c]) continue;
+      // Extents in the region's plane along the principal axes of its vertices.
+      std::vector<uint32_t> verts;
+      for (uint32_t f = 0; f < mesh.numFaces(); ++f)
+        if (chartOf[f] == c)
+          for (Vertex v : mesh.vertices(Face(f))) verts.push_back(v.idx);
+      std::sort(verts.begin(), verts.end());
+      verts.erase(std::unique(verts.begin(), verts.end()), verts.end());
+      Vec3 mean(0);
+      for (uint32_t v : verts) mean += mesh.position(Vertex(v));
+      mean /= double(verts.size());
+      const Vec3 n = normal[c];
+      const Vec3 t0 = glm::normalize(std::abs(n.x) < 0.9 ? glm::cross(n, Vec3(1, 0, 0)) : glm::cross(n, Vec3(0, 1, 0)));
+      const Vec3 t1 = glm::cross(n, t0);
+      double sxx = 0, sxy = 0, syy = 0;
+      for (uint32_t v : verts) {
+        const Vec3 d = mesh.position(Vertex(v)) - mean;
+        const double x = glm::dot(d, t0), y = glm::dot(d, t1);
+        sxx += x * x, sxy += x * y, syy += y * y;
+      }
+      const double theta = 0.5 * std::atan2(2 * sxy, sxx - syy);
+      const Vec3 major = std::cos(theta) * t0 + std::sin(theta) * t1, minor = glm::cross(n, major);
+      double lo0 = std::numeric_limits<double>::max(), hi0 = -lo0, lo1 = lo0, hi1 = -lo0;
+      for (uint32_t v : verts) {
+        const Vec3 d = mesh.position(Vertex(v)) - mean;
+        lo0 = std::min(lo0, glm::dot(d, major)), hi0 = std::max(hi0, glm::dot(d, major));
+        lo1 = std::min(lo1, glm::dot(d, minor)), hi1 = std::max(hi1, glm::dot(d, minor));
+      }
+      if (!(hi0 - lo0 > 2 * (hi1 - lo1)) || !(hi1 - lo1 >= minWidth)) continue;
+      planes.push_back({c, kInvalid, mean + 0.5 * (lo0 + hi0) * major, major});
+    }
+    if (planes.empty()) break;
+    // Split: every edge of a region's face that the plane crosses, at the crossing (conforming:
+    // both faces of the edge). Vertices within 1e-6 of the region's size count as on the plane.
+    for (const Plane& pl : planes) {
+      Vec3 lo(std::numeric_limits<double>::max()), hi(-std::numeric_limits<double>::max());
+      std::vector<uint32_t> faces;
+      for (uint32_t f = 0; f < tris.size() && f < chartOf.size(); ++f)
+        if (chartOf[f] == pl.region) {
+          faces.push_back(f);
+          for (uint32_t v : tris[f]) lo = glm::min(lo, points[v]), hi = glm::max(hi, points[v]);
+        }
+      const double eps = 1e-6 * glm::length(hi - lo);
+      const auto side = [&](uint32_t v) {
+        const double d = glm::dot(points[v] - pl.point, pl.normal);
+        return std::abs(d) <= eps ? 0.0 : d;
+      };
+      std::unordered_map<uint64_t, uint32_t> faceOf;
+      for (uint32_t f = 0; f < tris.size(); ++f)
+        for (int k = 0; k < 3; ++k) faceOf[directed(tris[f][size_t(k)], tris[f][size_t((k + 1) % 3)])] = f;
+      std::vector<uint8_t> inRegion(tris.size(), 0);
+      for (uint32_t f : faces) inRegion[f] = 1;
+      std::vector<std::pair<uint32_t, uint32_t>> crossing;
+      for (uint32_t f : faces)
+        for (int k = 0; k < 3; ++k) {
+          const uint32_t a = tris[f][size_t(k)], b = tris[f][size_t((k + 1) % 3)];
+          if (a < b || !faceOf.count(directed(b, a)) || !inRegion[faceOf[directed(b, a)]])
+            if (side(a) * side(b) < 0) crossing.push_back({a, b});
+        }
+      std::vector<uint8_t> onPlane(points.size(), 0);
+      for (uint32_t f : faces)
+        for (uint32_t v : tris[f]) onPlane[v] = side(v) == 0;
+      for (auto [a, b] : crossing) {
+        const double da = side(a), db = side(b);
+        const uint32_t m = uint32_t(points.size());
+        points.push_back(points[a] + (da / (da - db)) * (points[b] - points[a]));
+        onPlane.push_back(1);
+        midpoint[key(a, b)] = m;
+        for (auto [u, v] : {std::pair(a, b), std::pair(b, a)}) {
+          const auto it = faceOf.find(directed(u, v));
+          if (it == faceOf.end()) continue;
+          const uint32_t g = it->second;
+          uint32_t c = kInvalid;
+          for (int k = 0; k < 3; ++k)
+            if (tris[g][size_t(k)] == u && tris[g][size_t((k + 1) % 3)] == v) c = tris[g][size_t((k + 2) % 3)];
+          faceOf.erase(it);
+          tris[g] = {u, m, c};
+          tris.push_back({m, v, c});
+          inRegion.push_back(inRegion[g]);
+          const uint32_t h = uint32_t(tris.size() - 1);
+          faceOf[directed(u, m)] = g, faceOf[directed(m, c)] = g, faceOf[directed(c, u)] = g;
+          faceOf[directed(m, v)] = h, faceOf[directed(v, c)] = h, faceOf[directed(c, m)] = h;
+        }
+      }
+      // The new borders: region edges with both ends on the plane.
+      const size_t before = out.borders.size();
+      for (uint32_t f = 0; f < tris.size(); ++f) {
+        if (!inRegion[f]) continue;
+        for (int k = 0; k < 3; ++k) {
+          const uint32_t a = tris[f][size_t(k)], b = tris[f][size_t((k + 1) % 3)];
+          if (a < b && onPlane[a] && onPlane[b]) out.borders.push_back({a, b});
+        }
+      }
+      // An edge on the plane that was a border already adds nothing: do not try this vertex again.
+      bool added = false;
+      for (size_t i = before; i < out.borders.size() && !added; ++i) {
+        const auto [a, b] = out.borders[i];
+        const bool known = a < mesh.numVertices() && b < mesh.numVertices() && [&] {
+          const Halfedge h = mesh.findHalfedge(Vertex(a), Vertex(b));
+          return h.valid() && barrier[SurfaceMesh::edge(h).idx];
+        }();
+        added = !known;
+      }
+      if (!added && pl.vertex != kInvalid) tried[pl.vertex] = 1;
+      if (!added && pl.vertex == kInvalid) {  // nothing to split: stop here rather than loop
+        cut = false;
+        break;
+      }
+      tried.resize(points.size(), 0);
+      ++out.cuts;
+      cut = true;
+      break;  // one plane a round: the regions are found again on the split mesh
+    }
+    std::sort(out.borders.begin(), out.borders.end());
+    out.borders.erase(std::unique(out.borders.begin(), out.borders.end()), out.borders.end());
+    // Borders that were split by this round's plane: replaced by their halves.
+    std::vector<std::pair<uint32_t, uint32_t>> mapped;
+    for (auto [a, b] : out.borders) {
+      const auto it = midpoint.find(key(a, b));
+      if (it == midpoint.end()) mapped.push_back({a, b});
+      else mapped.push_back({std::min(a, it->second), std::max(a, it->second)}), mapped.push_back({std::min(it->second, b), std::max(it->second, b)});
+    }
+    out.borders = std::move(mapped);
+    std::vector<std::pair<uint32_t, uint32_t>> mappedUser;
+    for (auto [a, b] : userEdges) {
+      const auto it = midpoint.find(key(a, b));
+      if (it == midpoint.end()) mappedUser.push_back({a, b});
+      else mappedUser.push_back({a, it->second}), mappedUser.push_back({it->second, b});
+    }
+    userEdges = std::move(mappedUser);
+    midpoint.clear();
+    mesh = SurfaceMesh::build(points, tris, "<planar cuts>");
+  }
+  if (edges) *edges = std::move(userEdges);
+  out.mesh = std::move(mesh);
+  return out;
+}
+
+ChartSet segmentCharts(const SurfaceMesh& mesh, const Features& features, const std::vector<uint8_t>& extraNodes,
+                       bool splitToDisks, const std::vector<std::pair<uint32_t, uint32_t>>& borders) {
+  checkFeaturesMatch(mesh, features, "segmentCharts");
+  if (!extraNodes.empty() && extraNodes.size() != mesh.numVertices())
+    throw Error(ErrorKind::InvalidArgument, "segmentCharts: " + std::to_string(extraNodes.size()) + " node flags for " +
+                                                std::to_string(mesh.numVertices()) + " vertices");
+  ChartSet out;
+  const size_t F = mesh.numFaces(), V = mesh.numVertices();
+  const std::vector<uint8_t> barrier = barrierEdges(mesh, features, borders);
+  out.chartOf = floodRegions(mesh, barrier, out.count);
+  if (splitToDisks) {
+    const std::vector<uint8_t> disk = diskCharts(mesh, out.chartOf, out.count);
+    const uint32_t regions = out.count;
+    for (uint32_t c = 0; c < regions; ++c)
+      if (!disk[c]) splitIntoDisks(mesh, out.chartOf, out.count, c);
   }
   out.area.assign(out.count, 0.0);
   for (uint32_t f = 0; f < F; ++f) out.area[out.chartOf[f]] += mesh.faceArea(Face(f));
@@ -144,34 +595,7 @@ ChartSet segmentCharts(const SurfaceMesh& mesh, const Features& features, const 
     return a.vertices[0] != b.vertices[0] ? a.vertices[0] < b.vertices[0] : a.vertices[1] < b.vertices[1];
   });
 
-  out.disk.assign(out.count, 0);
-  std::vector<long> vertices(out.count, 0), edges(out.count, 0), faces(out.count, 0);
-  for (uint32_t f = 0; f < F; ++f) ++faces[out.chartOf[f]];
-  for (uint32_t e = 0; e < mesh.numEdges(); ++e) {
-    for (int i = 0; i < 2; ++i) {
-      const Halfedge h = mesh.halfedge(Edge(e), i);
-      if (mesh.isBoundary(h)) continue;
-      const uint32_t c = out.chartOf[mesh.face(h).idx];
-      const Halfedge o = SurfaceMesh::opposite(h);
-      const bool shared = !mesh.isBoundary(o) && out.chartOf[mesh.face(o).idx] == c;
-      if (!shared || i == 0) ++edges[c];
-    }
-  }
-  for (uint32_t v = 0; v < V; ++v) {  // a vertex counts once per chart fan around it
-    const Halfedge start = mesh.halfedge(Vertex(v));
-    std::vector<uint32_t> seen;
-    Halfedge g = start;
-    do {
-      if (!mesh.isBoundary(g)) {
-        const uint32_t c = out.chartOf[mesh.face(g).idx];
-        if (std::find(seen.begin(), seen.end(), c) == seen.end()) seen.push_back(c), ++vertices[c];
-      }
-      g = mesh.nextAroundVertex(g);
-    } while (g != start);
-  }
-  // A disk: Euler characteristic 1 and one boundary loop. With chi = 1 the region is a disk
-  // exactly when it has one boundary loop; chi = 2 - 2g - b, so chi = 1 <=> 2g + b = 1 <=> g = 0, b = 1.
-  for (uint32_t c = 0; c < out.count; ++c) out.disk[c] = vertices[c] - edges[c] + faces[c] == 1;
+  out.disk = diskCharts(mesh, out.chartOf, out.count);
   return out;
 }
 

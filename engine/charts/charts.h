@@ -11,6 +11,8 @@
 // chart's perimeter 4(n - 1) is the sum of its paths' spacings, so that sum is a multiple of 4;
 // a chart that needs cutting only needs it even (its cut's pairs take the rest, two at a time).
 #include <cstdint>
+#include <utility>
+#include <vector>
 #include <vector>
 
 #include "features/features.h"
@@ -18,6 +20,32 @@
 #include "seam/seam.h"
 
 namespace gim {
+
+// Splits edges longer than `maxLength` at their midpoints, longest edge of a triangle first and
+// both triangles beside it, until none is or the mesh has `maxFaces` faces: the same surface with
+// better-shaped triangles for the charts' parameterizations (long needles make the grid fold).
+// Each list of `lists` (vertex pairs) has its split edges replaced by their halves. Deterministic.
+SurfaceMesh refineLongEdges(const SurfaceMesh& mesh, double maxLength, size_t maxFaces,
+                            const std::vector<std::vector<std::pair<uint32_t, uint32_t>>*>& lists = {});
+
+// Planar regions (bounded by sharp edges, all faces within 0.1 degree of one plane) are cut
+// straight where their border turns inward, and then, with no such corner left, a region longer
+// than twice its width (and at least `minWidth` wide) in the middle across its principal axis (a
+// square image would sample it anisotropically and fold): at the vertex with the largest interior angle over
+// 180 + 30 degrees (or over 180 + 1 when the region is not a disk: a round hole), the plane through
+// it, along its longer border edge and the region's normal, splits the region's faces (edge
+// splits, conforming with the neighbours), one cut per region per round, at most `maxCuts`.
+// A square hole's corner or an L-shaped face so becomes convex pieces; a reflex corner mapped
+// onto a straight side of the square would fold the grid beside it. `borders` receives the new
+// chart borders (vertex pairs on the cut planes: not creases); `edges` (may be null) are mapped
+// onto the split mesh. The surface is unchanged.
+struct PlanarCuts {
+  SurfaceMesh mesh;
+  std::vector<std::pair<uint32_t, uint32_t>> borders;
+  size_t cuts = 0;
+};
+PlanarCuts cutPlanarCharts(const SurfaceMesh& mesh, double sharpAngleDeg, size_t maxCuts, double minWidth,
+                           std::vector<std::pair<uint32_t, uint32_t>>* edges = nullptr);
 
 struct ChartPath {
   std::vector<uint32_t> vertices;  // mesh vertices in order; a closed loop repeats its node
@@ -42,9 +70,15 @@ struct ChartSet {
 // border edges other than 2 (border edges: between two charts, or on the boundary), corners of
 // `features`, and on a closed loop without either its lowest vertex. Deterministic.
 // Throws gim::Error(InvalidArgument) for features of another mesh.
-// `extraNodes` (empty, or one flag per vertex) adds nodes on the border: where a chart's own cut
-// meets its boundary, so that every cut node lands on a sample.
-ChartSet segmentCharts(const SurfaceMesh& mesh, const Features& features, const std::vector<uint8_t>& extraNodes = {});
+// `splitToDisks`: a region that is not a manifold disk (a face with holes, an annulus, a region
+// touching itself at a vertex) is split into k regions of the faces nearest to k farthest-point
+// seeds (centroid distances across its edges), k = 2, 3, ... until each is a disk (at most 256);
+// such a split border is not a crease. A region no k splits stays whole and is cut open by its
+// bake. `extraNodes` (empty, or one flag per vertex) adds nodes on the border: where a chart's
+// own cut meets its boundary, so that every cut node lands on a sample.
+// `borders` (vertex pairs that are edges of the mesh) separate charts like sharp edges do.
+ChartSet segmentCharts(const SurfaceMesh& mesh, const Features& features, const std::vector<uint8_t>& extraNodes = {},
+                       bool splitToDisks = true, const std::vector<std::pair<uint32_t, uint32_t>>& borders = {});
 
 // Spacings per path: round(length / spacing), at least 1; every chart's total raised to at
 // least 8 (a 3 x 3 image) and then to a multiple of 4 (disk charts) or 2 (others), pushed along

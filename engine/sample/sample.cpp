@@ -565,7 +565,16 @@ GeometryImage sampleGeometryImage(const SurfaceMesh& mesh, const Features& featu
         useBD = bd;
         ++st.featureDiagonals;
       } else {
-        useBD = glm::length(at(b) - at(d)) < glm::length(at(a) - at(cc));
+        // A diagonal whose two triangles face against the samples' normals (a quad folded over a
+        // reflex corner of the parameterization) loses to one that does not.
+        Vec3 ref(0);
+        for (size_t p : {a, b, cc, d})
+          for (unsigned o = 0; o < 8; ++o) ref += Vec3(img.octantNormal(p, o));
+        const auto against = [&](size_t p, size_t q, size_t r) {
+          return glm::dot(glm::cross(at(q) - at(p), at(r) - at(p)), ref) <= 0 ? 1 : 0;
+        };
+        const int flipsAC = against(a, b, cc) + against(a, cc, d), flipsBD = against(a, b, d) + against(b, cc, d);
+        useBD = flipsAC != flipsBD ? flipsBD < flipsAC : glm::length(at(b) - at(d)) < glm::length(at(a) - at(cc));
       }
       if (useBD) img.flags[a] |= conv::kFlagDiagonalBD;
     }
