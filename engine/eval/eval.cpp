@@ -282,7 +282,21 @@ EvalResult evaluate(const SurfaceMesh& original, const RenderMesh& reconstructio
   for (const SurfaceSample& s : recSamples) {
     const eval::Nearest near = query(orig, s.p);
     const size_t t = s.tri;
-    if (glm::dot(rec.areaNormal(t), original.faceNormal(Face(near.primitive))) < 0) ++flippedSamples;
+    const Vec3 recNormal = rec.areaNormal(t);
+    if (glm::dot(recNormal, original.faceNormal(Face(near.primitive))) < 0) {
+      // Not a fold when an original face facing the same way is about as near (beside a crease
+      // sharper than 90 degrees the nearest face may be the one across it).
+      const double reach = 2 * std::sqrt(near.distance2) + 1e-4 * diag;
+      const eval::Nearest agree = orig.bvh.nearest(
+          s.p,
+          [&](uint32_t f) {
+            return glm::dot(recNormal, original.faceNormal(Face(f))) > 0
+                       ? eval::pointTriangleDistance2(s.p, orig.corner(f, 0), orig.corner(f, 1), orig.corner(f, 2))
+                       : std::numeric_limits<double>::infinity();
+          },
+          kInvalid, reach * reach);
+      if (agree.primitive == kInvalid) ++flippedSamples;
+    }
     Vec3 n(0);
     for (int k = 0; k < 3; ++k)
       n += s.bary[k] * Vec3(reconstruction.normals[reconstruction.indices[3 * t + size_t(k)]]);

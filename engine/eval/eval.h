@@ -45,7 +45,9 @@ struct EvalResult {
 //    by more than sharpAngleDeg, or whose corner normals differ by more than it at both ends
 //    (a shading crease). Edges of one triangle are open; of three or more, non-manifold.
 //  - Flipped share: the share of the reconstruction samples whose triangle's face normal points
-//    against the face normal of the closest original triangle (dot < 0): the area of folds.
+//    against the face normal of the closest original triangle (dot < 0), with no original face
+//    that faces the same way within twice that distance plus 1e-4 of the diagonal (near a crease
+//    sharper than 90 degrees the closest face can be the one across it): the area of folds.
 //  - Recall: each original sharp edge is cut into pieces of length <= tolerance / 2; a piece
 //    counts when its midpoint is within tolerance of a reconstruction sharp edge. 1 when the
 //    original has no sharp edges.

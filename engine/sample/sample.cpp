@@ -574,7 +574,8 @@ GeometryImage sampleGeometryImage(const SurfaceMesh& mesh, const Features& featu
           return glm::dot(glm::cross(at(q) - at(p), at(r) - at(p)), ref) <= 0 ? 1 : 0;
         };
         const int flipsAC = against(a, b, cc) + against(a, cc, d), flipsBD = against(a, b, d) + against(b, cc, d);
-        useBD = flipsAC != flipsBD ? flipsBD < flipsAC : glm::length(at(b) - at(d)) < glm::length(at(a) - at(cc));
+        useBD = (flipsAC == 0) != (flipsBD == 0) ? flipsBD == 0
+                                                  : glm::length(at(b) - at(d)) < glm::length(at(a) - at(cc));
       }
       if (useBD) img.flags[a] |= conv::kFlagDiagonalBD;
     }

@@ -39,10 +39,11 @@ struct SampleStats {
 //    over the octants used by existing quads; octants outside the square (never read) copy the
 //    nearest used octant's normal.
 //  - diagonal bit: the diagonal whose two samples are joined by a sharp chain (one reached the
-//    other through the snapped-neighbour rule above); otherwise, or if both are, the diagonal whose
-//    two triangles face against the sum of the quad's 32 octant normals fewer times (dot <= 0: a
-//    quad folded over a reflex corner keeps its unfolded split), then the shorter 3D diagonal of
-//    the stored positions (tie: A-C).
+//    other through the snapped-neighbour rule above); otherwise, or if both are, a diagonal whose
+//    two triangles both face the sum of the quad's 32 octant normals (dot > 0) over one with a
+//    triangle that does not (a quad folded over a reflex corner keeps its unfolded split, three
+//    samples on a line make no zero-area triangle), then the shorter 3D diagonal of the stored
+//    positions (tie: A-C).
 //  - seams (`seam` given, for a disk cut from a closed mesh or one of higher genus): border
 //    samples take seam->position (so mates are bit-identical) and the mesh's vertex normals are
 //    replaced by seam->vertexNormal when it is given. Then (paper §3.2, last paragraph) every
