@@ -54,6 +54,11 @@ struct Row {
   size_t faces = 0, outTriangles = 0, cutEdges = 0;
   EvalResult snapped, plain, simplified;
   size_t simplifiedVertices = 0;  // 0: no meshoptimizer, or nothing to simplify
+  // --charts auto at the same sample count (bakeCharts with N x N samples).
+  EvalResult multi;
+  size_t multiCharts = 0, multiSamples = 0;
+  double multiSeconds = 0;
+  char multiError[160] = {0};
   char error[200] = {0};
 };
 
@@ -143,6 +148,25 @@ void measure(const Model& model, int n, size_t samples, Row& row) {
     o.snap = false;
     row.plain = evaluate(mesh, remesh(bake(mesh, o)).mesh, eo);
     row.cutEdges = report.cutEdges;
+    try {
+      const auto t2 = std::chrono::steady_clock::now();
+      BakeOptions mo;
+      const std::vector<ChartBake> charts = bakeCharts(mesh, mo, size_t(n) * size_t(n));
+      RenderMesh all;
+      for (const ChartBake& c : charts) {
+        const RenderMesh m = remesh(c.image).mesh;
+        const uint32_t base = uint32_t(all.positions.size());
+        all.positions.insert(all.positions.end(), m.positions.begin(), m.positions.end());
+        all.normals.insert(all.normals.end(), m.normals.begin(), m.normals.end());
+        for (uint32_t i : m.indices) all.indices.push_back(base + i);
+        row.multiSamples += c.image.pixels();
+      }
+      row.multiSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t2).count();
+      row.multiCharts = charts.size();
+      row.multi = evaluate(mesh, all, eo);
+    } catch (const std::exception& e) {
+      std::snprintf(row.multiError, sizeof row.multiError, "%s", e.what());
+    }
 #if GIM_HAVE_MESHOPT
     const size_t target = size_t(n) * size_t(n);
     if (mesh.numVertices() > target) {
@@ -244,11 +268,13 @@ int main(int argc, char** argv) {
               "normal mean deg gim / plain / mopt | sharp recall gim / plain / mopt |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   std::fflush(stdout);
+  std::vector<std::pair<std::string, std::pair<int, Row>>> done;
   for (const Model& m : models) {
     const bool isBig = m.name.rfind("open box 1M", 0) == 0;
     for (int n : resolutions) {
       if (isBig && n != 257) continue;
       const Row r = runIsolated(m, n, samples);
+      done.push_back({m.name, {n, r}});
       if (r.error[0]) {
         std::printf("| %s | %d | error: %s |\n", m.name.c_str(), n, r.error);
         std::fflush(stdout);
@@ -271,6 +297,37 @@ int main(int argc, char** argv) {
       std::fflush(stdout);
     }
   }
+  // Multi-chart (issue 9): --charts 1, --charts auto and meshoptimizer at the same sample count.
+  std::printf("\n1 = one square chart (the paper), auto = a chart per region bounded by sharp edges (bakeCharts, "
+              "N x N samples in all), mopt = meshopt_simplify to N x N vertices; PSNR = 20 log10(1 / rms), rms a "
+              "fraction of the diagonal; flipped = share of the area facing against the original\n\n");
+  std::printf("| model | N | charts | samples 1 / auto | bake s 1 / auto | PSNR 1 / auto / mopt | Hausdorff 1 / auto / mopt | "
+              "normal p95 deg 1 / auto / mopt | sharp recall 1 / auto / mopt | flipped 1 / auto | "
+              "open + non-manifold edges 1 / auto |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|\n");
+  for (const auto& [name, nr] : done) {
+    const auto& [n, r] = nr;
+    if (r.error[0]) continue;
+    if (r.multiError[0]) {
+      std::printf("| %s | %d | auto: %s |\n", name.c_str(), n, r.multiError);
+      continue;
+    }
+    auto mopt = [&](double v, const char* fmt) {
+      if (!r.simplifiedVertices) return std::string("-");
+      char buf[32];
+      std::snprintf(buf, sizeof buf, fmt, v);
+      return std::string(buf);
+    };
+    std::printf("| %s | %d | %zu | %d / %zu | %.2f / %.2f | %.1f / %.1f / %s | %.5f / %.5f / %s | %.2f / %.2f / %s | "
+                "%.4f / %.4f / %s | %.1e / %.1e | %zu / %zu |\n",
+                name.c_str(), n, r.multiCharts, n * n, r.multiSamples, r.total, r.multiSeconds, r.snapped.psnr,
+                r.multi.psnr, mopt(r.simplified.psnr, "%.1f").c_str(), r.snapped.hausdorff, r.multi.hausdorff,
+                mopt(r.simplified.hausdorff, "%.5f").c_str(), r.snapped.normalP95Deg, r.multi.normalP95Deg,
+                mopt(r.simplified.normalP95Deg, "%.2f").c_str(), r.snapped.sharpRecall, r.multi.sharpRecall,
+                mopt(r.simplified.sharpRecall, "%.4f").c_str(), r.snapped.flippedShare, r.multi.flippedShare,
+                r.snapped.openEdges + r.snapped.nonManifoldEdges, r.multi.openEdges + r.multi.nonManifoldEdges);
+  }
+  std::fflush(stdout);
   if (!meshesOnly) bench::printSceneTable(sceneOptions);
   return 0;
 }
