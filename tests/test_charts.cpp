@@ -2,6 +2,7 @@
 // spacings, and watertight reconstructions with every corner kept.
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 
@@ -184,4 +185,36 @@ TEST_CASE("slabs of genus 10 and 23 bake watertight with every corner, determini
     CHECK(std::memcmp(a[c].image.position.data(), b[c].image.position.data(),
                       a[c].image.position.size() * sizeof(glm::vec3)) == 0);
   }
+}
+
+TEST_CASE("charts meeting at a border that is not a crease shade it with the same normals") {
+  const SurfaceMesh torus = scenes::squareTorus(16);
+  const ChartSet set = segmentCharts(torus, detectFeatures(torus));
+  std::vector<ChartMesh> charts;
+  for (uint32_t c = 0; c < set.count; ++c) charts.push_back(extractChart(torus, set, c));
+  auto normalAt = [&](uint32_t c, uint32_t v) {
+    const ChartMesh& m = charts[c];
+    const auto it = std::lower_bound(m.vertexOf.begin(), m.vertexOf.end(), v);
+    REQUIRE(it != m.vertexOf.end());
+    REQUIRE(*it == v);
+    return m.border.vertexNormal[size_t(it - m.vertexOf.begin())];
+  };
+  size_t smooth = 0, sharp = 0;
+  for (const ChartPath& p : set.paths) {
+    if (p.right == kInvalid) continue;
+    const Halfedge h = torus.findHalfedge(Vertex(p.vertices[0]), Vertex(p.vertices[1]));
+    const bool crease = set.crease[SurfaceMesh::edge(h).idx] != 0;
+    for (size_t i = 1; i + 1 < p.vertices.size(); ++i) {
+      const Vec3 a = normalAt(p.left, p.vertices[i]), b = normalAt(p.right, p.vertices[i]);
+      if (crease) {
+        ++sharp;
+        CHECK(glm::dot(a, b) < std::cos(30.0 * 3.14159265358979 / 180.0));  // each side its own face
+      } else {
+        ++smooth;
+        CHECK(a == b);  // the same faces, summed in the same order
+      }
+    }
+  }
+  CHECK(smooth > 0);  // the hole's wall and the annuli are split by borders that are not creases
+  CHECK(sharp > 0);
 }

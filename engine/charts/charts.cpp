@@ -596,6 +596,7 @@ ChartSet segmentCharts(const SurfaceMesh& mesh, const Features& features, const 
   });
 
   out.disk = diskCharts(mesh, out.chartOf, out.count);
+  out.crease = features.sharp;
   return out;
 }
 
@@ -719,6 +720,39 @@ ChartMesh extractChart(const SurfaceMesh& mesh, const ChartSet& charts, uint32_t
   out.mesh = SurfaceMesh::build(std::move(points), tris, "<chart " + std::to_string(chart) + ">");
   if (out.mesh.numVertices() != out.vertexOf.size())
     throw Error(ErrorKind::Topology, "chart " + std::to_string(chart) + " is not manifold where its faces meet");
+  out.border.vertexNormal.resize(out.vertexOf.size());
+  for (uint32_t lv = 0; lv < out.vertexOf.size(); ++lv) {
+    const Vertex v(out.vertexOf[lv]);
+    std::vector<Halfedge> ring;  // outgoing half-edges around v
+    const Halfedge start = mesh.halfedge(v);
+    Halfedge g = start;
+    do {
+      ring.push_back(g);
+      g = mesh.nextAroundVertex(g);
+    } while (g != start);
+    const size_t r = ring.size();
+    std::vector<uint8_t> in(r, 0);
+    for (size_t i = 0; i < r; ++i) in[i] = !mesh.isBoundary(ring[i]) && charts.chartOf[mesh.face(ring[i]).idx] == chart;
+    // Faces of ring i and i + 1 share the edge of ring i + 1.
+    for (bool grew = true; grew;) {
+      grew = false;
+      for (size_t i = 0; i < r; ++i) {
+        const size_t j = (i + 1) % r;
+        if (mesh.isBoundary(ring[i]) || mesh.isBoundary(ring[j])) continue;
+        if (charts.crease.size() == mesh.numEdges() && charts.crease[SurfaceMesh::edge(ring[j]).idx]) continue;
+        if (in[i] != in[j]) in[i] = in[j] = 1, grew = true;
+      }
+    }
+    Vec3 sum(0);
+    for (size_t i = 0; i < r; ++i)
+      if (in[i]) {
+        const Halfedge h = ring[i];
+        sum += cornerAngle(mesh.position(v), mesh.position(mesh.toVertex(h)), mesh.position(mesh.fromVertex(mesh.prev(h)))) *
+               mesh.faceNormal(mesh.face(h));
+      }
+    const double len = glm::length(sum);
+    out.border.vertexNormal[lv] = len > 0 ? sum / len : out.mesh.vertexNormal(Vertex(lv));
+  }
   out.border.node.assign(out.vertexOf.size(), 0);
   for (uint32_t v = 0; v < out.vertexOf.size(); ++v) out.border.node[v] = charts.node[out.vertexOf[v]];
   for (const ChartPath& p : charts.paths) {

@@ -64,6 +64,7 @@ struct ChartSet {
   std::vector<ChartPath> paths;    // ordered by their first vertex, then their second
   std::vector<double> area;        // per chart
   std::vector<uint8_t> disk;       // per chart: its faces form a topological disk
+  std::vector<uint8_t> crease;     // per edge: sharp (the features'); other borders are not creases
 };
 
 // Charts = connected regions of faces across non-sharp edges. Nodes: vertices with a number of
@@ -92,6 +93,9 @@ std::vector<uint32_t> chartPerimeters(const ChartSet& charts);
 
 // One chart as a mesh of its own: its faces in order, its vertices in mesh order (so an edge's
 // lower-index end is the same in both), and the border paths on it with chart vertex indices.
+// border.vertexNormal: at each vertex the angle-weighted normal of the faces around it reached
+// from the chart's own without crossing a crease (across a border that is not a crease, both
+// charts so shade alike).
 struct ChartMesh {
   SurfaceMesh mesh;
   std::vector<uint32_t> vertexOf;  // chart vertex -> mesh vertex

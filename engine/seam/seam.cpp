@@ -383,6 +383,13 @@ SeamLayout layoutSeams(const SurfaceMesh& input, const Features& features, const
   std::vector<Vec3> inputNormal(input.numVertices());
   for (uint32_t v = 0; v < input.numVertices(); ++v) inputNormal[v] = input.vertexNormal(Vertex(v));
   out.vertexNormal.resize(disk.numVertices());
+  if (border && !border->vertexNormal.empty()) {
+    if (border->vertexNormal.size() != input.numVertices())
+      throw Error(ErrorKind::InvalidArgument, "seam layout: the chart border has " +
+                                                  std::to_string(border->vertexNormal.size()) + " normals for " +
+                                                  std::to_string(input.numVertices()) + " vertices");
+    inputNormal = border->vertexNormal;
+  }
   for (uint32_t v = 0; v < disk.numVertices(); ++v) out.vertexNormal[v] = inputNormal[cut.original[v]];
 
   // Square corners onto vertices: snap a vertex within 1e-7 spacings, else split the edge.

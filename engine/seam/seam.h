@@ -52,6 +52,10 @@ struct ChartBorderPath {
 struct ChartBorder {
   std::vector<uint8_t> node;        // per input vertex: a cut node whatever its valence
   std::vector<ChartBorderPath> paths;
+  // Per input vertex (or empty): the normal to shade with, taken over the faces on this side of
+  // the creases in the whole mesh, so that charts meeting at a border that is not a crease get
+  // the same normals there.
+  std::vector<Vec3> vertexNormal;
 };
 
 struct SeamLayout {
