@@ -373,6 +373,12 @@ std::vector<ChartBake> bakeCharts(const SurfaceMesh& input, const BakeOptions& o
     if (total <= 1.1 * double(samples) && total >= 0.8 * double(samples)) break;
     spacing *= std::sqrt(total / double(samples));
   }
+  size_t total = 0;
+  for (int n : sizes) total += size_t(n) * size_t(n);
+  if (double(total) > 1.25 * double(samples))
+    throw Error(ErrorKind::InvalidArgument, "the " + std::to_string(charts.count) +
+                                                " charts need about " + std::to_string(total) + " samples, more than the " +
+                                                std::to_string(samples) + " asked for");
   std::vector<ChartBake> out(charts.count);
   for (uint32_t c = 0; c < charts.count; ++c) {
     const ChartMesh chart = extractChart(mesh, charts, c);

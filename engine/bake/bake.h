@@ -91,7 +91,9 @@ struct ChartBake {
 // two charts beside it, so their reconstructions meet without cracks or T-junctions. A chart
 // that is not a disk is cut open as bake() does (its own seams), and grown while its cut does not
 // fit. options.resolution and options.levels are not used (no chain). `charts`, when set,
-// receives the segmentation. Throws gim::Error like bake(), naming the chart that failed.
+// receives the segmentation. Throws gim::Error like bake(), naming the chart that failed, and
+// (InvalidArgument) when the charts need more than 1.25 x `samples` (each at least 3 x 3, each
+// border path at least one spacing): the caller then keeps one chart.
 std::vector<ChartBake> bakeCharts(const SurfaceMesh& mesh, const BakeOptions& options, size_t samples,
                                   ChartSet* charts = nullptr);
 // n per chart for `spacing`: a disk's n - 1 is its perimeter / 4; another chart's is the larger
