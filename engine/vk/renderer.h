@@ -102,7 +102,7 @@ struct RenderOptions {
   Shading shading = Shading::Lit;
   bool wireframe = false;  // edges drawn over the surface (needs fillModeNonSolid)
   glm::vec3 background{1.0f, 1.0f, 1.0f};
-  LodOptions lod;
+  LodOptions lod{};
 };
 
 // The selection inputs of a draw with `model` (lod.h LodView), as the GPU takes them: the
