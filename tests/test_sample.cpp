@@ -394,3 +394,18 @@ TEST_CASE("a 1025 x 1025 image samples and reconstructs") {
   CHECK(r.mesh.indices.size() == size_t(1024) * 1024 * 6);
 }
 #endif
+
+TEST_CASE("a quad at a square corner where the surface is flat (or reflex) takes the diagonal through the corner") {
+  // The unit square in uv on a quadrilateral whose vertex at uv (1,1) lies `bump` outside the
+  // segment between its neighbours: bump 1e-4 turns its interior angle 4e-4 rad short of pi,
+  // bump 0.1 makes a clearly convex corner. Vertex (0,0) is far away, so the diagonal through
+  // the corner (A-C of quad (1,1)) is the longer one.
+  for (double bump : {1e-4, 0.1}) {
+    CAPTURE(bump);
+    const SurfaceMesh m = build({{-5, -5, 0}, {1, 0, 0}, {0.5 + bump, 0.5 + bump, 0}, {0, 1, 0}}, {{0, 1, 2}, {0, 2, 3}});
+    const std::vector<Vec2> uv{{0, 0}, {1, 0}, {1, 1}, {0, 1}};
+    const GeometryImage img = sampleGeometryImage(m, detectFeatures(m), uv, handGrid(3));
+    // bump 1e-4: the shorter diagonal B-D would make a sliver across the corner; A-C is taken.
+    CHECK(img.diagonalBD(1, 1) == (bump > 0.01));
+  }
+}

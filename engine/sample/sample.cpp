@@ -1,8 +1,10 @@
 #include "sample/sample.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
+#include <numbers>
 
 #include "core/error.h"
 #include "gim_conventions.h"
@@ -554,6 +556,29 @@ GeometryImage sampleGeometryImage(const SurfaceMesh& mesh, const Features& featu
   // Diagonal bits: a diagonal joined by a sharp segment wins, else the shorter one in 3D (of
   // the stored positions, so that the choice can be checked from the image alone).
   const auto at = [&](size_t i) { return Vec3(img.position[i]); };
+  // Square corners where the surface is not convex (interior angle at least pi - 1e-3): the
+  // corner quad's triangle across the corner would lie outside the chart (over the neighbour's
+  // own corner triangle, a fin after welding) or be a sliver; such a quad takes the diagonal
+  // through the corner.
+  std::array<uint8_t, 4> flatCorner{};
+  for (uint32_t v = 0; v < mesh.numVertices(); ++v) {
+    if (!mesh.isBoundary(Vertex(v))) continue;
+    const Vec2 t = uv[v];
+    const int k = t == Vec2(0, 0) ? 0 : t == Vec2(1, 0) ? 1 : t == Vec2(1, 1) ? 2 : t == Vec2(0, 1) ? 3 : -1;
+    if (k < 0) continue;
+    double sum = 0;
+    const Halfedge start = mesh.halfedge(Vertex(v));
+    Halfedge g = start;
+    do {
+      if (!mesh.isBoundary(g)) {
+        const Vec3 p = mesh.position(Vertex(v)), a = mesh.position(mesh.toVertex(g)) - p,
+                   b = mesh.position(mesh.fromVertex(mesh.prev(g))) - p;
+        sum += std::atan2(glm::length(glm::cross(a, b)), glm::dot(a, b));
+      }
+      g = mesh.nextAroundVertex(g);
+    } while (g != start);
+    flatCorner[size_t(k)] = sum >= std::numbers::pi - 1e-3;
+  }
   for (int y = 0; y + 1 < n; ++y) {
     for (int x = 0; x + 1 < n; ++x) {
       const size_t a = grid.index(x, y), b = grid.index(x + 1, y), cc = grid.index(x + 1, y + 1),
@@ -561,9 +586,12 @@ GeometryImage sampleGeometryImage(const SurfaceMesh& mesh, const Features& featu
       const bool ac = (mask[a] >> 1 & 1u) || (mask[cc] >> 5 & 1u);
       const bool bd = (mask[b] >> 3 & 1u) || (mask[d] >> 7 & 1u);
       bool useBD;
+      const int corner = x == 0 && y == 0 ? 0 : x + 2 == n && y == 0 ? 1 : x + 2 == n && y + 2 == n ? 2 : x == 0 && y + 2 == n ? 3 : -1;
       if (ac != bd) {
         useBD = bd;
         ++st.featureDiagonals;
+      } else if (corner >= 0 && flatCorner[size_t(corner)]) {
+        useBD = corner % 2 == 1;  // corners (1,0) and (0,1) are on B-D, the others on A-C
       } else {
         // A diagonal whose two triangles face against the samples' normals (a quad folded over a
         // reflex corner of the parameterization) loses to one that does not.

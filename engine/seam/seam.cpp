@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <numbers>
 #include <string>
 #include <unordered_map>
 
@@ -149,6 +151,90 @@ void fillBorder(SeamLayout& out) {
     if (info.mate[corner] != kInvalid) info.fixed[info.mate[corner]] = 1;
 }
 
+// The ring position to start from (uv (0,0)) for a chart whose whole boundary is chart border
+// paths (no cut): of the nodes, the one that puts the four square corners on the most convex
+// border points. A square corner on a reflex point of the border (a chart's L turn, or the
+// inner side of a neighbour's corner) folds its corner quad over the neighbour's; with the
+// lowest node as the start that happened wherever a chart had fewer than four convex nodes.
+// The score of a start: the sum of the chart's interior angles at the four corner samples (pi
+// inside an edge), reflex ones counted 10 more. Ties: `fallback`, then the lowest vertex.
+template <class Orig>
+size_t convexStart(const SurfaceMesh& disk, const std::vector<uint32_t>& ring, const std::vector<uint32_t>& mate,
+                   const std::vector<uint8_t>& nodeVertex, const Orig& orig, const ChartBorder& border, int n,
+                   size_t fallback) {
+  const size_t L = ring.size();
+  for (uint32_t m : mate)
+    if (m != kInvalid) return fallback;
+  std::unordered_map<uint64_t, uint32_t> pathOf;
+  const auto directed = [](uint32_t a, uint32_t b) { return uint64_t(a) << 32 | b; };
+  for (uint32_t q = 0; q < border.paths.size(); ++q) {
+    const ChartBorderPath& bp = border.paths[q];
+    if (bp.vertices.size() < 2) return fallback;
+    pathOf[directed(bp.vertices[0], bp.vertices[1])] = q;
+    pathOf[directed(bp.vertices.back(), bp.vertices[bp.vertices.size() - 2])] = q;
+  }
+  // Segments from each node: ring start, spacings, and the interior angle at each of its
+  // sample points but the last (the next segment's first).
+  struct Segment {
+    size_t start;
+    std::vector<double> angle;
+  };
+  std::vector<Segment> segments;
+  const auto interior = [&](uint32_t v) {
+    double sum = 0;
+    const Halfedge start = disk.halfedge(Vertex(v));
+    Halfedge g = start;
+    do {
+      if (!disk.isBoundary(g)) {
+        const Vec3 p = disk.position(Vertex(v)), a = disk.position(disk.toVertex(g)),
+                   b = disk.position(disk.fromVertex(disk.prev(g)));
+        sum += std::atan2(glm::length(glm::cross(a - p, b - p)), glm::dot(a - p, b - p));
+      }
+      g = disk.nextAroundVertex(g);
+    } while (g != start);
+    return sum;
+  };
+  uint32_t total = 0;
+  for (size_t j = 0; j < L; ++j) {
+    if (!nodeVertex[orig(ring[j])]) continue;
+    const auto it = pathOf.find(directed(orig(ring[j]), orig(ring[(j + 1) % L])));
+    if (it == pathOf.end()) return fallback;
+    const ChartBorderPath& bp = border.paths[it->second];
+    const bool reversed = bp.vertices[0] != orig(ring[j]);
+    Segment seg{j, {}};
+    const size_t len = bp.vertices.size();
+    for (uint32_t k = 0; k < bp.spacings; ++k) {
+      const double t = double(k) / bp.spacings;
+      double angle = std::numbers::pi;
+      for (size_t i = 0; i < len; ++i) {
+        const double f = reversed ? 1.0 - bp.fraction[len - 1 - i] : bp.fraction[i];
+        if (std::abs(f - t) <= 1e-9) angle = interior(ring[(j + i) % L]);
+      }
+      seg.angle.push_back(angle);
+    }
+    total += bp.spacings;
+    segments.push_back(std::move(seg));
+  }
+  const uint32_t side = uint32_t(n - 1);
+  if (segments.empty() || total != 4 * side) return fallback;
+  std::vector<double> angles;  // per border sample, from the first segment's start
+  for (const Segment& seg : segments) angles.insert(angles.end(), seg.angle.begin(), seg.angle.end());
+  size_t best = fallback;
+  double bestScore = std::numeric_limits<double>::infinity();
+  for (size_t i = 0, at = 0; i < segments.size(); at += segments[i].angle.size(), ++i) {
+    double score = 0;
+    for (uint32_t c = 0; c < 4; ++c) {
+      const double a = angles[(at + c * side) % angles.size()];
+      score += a + (a > std::numbers::pi + 1e-3 ? 10.0 : 0.0);
+    }
+    const size_t j = segments[i].start;
+    const bool better = score < bestScore - 1e-9 ||
+                        (std::abs(score - bestScore) <= 1e-9 && (j == fallback || (best != fallback && orig(ring[j]) < orig(ring[best]))));
+    if (better) best = j, bestScore = std::min(score, bestScore);
+  }
+  return best;
+}
+
 }  // namespace
 
 Vec3 seamPoint(const SurfaceMesh& input, const SeamLayout& layout, uint32_t segment, double along) {
@@ -215,6 +301,7 @@ SeamLayout layoutSeams(const SurfaceMesh& input, const Features& features, const
   for (size_t j = 0; j < L; ++j)
     if ((!anyNode || nodeVertex[orig(ring0[j])]) && (r0 == L || orig(ring0[j]) < orig(ring0[r0]))) r0 = j;
   if (!anyNode) nodeVertex[orig(ring0[r0])] = 1;
+  if (border && anyNode) r0 = convexStart(disk, ring0, mate0, nodeVertex, orig, *border, n, r0);
 
   std::vector<uint32_t> ring(L), ringMate(L);
   for (size_t j = 0; j < L; ++j) {

@@ -84,7 +84,12 @@ struct SeamLayout {
 // are fewer than the boundary's segments. Deterministic.
 // With `border`: every input boundary segment (between nodes, border.node included) must be one of
 // its paths, in either direction; those keep their spacings and points, the cut's pairs share
-// the rest of the 4(n-1) (InvalidArgument when that does not come out).
+// the rest of the 4(n-1) (InvalidArgument when that does not come out). The border starts at uv
+// (0,0) from the node with the lowest input vertex, except for a chart with no cut: from the
+// node that puts the four square corners (every n - 1 spacings) on the most convex border points
+// (least sum of the chart's interior angles there, pi inside an edge, a reflex one counted 10
+// more; ties: the lowest vertex). A square corner on a reflex point folded its corner quad over
+// the neighbouring chart's.
 SeamLayout layoutSeams(const SurfaceMesh& input, const Features& features, const CutMesh& cut, int n,
                        const ChartBorder* border = nullptr);
 
