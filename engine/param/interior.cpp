@@ -4,6 +4,7 @@
 #include <cmath>
 #include <exception>
 #include <limits>
+#include <numbers>
 #include <string>
 #include <system_error>
 #include <thread>
@@ -432,6 +433,37 @@ std::vector<double> vertexStretch(const SurfaceMesh& mesh, const std::vector<Vec
   return num;
 }
 
+// Per vertex, the factor its stretch is weighted by so that the stretch minimization gives it
+// more samples where the surface bends: (k / k_mean)^(1/3) clamped to [1/2, 2], k^2 the mean of
+// (dihedral angle / centroid distance)^2 over the diamonds of its edges (sharp ones left out).
+std::vector<double> curvatureWeights(const SurfaceMesh& mesh, double sharpAngleRad) {
+  std::vector<double> k2(mesh.numVertices(), 0.0), area(mesh.numVertices(), 0.0);
+  double totalK2 = 0, totalArea = 0;
+  for (uint32_t e = 0; e < mesh.numEdges(); ++e) {
+    const Edge edge(e);
+    if (mesh.isBoundary(edge)) continue;
+    const Face f0 = mesh.face(mesh.halfedge(edge, 0)), f1 = mesh.face(mesh.halfedge(edge, 1));
+    const double length = mesh.edgeLength(edge), angle = mesh.dihedralAngle(edge);
+    const double across = 2.0 * (mesh.faceArea(f0) + mesh.faceArea(f1)) / (3.0 * length);
+    if (!(length > 0) || !(across > 0) || !std::isfinite(angle)) continue;
+    const double diamond = length * across / 2.0;
+    const double bend = angle > sharpAngleRad ? 0.0 : angle * angle / (across * across) * diamond;
+    for (int i = 0; i < 2; ++i) {
+      const Vertex v = mesh.toVertex(mesh.halfedge(edge, i));
+      k2[v.idx] += bend;
+      area[v.idx] += diamond;
+    }
+    totalK2 += bend;
+    totalArea += diamond;
+  }
+  std::vector<double> w(mesh.numVertices(), 1.0);
+  if (!(totalK2 > 0) || !(totalArea > 0)) return w;
+  const double mean = std::sqrt(totalK2 / totalArea);
+  for (size_t v = 0; v < w.size(); ++v)
+    w[v] = area[v] > 0 ? std::clamp(std::cbrt(std::sqrt(k2[v] / area[v]) / mean), 0.5, 2.0) : 1.0;
+  return w;
+}
+
 }  // namespace
 
 void param_detail::solveInterior(Parameterization& result, const ParamOptions& options) {
@@ -453,8 +485,29 @@ void param_detail::solveInterior(Parameterization& result, const ParamOptions& o
   // stretch neighbour pulls less, so the region around it grows in uv. Weights stay positive, so
   // every iterate is a convex-combination map; an iterate flipped by round-off is rejected.
   std::vector<Vec2> current = result.uv;
+  const std::vector<double> signal =
+      options.curvatureDensity ? curvatureWeights(mesh, options.sharpAngleDeg * std::numbers::pi / 180.0) : std::vector<double>{};
+  // What the iterations lower: the L2 stretch, or with curvature density the L2 stretch with each
+  // face's weighted by the mean of its vertices' weights (squared, as the stretch).
+  auto measure = [&](const std::vector<Vec2>& uv) {
+    if (signal.empty()) return l2Stretch(mesh, uv);
+    double sum3 = 0, weighted = 0;
+    for (uint32_t f = 0; f < mesh.numFaces(); ++f) {
+      const FaceStretch s = faceStretch(mesh, uv, Face(f));
+      if (!(s.area2 > 0)) return std::numeric_limits<double>::infinity();
+      double w = 0;
+      for (Vertex v : mesh.vertices(Face(f))) w += signal[v.idx] / 3;
+      sum3 += s.area3;
+      weighted += s.area3 * s.l2sq * w * w;
+    }
+    return std::sqrt(weighted / sum3);
+  };
+  double best = measure(current);
+  int misses = 0;
   for (int it = 1; it <= options.stretchIterations; ++it) {
-    const std::vector<double> sigma = vertexStretch(mesh, current);
+    std::vector<double> sigma = vertexStretch(mesh, current);
+    if (!signal.empty())
+      for (size_t v = 0; v < sigma.size(); ++v) sigma[v] *= signal[v];
     if (!std::all_of(sigma.begin(), sigma.end(), [](double x) { return std::isfinite(x) && x > 0; })) break;
     for (uint32_t h = 0; h < mesh.numHalfedges(); ++h)
       if (weight[h] != 0) weight[h] /= sigma[mesh.toVertex(Halfedge(h)).idx];
@@ -467,15 +520,19 @@ void param_detail::solveInterior(Parameterization& result, const ParamOptions& o
     // round-off: retry that step with a direct solve before giving up.
     // (The retry after a lost improvement only where sparse LU is cheap.)
     const bool flipped = countFlipped(mesh, current) != 0;
-    if (flipped || (system.numUnknowns() < 100000 && !(l2Stretch(mesh, current) < result.stretchFinal))) {
+    if (flipped || (system.numUnknowns() < 100000 && !(measure(current) < best))) {
       current = previous;
       system.solve(weight, scale, current, true, true);
     }
     if (countFlipped(mesh, current) != 0) break;
-    const double stretch = l2Stretch(mesh, current);
-    if (!(stretch < result.stretchFinal)) break;
-    const double improvement = (result.stretchFinal - stretch) / result.stretchFinal;
-    result.stretchFinal = stretch;
+    const double stretch = measure(current);
+    if (!(stretch < best)) {
+      if (signal.empty() || ++misses > 2) break;
+      continue;
+    }
+    const double improvement = (best - stretch) / best;
+    best = stretch;
+    result.stretchFinal = l2Stretch(mesh, current);
     result.uv = current;
     if (improvement < 1e-4) break;
   }

@@ -14,6 +14,16 @@ namespace gim {
 
 struct ParamOptions {
   int stretchIterations = 10;  // 0 = Floater only
+  // Signal-specialized for geometry (Sander et al. 2002, with curvature as the signal): each
+  // vertex's stretch is weighted by (k / k_mean)^(1/3), clamped to [1/2, 2], before it reweights
+  // its neighbours, so the minimization gives bent parts of the surface more of the square (a
+  // grid of spacing h is off by about k h^2 / 8 on a surface of curvature k). k^2 at a vertex: the
+  // mean of (dihedral angle / centroid distance)^2 over its edges' diamonds, edges sharper than
+  // sharpAngleDeg left out. Iterations are then kept while this weighted stretch falls, and up to
+  // two that raise it are run past (the first reweighting often overshoots). Multi-chart bakes
+  // turn it on; single-chart bakes keep the paper's plain stretch.
+  bool curvatureDensity = false;
+  double sharpAngleDeg = 30.0;
 };
 
 struct Parameterization {
