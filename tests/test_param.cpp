@@ -6,6 +6,7 @@
 #include <cstring>
 #include <iomanip>
 #include <limits>
+#include <numbers>
 #include <random>
 
 #include "core/error.h"
@@ -412,4 +413,50 @@ TEST_CASE("steep height field: stretch 16.7 -> 2.68 in 4 iterations, no flips") 
   // Bit for bit the same again: the two threads solving u and v do not change the result.
   const Parameterization q = parameterizeDisk(mesh);
   CHECK(std::memcmp(p.uv.data(), q.uv.data(), p.uv.size() * sizeof(Vec2)) == 0);
+}
+
+TEST_CASE("curvatureDensity: the bent part of a disk gets more of the square") {
+  // A 2 x 1 strip over a 24 x 12 grid: flat for x < 1, then rolled up into a half cylinder.
+  std::vector<Vec3> p;
+  std::vector<Triangle> t;
+  const int nu = 24, nv = 12;
+  for (int j = 0; j <= nv; ++j)
+    for (int i = 0; i <= nu; ++i) {
+      const double x = 2.0 * i / nu, y = double(j) / nv;
+      const double th = std::max(0.0, x - 1) * std::numbers::pi;  // radius 1 / pi
+      p.push_back(x <= 1 ? Vec3(x, y, 0) : Vec3(1 + std::sin(th) / std::numbers::pi, y, (1 - std::cos(th)) / std::numbers::pi));
+    }
+  const auto at = [&](int i, int j) { return uint32_t(j * (nu + 1) + i); };
+  for (int j = 0; j < nv; ++j)
+    for (int i = 0; i < nu; ++i) {
+      t.push_back({at(i, j), at(i + 1, j), at(i + 1, j + 1)});
+      t.push_back({at(i, j), at(i + 1, j + 1), at(i, j + 1)});
+    }
+  const SurfaceMesh strip = SurfaceMesh::build(p, t, "<rolled strip>");
+  const auto bentShare = [&](bool density) {
+    ParamOptions o;
+    o.curvatureDensity = density;
+    const Parameterization r = parameterizeDisk(strip, o);
+    CHECK(countFlipped(r.mesh, r.uv) == 0);
+    double bent = 0, all = 0;
+    for (uint32_t f = 0; f < r.mesh.numFaces(); ++f) {
+      const auto v = r.mesh.vertices(Face(f));
+      const Vec2 a = r.uv[v[0].idx], b = r.uv[v[1].idx], c = r.uv[v[2].idx];
+      const double area = 0.5 * ((b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x));
+      const Vec3 centroid = (r.mesh.position(v[0]) + r.mesh.position(v[1]) + r.mesh.position(v[2])) / 3.0;
+      all += area;
+      if (centroid.z > 1e-9) bent += area;
+    }
+    return bent / all;
+  };
+  const double plain = bentShare(false), weighted = bentShare(true);
+  CHECK(weighted > plain + 0.05);
+  // Flat everywhere: no weights, the plain map.
+  for (Vec3& q : p) q.z = 0;
+  const SurfaceMesh flat = SurfaceMesh::build(p, t, "<flat strip>");
+  ParamOptions o;
+  o.curvatureDensity = true;
+  const Parameterization a = parameterizeDisk(flat), b = parameterizeDisk(flat, o);
+  REQUIRE(a.uv.size() == b.uv.size());
+  CHECK(std::memcmp(a.uv.data(), b.uv.data(), a.uv.size() * sizeof(Vec2)) == 0);
 }

@@ -436,6 +436,7 @@ std::vector<double> vertexStretch(const SurfaceMesh& mesh, const std::vector<Vec
 // Per vertex, the factor its stretch is weighted by so that the stretch minimization gives it
 // more samples where the surface bends: (k / k_mean)^(1/3) clamped to [1/2, 2], k^2 the mean of
 // (dihedral angle / centroid distance)^2 over the diamonds of its edges (sharp ones left out).
+// Empty for a flat mesh.
 std::vector<double> curvatureWeights(const SurfaceMesh& mesh, double sharpAngleRad) {
   std::vector<double> k2(mesh.numVertices(), 0.0), area(mesh.numVertices(), 0.0);
   double totalK2 = 0, totalArea = 0;
@@ -456,8 +457,8 @@ std::vector<double> curvatureWeights(const SurfaceMesh& mesh, double sharpAngleR
     totalK2 += bend;
     totalArea += diamond;
   }
+  if (!(totalK2 > 0) || !(totalArea > 0)) return {};  // flat: the plain stretch
   std::vector<double> w(mesh.numVertices(), 1.0);
-  if (!(totalK2 > 0) || !(totalArea > 0)) return w;
   const double mean = std::sqrt(totalK2 / totalArea);
   for (size_t v = 0; v < w.size(); ++v)
     w[v] = area[v] > 0 ? std::clamp(std::cbrt(std::sqrt(k2[v] / area[v]) / mean), 0.5, 2.0) : 1.0;
