@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <numbers>
 
 #include "bake/bake.h"
 #include "charts/charts.h"
@@ -17,6 +18,49 @@
 using namespace gim;
 
 namespace {
+
+SurfaceMesh fromGrid(int nu, int nv, const auto& point, const char* name) {
+  std::vector<Vec3> p;
+  std::vector<Triangle> t;
+  for (int j = 0; j <= nv; ++j)
+    for (int i = 0; i <= nu; ++i) p.push_back(point(double(i) / nu, double(j) / nv));
+  const auto at = [&](int i, int j) { return uint32_t(j * (nu + 1) + i); };
+  for (int j = 0; j < nv; ++j)
+    for (int i = 0; i < nu; ++i) {
+      t.push_back({at(i, j), at(i + 1, j), at(i + 1, j + 1)});
+      t.push_back({at(i, j), at(i + 1, j + 1), at(i, j + 1)});
+    }
+  return SurfaceMesh::build(p, t, name);
+}
+
+double minAngle(const SurfaceMesh& m) {
+  double least = 10;
+  for (uint32_t f = 0; f < m.numFaces(); ++f) {
+    const auto v = m.vertices(Face(f));
+    for (int k = 0; k < 3; ++k) {
+      const Vec3 p = m.position(v[size_t(k)]), a = m.position(v[size_t((k + 1) % 3)]) - p, b = m.position(v[size_t((k + 2) % 3)]) - p;
+      least = std::min(least, std::atan2(glm::length(glm::cross(a, b)), glm::dot(a, b)));
+    }
+  }
+  return least;
+}
+
+double totalArea(const SurfaceMesh& m) {
+  double a = 0;
+  for (uint32_t f = 0; f < m.numFaces(); ++f) a += m.faceArea(Face(f));
+  return a;
+}
+
+bool planar(const SurfaceMesh& m, const ChartSet& set, uint32_t c) {
+  Vec3 n0(0);
+  for (uint32_t f = 0; f < m.numFaces(); ++f) {
+    if (set.chartOf[f] != c) continue;
+    const Vec3 n = m.faceNormal(Face(f));
+    if (n0 == Vec3(0)) n0 = n;
+    else if (glm::dot(n, n0) < std::cos(0.1 * std::numbers::pi / 180)) return false;
+  }
+  return true;
+}
 
 // The triangular prism (a wedge) over (0,0) (2,0) (0,1), z in [0, 1]: 6 vertices, 8 faces.
 SurfaceMesh wedge() {
@@ -100,7 +144,7 @@ TEST_CASE("the wedge: 5 face charts, 9 border paths, an exact watertight reconst
   CHECK(r.eval.psnr > 140);  // planar faces sampled on their own planes: float round-off only
   CHECK(r.eval.flippedShare == 0.0);
   CHECK(r.samples >= 800);
-  CHECK(r.samples <= 1400);
+  CHECK(r.samples <= 1089);  // every chart a disk: never over the budget
 }
 
 TEST_CASE("the tetrahedron: 4 charts, 6 paths; spacings follow the lengths") {
@@ -117,6 +161,18 @@ TEST_CASE("the tetrahedron: 4 charts, 6 paths; spacings follow the lengths") {
   for (uint32_t c = 0; c < set.count; ++c) CHECK(uint32_t(4 * (n[c] - 1)) == perimeter[c]);
   CHECK_THROWS_AS(assignChartSpacings(set, 0.0), Error);
   checkWatertight(bakeAndEvaluate(mesh, 2000));
+  // Chart 0 at half the spacing: its paths take the finer spacing, the others keep theirs.
+  const std::vector<double> scales{0.5, 1, 1, 1};
+  assignChartSpacings(set, 0.1, scales);
+  checkPerimeters(set);
+  for (const ChartPath& p : set.paths) {
+    const double h = p.left == 0 || p.right == 0 ? 0.05 : 0.1;
+    CHECK(p.spacings >= uint32_t(std::round(p.length / h)));
+    CHECK(p.spacings <= uint32_t(std::round(p.length / h)) + 4);
+  }
+  CHECK_THROWS_AS(assignChartSpacings(set, 0.1, {1.0, 1.0}), Error);
+  // Every face flat: all scales 1.
+  for (double scale : chartSpacingScales(mesh, set)) CHECK(scale == 1.0);
 }
 
 TEST_CASE("the square torus and the pipe-hole: charts with holes are cut open, borders still watertight") {
@@ -217,4 +273,148 @@ TEST_CASE("charts meeting at a border that is not a crease shade it with the sam
   }
   CHECK(smooth > 0);  // the hole's wall and the annuli are split by borders that are not creases
   CHECK(sharp > 0);
+}
+
+TEST_CASE("flipPlanarChart: a CAD fan of needles on a planar face becomes its Delaunay triangulation") {
+  // A 16 x 1 rectangle with 17 vertices on its bottom side, fanned from its top-left corner: the
+  // triangles near the right end have angles of a quarter degree.
+  std::vector<Vec3> p;
+  for (int i = 0; i <= 16; ++i) p.push_back({double(i), 0, 0});
+  p.push_back({16, 1, 0});
+  p.push_back({0, 1, 0});
+  std::vector<Triangle> t;
+  for (uint32_t i = 0; i < 16; ++i) t.push_back({18, i, i + 1});
+  t.push_back({18, 16, 17});
+  const SurfaceMesh fan = SurfaceMesh::build(p, t, "<fan>");
+  const ChartSet set = segmentCharts(fan, detectFeatures(fan));
+  REQUIRE(set.count == 1);
+  ChartMesh chart = extractChart(fan, set, 0);
+  const double before = minAngle(chart.mesh);
+  CHECK(before < 1.0 * std::numbers::pi / 180);
+  std::vector<std::pair<uint32_t, uint32_t>> boundary;
+  for (uint32_t e = 0; e < chart.mesh.numEdges(); ++e)
+    if (chart.mesh.isBoundary(Edge(e))) {
+      const uint32_t a = chart.mesh.toVertex(chart.mesh.halfedge(Edge(e), 0)).idx, b = chart.mesh.toVertex(chart.mesh.halfedge(Edge(e), 1)).idx;
+      boundary.push_back({std::min(a, b), std::max(a, b)});
+    }
+  std::sort(boundary.begin(), boundary.end());
+  const size_t flips = flipPlanarChart(chart);
+  CHECK(flips > 0);
+  CHECK(chart.mesh.numFaces() == fan.numFaces());
+  CHECK(chart.mesh.numVertices() == fan.numVertices());
+  CHECK(totalArea(chart.mesh) == doctest::Approx(totalArea(fan)).epsilon(1e-12));
+  CHECK(minAngle(chart.mesh) > 3 * before);
+  std::vector<std::pair<uint32_t, uint32_t>> after;
+  for (uint32_t e = 0; e < chart.mesh.numEdges(); ++e) {
+    const Edge edge(e);
+    const uint32_t a = chart.mesh.toVertex(chart.mesh.halfedge(edge, 0)).idx, b = chart.mesh.toVertex(chart.mesh.halfedge(edge, 1)).idx;
+    if (chart.mesh.isBoundary(edge)) {
+      after.push_back({std::min(a, b), std::max(a, b)});
+      continue;
+    }
+    // Delaunay: the two angles opposite every inner edge add up to at most pi.
+    double sum = 0;
+    for (int i = 0; i < 2; ++i) {
+      const Halfedge h = chart.mesh.halfedge(edge, i);
+      const Vec3 c = chart.mesh.position(chart.mesh.toVertex(chart.mesh.next(h)));
+      const Vec3 u = chart.mesh.position(chart.mesh.fromVertex(h)) - c, v = chart.mesh.position(chart.mesh.toVertex(h)) - c;
+      sum += std::atan2(glm::length(glm::cross(u, v)), glm::dot(u, v));
+    }
+    CHECK(sum <= std::numbers::pi + 1e-9);
+  }
+  std::sort(after.begin(), after.end());
+  CHECK(after == boundary);  // the border paths are untouched
+  for (uint32_t f = 0; f < chart.mesh.numFaces(); ++f) CHECK(chart.mesh.faceNormal(Face(f)).z > 0.99);
+  // Kept edges are not flipped; a face off the plane stops it all.
+  ChartMesh kept = extractChart(fan, set, 0);
+  std::vector<std::pair<uint32_t, uint32_t>> inner;
+  for (uint32_t i = 1; i < 17; ++i) inner.push_back({i, 18});
+  CHECK(flipPlanarChart(kept, inner) == 0);
+  p[18].z = 0.5;
+  const SurfaceMesh tent = SurfaceMesh::build(p, t, "<tent>");
+  ChartMesh bent = extractChart(tent, segmentCharts(tent, detectFeatures(tent), {}, false), 0);
+  CHECK(flipPlanarChart(bent) == 0);
+}
+
+TEST_CASE("chartSpacingScales: finer on the curved wall of a hole, coarser on the planar faces") {
+  const SurfaceMesh mesh = scenes::pipeHole(16);
+  const ChartSet set = segmentCharts(mesh, detectFeatures(mesh));
+  const std::vector<double> scales = chartSpacingScales(mesh, set);
+  REQUIRE(scales.size() == set.count);
+  size_t curved = 0;
+  for (uint32_t c = 0; c < set.count; ++c) {
+    CAPTURE(c);
+    if (planar(mesh, set, c)) {
+      CHECK(scales[c] == 2.0);
+    } else {
+      ++curved;
+      CHECK(scales[c] >= 0.5);
+      CHECK(scales[c] <= 1.0);
+    }
+  }
+  CHECK(curved >= 1);
+  CHECK_THROWS_AS(chartSpacingScales(scenes::tetrahedron(), set), Error);
+}
+
+TEST_CASE("planar cuts: a planar face blended by a shallow bend is a chart of its own") {
+  // Two 2 x 2 planar squares meeting at a 20 degree bend (not sharp): one smooth region, two
+  // planar patches, bordered off from each other.
+  const double a = 20 * std::numbers::pi / 180;
+  const SurfaceMesh bent = fromGrid(16, 8, [&](double u, double v) {
+    const double x = 4 * u, y = 2 * v;
+    return x <= 2 ? Vec3(x, y, 0) : Vec3(2 + (x - 2) * std::cos(a), y, (x - 2) * std::sin(a));
+  }, "<bent plate>");
+  CHECK(segmentCharts(bent, detectFeatures(bent), {}, false).count == 1);
+  const PlanarCuts cuts = cutPlanarCharts(bent, 30.0, 256, 0.05);
+  CHECK(cuts.borders.size() == 8);  // the bend line's 8 edges
+  const ChartSet set = segmentCharts(cuts.mesh, detectFeatures(cuts.mesh), {}, false, cuts.borders);
+  CHECK(set.count == 2);
+  for (uint32_t c = 0; c < set.count; ++c) CHECK(planar(cuts.mesh, set, c));
+  // Patches narrower than 5 x minWidth stay in the region.
+  CHECK(cutPlanarCharts(bent, 30.0, 256, 0.5).borders.empty());
+}
+
+TEST_CASE("planar cuts: a planar face with a round hole is cut through the hole into disks") {
+  // A 4 x 4 square around a 16-gon hole of radius 1, the ring between them in quads.
+  std::vector<Vec3> p;
+  std::vector<Triangle> t;
+  for (int k = 0; k < 16; ++k) {
+    const double th = 2 * std::numbers::pi * k / 16, c = std::cos(th), s = std::sin(th);
+    p.push_back({c, s, 0});
+    const double r = 2 / std::max(std::abs(c), std::abs(s));
+    p.push_back({r * c, r * s, 0});
+  }
+  for (uint32_t k = 0; k < 16; ++k) {
+    const uint32_t i0 = 2 * k, o0 = 2 * k + 1, i1 = (2 * k + 2) % 32, o1 = (2 * k + 3) % 32;
+    t.push_back({i0, o0, o1});
+    t.push_back({i0, o1, i1});
+  }
+  const SurfaceMesh ring = SurfaceMesh::build(p, t, "<holed square>");
+  const PlanarCuts cuts = cutPlanarCharts(ring, 30.0, 256, 0.05);
+  CHECK(cuts.cuts >= 1);
+  CHECK(totalArea(cuts.mesh) == doctest::Approx(totalArea(ring)).epsilon(1e-12));
+  const ChartSet set = segmentCharts(cuts.mesh, detectFeatures(cuts.mesh), {}, false, cuts.borders);
+  CHECK(set.count >= 2);
+  for (uint32_t c = 0; c < set.count; ++c) {
+    CHECK(set.disk[c]);
+    CHECK(planar(cuts.mesh, set, c));
+  }
+}
+
+TEST_CASE("segmentCharts: a long curved strip is split along its length, a short one is not") {
+  // A quarter cylinder of radius 1: 20 long (aspect about 12.7) and 3 long (aspect 1.9).
+  for (double length : {20.0, 3.0}) {
+    CAPTURE(length);
+    const SurfaceMesh strip = fromGrid(8, int(4 * length), [&](double u, double v) {
+      const double th = u * std::numbers::pi / 2;
+      return Vec3(std::cos(th), std::sin(th), length * v);
+    }, "<strip>");
+    const ChartSet set = segmentCharts(strip, detectFeatures(strip));
+    for (uint32_t c = 0; c < set.count; ++c) CHECK(set.disk[c]);
+    if (length > 10) {
+      CHECK(set.count >= 7);  // ceil(12.7 / 2)
+    } else {
+      CHECK(set.count == 1);
+    }
+  }
 }

@@ -304,14 +304,14 @@ GeometryImage bake(const SurfaceMesh& input, const BakeOptions& options, BakeRep
   return image;
 }
 
-std::vector<int> chartSizes(const ChartSet& charts, double spacing) {
+std::vector<int> chartSizes(const ChartSet& charts, double spacing, const std::vector<double>& scales) {
   const std::vector<uint32_t> perimeter = chartPerimeters(charts);
   std::vector<int> n(charts.count);
   for (uint32_t c = 0; c < charts.count; ++c) {
     if (charts.disk[c]) {
       n[c] = int(perimeter[c] / 4) + 1;
     } else {
-      const double side = std::ceil(std::sqrt(charts.area[c]) / spacing);
+      const double side = std::ceil(std::sqrt(charts.area[c]) / (spacing * (scales.empty() ? 1.0 : scales[c])));
       n[c] = int(std::max(side, double((perimeter[c] + 2 + 3) / 4))) + 1;
     }
   }
@@ -361,35 +361,46 @@ std::vector<ChartBake> bakeCharts(const SurfaceMesh& input, const BakeOptions& o
   double area = 0;
   for (double a : charts.area) area += a;
   if (!(area > 0)) throw Error(ErrorKind::EmptyMesh, "multi-chart bake: the mesh has no area");
-  // The spacing that gives about `samples` samples: from the area, then corrected by what the
-  // perimeters asked for.
-  double spacing = std::sqrt(area / double(samples));
+  // The largest total of samples that does not exceed `samples`: the spacing from the area, then
+  // bracketed and bisected (the total falls as the spacing grows, up to the rounding of paths).
+  const std::vector<double> scales = chartSpacingScales(mesh, charts);
   std::vector<int> sizes;
-  for (int attempt = 0; attempt < 6; ++attempt) {
-    assignChartSpacings(charts, spacing);
-    sizes = chartSizes(charts, spacing);
+  auto totalFor = [&](double spacing) {
+    assignChartSpacings(charts, spacing, scales);
+    sizes = chartSizes(charts, spacing, scales);
     double total = 0;
     for (int n : sizes) total += double(n) * double(n);
-    if (total <= 1.1 * double(samples) && total >= 0.8 * double(samples)) break;
-    spacing *= std::sqrt(total / double(samples));
-  }
-  size_t total = 0;
-  for (int n : sizes) total += size_t(n) * size_t(n);
-  if (double(total) > 1.25 * double(samples))
-    throw Error(ErrorKind::InvalidArgument, "the " + std::to_string(charts.count) +
-                                                " charts need about " + std::to_string(total) + " samples, more than the " +
+    return total;
+  };
+  const double budget = double(samples);
+  double fits = std::sqrt(area / budget), over = fits;
+  double total = totalFor(fits);
+  for (int i = 0; i < 60 && total > budget; ++i) over = fits, total = totalFor(fits *= 1.25);
+  if (total > budget)
+    throw Error(ErrorKind::InvalidArgument, "the " + std::to_string(charts.count) + " charts need at least " +
+                                                std::to_string(size_t(total)) + " samples, more than the " +
                                                 std::to_string(samples) + " asked for");
+  if (over == fits)
+    for (int i = 0; i < 60 && totalFor(over) <= budget; ++i) over /= 1.25;
+  for (int i = 0; i < 24; ++i) {
+    const double mid = std::sqrt(fits * over);
+    (totalFor(mid) <= budget ? fits : over) = mid;
+  }
+  totalFor(fits);
   std::vector<ChartBake> out(charts.count);
   for (uint32_t c = 0; c < charts.count; ++c) {
-    const ChartMesh chart = extractChart(mesh, charts, c);
+    ChartMesh chart = extractChart(mesh, charts, c);
     BakeOptions bo = options;
     bo.levels = 1;
+    bo.param.curvatureDensity = true;
+    bo.param.sharpAngleDeg = options.sharpAngleDeg;
     bo.userEdges.clear();
     std::vector<uint32_t> local(mesh.numVertices(), kInvalid);
     for (uint32_t v = 0; v < chart.vertexOf.size(); ++v) local[chart.vertexOf[v]] = v;
     for (auto [a, b] : userEdges)
       if (a < local.size() && b < local.size() && local[a] != kInvalid && local[b] != kInvalid)
         bo.userEdges.push_back({local[a], local[b]});
+    if (charts.disk[c]) flipPlanarChart(chart, bo.userEdges);
     ChartBake& cb = out[c];
     // A chart cut open may need more spacings for its cut than its area gave: grow it.
     for (int n = sizes[c];; n += std::max(2, n / 8)) {

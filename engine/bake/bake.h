@@ -86,19 +86,23 @@ struct ChartBake {
 };
 
 // Multi-chart bake of a one-component mesh (engine/charts): charts bounded by its sharp edges,
-// each an n x n image, about `samples` samples in all (a spacing from the area, corrected for the
-// perimeters the border paths ask for). Every border path is sampled at the same points by the
-// two charts beside it, so their reconstructions meet without cracks or T-junctions. A chart
-// that is not a disk is cut open as bake() does (its own seams), and grown while its cut does not
-// fit. options.resolution and options.levels are not used (no chain). `charts`, when set,
+// each an n x n image, at most `samples` samples in all: the largest total the spacing gives
+// (bisected), with each chart's spacing scaled by chartSpacingScales (finer where it bends,
+// coarser on flat charts) and each path sampled at the finer of its two charts' spacings. Every
+// border path is sampled at the same points by the two charts beside it, so their
+// reconstructions meet without cracks or T-junctions. Planar disk charts are flipped to Delaunay
+// (flipPlanarChart) and every chart is parameterized with curvature density
+// (ParamOptions::curvatureDensity). A chart that is not a disk is cut open as bake() does (its
+// own seams), and grown while its cut does not fit (the one case where the total can exceed
+// `samples`). options.resolution and options.levels are not used (no chain). `charts`, when set,
 // receives the segmentation. Throws gim::Error like bake(), naming the chart that failed, and
-// (InvalidArgument) when the charts need more than 1.25 x `samples` (each at least 3 x 3, each
-// border path at least one spacing): the caller then keeps one chart.
+// (InvalidArgument) when the charts need more than `samples` at any spacing (each at least 3 x 3,
+// each border path at least one spacing): the caller then keeps one chart.
 std::vector<ChartBake> bakeCharts(const SurfaceMesh& mesh, const BakeOptions& options, size_t samples,
                                   ChartSet* charts = nullptr);
 // n per chart for `spacing`: a disk's n - 1 is its perimeter / 4; another chart's is the larger
 // of sqrt(area) / spacing and what leaves its cut at least 2 spacings.
-std::vector<int> chartSizes(const ChartSet& charts, double spacing);
+std::vector<int> chartSizes(const ChartSet& charts, double spacing, const std::vector<double>& scales = {});
 
 GeometryImage bake(const SurfaceMesh& mesh, const BakeOptions& options, BakeReport* report = nullptr,
                    const std::function<void(const StageTime&)>& progress = {}, Parameterization* param = nullptr,

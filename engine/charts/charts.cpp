@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <numbers>
 #include <queue>
 #include <tuple>
@@ -14,6 +15,12 @@
 namespace gim {
 
 namespace {
+
+// A planar patch inside a smooth region becomes a chart of its own when it is at least this many
+// grid spacings wide (planarPatchBorders).
+constexpr double kPatchWidth = 5.0;
+// A curved chart longer than this many times its width is split along its length.
+constexpr double kMaxCurvedAspect = 8.0;
 
 bool isBorder(const SurfaceMesh& mesh, const std::vector<uint32_t>& chartOf, Edge e) {
   if (mesh.isBoundary(e)) return true;
@@ -56,6 +63,68 @@ std::vector<uint32_t> floodRegions(const SurfaceMesh& mesh, const std::vector<ui
     }
   }
   return chartOf;
+}
+
+// Inside the regions bounded by `barrier`, patches of faces on one plane (normals within 0.1
+// degree of the first face's, vertices on its plane) that are wide enough for a chart of their
+// own (area >= 16 w^2 and 2 area / perimeter >= w, w = minWidth): their edges with the rest of
+// the region, as vertex pairs. A CAD face blended into its neighbours by fillets so becomes a
+// chart of its own, sampled on its plane, and the fillet a chart beside it.
+std::vector<std::pair<uint32_t, uint32_t>> planarPatchBorders(const SurfaceMesh& mesh, const std::vector<uint8_t>& barrier,
+                                                              double minWidth) {
+  const double cosPlanar = std::cos(0.1 * std::numbers::pi / 180.0);
+  const auto [lo, hi] = mesh.bounds();
+  const double eps = 1e-6 * glm::length(hi - lo);
+  std::vector<uint32_t> patch(mesh.numFaces(), kInvalid), stack;
+  std::vector<double> area, perimeter;
+  for (uint32_t seed = 0; seed < mesh.numFaces(); ++seed) {
+    if (patch[seed] != kInvalid) continue;
+    const uint32_t id = uint32_t(area.size());
+    area.push_back(0.0);
+    patch[seed] = id;
+    const Vec3 n0 = mesh.faceNormal(Face(seed));
+    const Vec3 p0 = mesh.position(mesh.vertices(Face(seed))[0]);
+    const auto onPlane = [&](uint32_t f) {
+      if (glm::dot(mesh.faceNormal(Face(f)), n0) < cosPlanar) return false;
+      for (Vertex v : mesh.vertices(Face(f)))
+        if (std::abs(glm::dot(mesh.position(v) - p0, n0)) > eps) return false;
+      return true;
+    };
+    stack.push_back(seed);
+    while (!stack.empty()) {
+      const Face f(stack.back());
+      stack.pop_back();
+      area[id] += mesh.faceArea(f);
+      if (n0 == Vec3(0)) continue;  // a degenerate face: a patch of its own
+      Halfedge h = mesh.halfedge(f);
+      for (int k = 0; k < 3; ++k, h = mesh.next(h)) {
+        const Halfedge o = SurfaceMesh::opposite(h);
+        if (mesh.isBoundary(o) || barrier[SurfaceMesh::edge(h).idx]) continue;
+        const uint32_t g = mesh.face(o).idx;
+        if (patch[g] == kInvalid && onPlane(g)) patch[g] = id, stack.push_back(g);
+      }
+    }
+  }
+  perimeter.assign(area.size(), 0.0);
+  for (uint32_t e = 0; e < mesh.numEdges(); ++e)
+    for (int i = 0; i < 2; ++i) {
+      const Halfedge h = mesh.halfedge(Edge(e), i), o = SurfaceMesh::opposite(h);
+      if (!mesh.isBoundary(h) && (mesh.isBoundary(o) || patch[mesh.face(o).idx] != patch[mesh.face(h).idx]))
+        perimeter[patch[mesh.face(h).idx]] += mesh.edgeLength(Edge(e));
+    }
+  std::vector<uint8_t> wide(area.size(), 0);
+  for (size_t i = 0; i < area.size(); ++i)
+    wide[i] = area[i] >= 16 * minWidth * minWidth && perimeter[i] > 0 && 2 * area[i] / perimeter[i] >= minWidth;
+  std::vector<std::pair<uint32_t, uint32_t>> borders;
+  for (uint32_t e = 0; e < mesh.numEdges(); ++e) {
+    const Edge edge(e);
+    if (mesh.isBoundary(edge) || barrier[e]) continue;
+    const uint32_t a = patch[mesh.face(mesh.halfedge(edge, 0)).idx], b = patch[mesh.face(mesh.halfedge(edge, 1)).idx];
+    if (a == b || !(wide[a] || wide[b])) continue;
+    const uint32_t u = mesh.toVertex(mesh.halfedge(edge, 0)).idx, v = mesh.toVertex(mesh.halfedge(edge, 1)).idx;
+    borders.push_back({std::min(u, v), std::max(u, v)});
+  }
+  return borders;
 }
 
 double cornerAngle(const Vec3& p, const Vec3& a, const Vec3& b) {
@@ -108,10 +177,11 @@ std::vector<uint8_t> diskCharts(const SurfaceMesh& mesh, const std::vector<uint3
 }
 
 // Splits chart c into k regions of faces nearest (across its own edges, by centroid distance)
-// to k seeds placed farthest-point first, for k = 2, 3, ... until every region is a disk or
-// kMaxPieces; the regions get c and new chart numbers. Returns false (chartOf unchanged) when no k
-// works.
-bool splitIntoDisks(const SurfaceMesh& mesh, std::vector<uint32_t>& chartOf, uint32_t& count, uint32_t c) {
+// to k seeds placed farthest-point first, for k = minPieces, minPieces + 1, ... until every region
+// is a disk or kMaxPieces; the regions get c and new chart numbers. Returns false (chartOf
+// unchanged) when no k works.
+bool splitIntoDisks(const SurfaceMesh& mesh, std::vector<uint32_t>& chartOf, uint32_t& count, uint32_t c,
+                    uint32_t minPieces = 2) {
   std::vector<uint32_t> faces;
   for (uint32_t f = 0; f < mesh.numFaces(); ++f)
     if (chartOf[f] == c) faces.push_back(f);
@@ -164,6 +234,7 @@ bool splitIntoDisks(const SurfaceMesh& mesh, std::vector<uint32_t>& chartOf, uin
     if (!(dist[far] > 0)) break;
     seeds.push_back(far);
     grow(seeds, dist, owner);
+    if (seeds.size() < minPieces) continue;
     std::vector<uint32_t> trial = chartOf;
     for (uint32_t i = 0; i < faces.size(); ++i) trial[faces[i]] = owner[i] == 0 ? c : count + owner[i] - 1;
     const uint32_t trialCount = count + uint32_t(seeds.size()) - 1;
@@ -177,6 +248,39 @@ bool splitIntoDisks(const SurfaceMesh& mesh, std::vector<uint32_t>& chartOf, uin
     }
   }
   return false;
+}
+
+// Splits each curved disk chart longer than kMaxCurvedAspect times its width into at least
+// ceil(aspect / 2) farthest-point pieces (segmentCharts says why). Aspect from the isoperimetric
+// ratio Q = perimeter^2 / (16 area): a rectangle of aspect a has Q = (a + 1)^2 / (4 a).
+void splitLongCurvedCharts(const SurfaceMesh& mesh, std::vector<uint32_t>& chartOf, uint32_t& count) {
+  const size_t F = mesh.numFaces();
+  const double cosPlanar = std::cos(0.1 * std::numbers::pi / 180.0);
+  std::vector<double> area(count, 0.0), perimeter(count, 0.0);
+  std::vector<uint8_t> planar(count, 1);
+  std::vector<Vec3> normal(count, Vec3(0));
+  for (uint32_t f = 0; f < F; ++f) {
+    const uint32_t c = chartOf[f];
+    area[c] += mesh.faceArea(Face(f));
+    const Vec3 n = mesh.faceNormal(Face(f));
+    if (normal[c] == Vec3(0)) normal[c] = n;
+    else if (glm::dot(normal[c], n) < cosPlanar) planar[c] = 0;
+  }
+  for (uint32_t e = 0; e < mesh.numEdges(); ++e)
+    if (isBorder(mesh, chartOf, Edge(e)))
+      for (int i = 0; i < 2; ++i) {
+        const Halfedge h = mesh.halfedge(Edge(e), i);
+        if (!mesh.isBoundary(h)) perimeter[chartOf[mesh.face(h).idx]] += mesh.edgeLength(Edge(e));
+      }
+  const std::vector<uint8_t> disk = diskCharts(mesh, chartOf, count);
+  const uint32_t charts = count;
+  for (uint32_t c = 0; c < charts; ++c) {
+    if (planar[c] || !disk[c] || !(area[c] > 0)) continue;
+    const double q = perimeter[c] * perimeter[c] / (16 * area[c]);
+    const double aspect = q > 1 ? 2 * q - 1 + 2 * std::sqrt(q * q - q) : 1.0;
+    if (aspect <= kMaxCurvedAspect) continue;
+    splitIntoDisks(mesh, chartOf, count, c, uint32_t(std::min(64.0, std::ceil(aspect / 2))));
+  }
 }
 
 }  // namespace
@@ -258,6 +362,12 @@ PlanarCuts cutPlanarCharts(const SurfaceMesh& input, double sharpAngleDeg, size_
   const double cosPlanar = std::cos(0.1 * std::numbers::pi / 180.0);
   SurfaceMesh mesh = input;
   std::vector<uint8_t> tried(points.size(), 0);  // vertices whose cut added no border
+  {
+    FeatureOptions fo;
+    fo.sharpAngleDeg = sharpAngleDeg;
+    fo.userEdges = userEdges;
+    out.borders = planarPatchBorders(mesh, barrierEdges(mesh, detectFeatures(mesh, fo), {}), kPatchWidth * minWidth);
+  }
   for (bool cut = true; cut && out.cuts < maxCuts;) {
     cut = false;
     FeatureOptions fo;
@@ -336,6 +446,65 @@ PlanarCuts cutPlanarCharts(const SurfaceMesh& input, double sharpAngleDeg, size_
         continue;
       }
       planes.push_back({c, v, mesh.position(Vertex(v)), glm::normalize(n)});
+    }
+    // No reflex corner left: a planar region with holes is cut through its largest hole, across
+    // its principal axis (the grid of a region with a hole, split into farthest-point pieces
+    // with jagged borders, folds around the hole).
+    for (uint32_t c = 0; c < count && planes.empty(); ++c) {
+      if (!planar[c] || disk[c]) continue;
+      // The region's border edges, grouped into loops by shared vertices (union-find).
+      std::vector<std::pair<uint32_t, uint32_t>> edges;
+      for (uint32_t e = 0; e < mesh.numEdges(); ++e) {
+        const Halfedge h0 = mesh.halfedge(Edge(e), 0), h1 = mesh.halfedge(Edge(e), 1);
+        const bool in0 = !mesh.isBoundary(h0) && chartOf[mesh.face(h0).idx] == c;
+        const bool in1 = !mesh.isBoundary(h1) && chartOf[mesh.face(h1).idx] == c;
+        if (in0 != in1) edges.push_back({mesh.toVertex(h0).idx, mesh.toVertex(h1).idx});
+      }
+      std::unordered_map<uint32_t, uint32_t> parent;
+      const auto find = [&](uint32_t v) {
+        while (parent[v] != v) v = parent[v] = parent[parent[v]];
+        return v;
+      };
+      for (auto [a, b] : edges) {
+        parent.try_emplace(a, a), parent.try_emplace(b, b);
+        const uint32_t ra = find(a), rb = find(b);
+        if (ra != rb) parent[std::max(ra, rb)] = std::min(ra, rb);
+      }
+      std::map<uint32_t, std::pair<double, Vec3>> loops;  // root -> (length, sum of edge midpoints x length)
+      std::map<uint32_t, std::pair<Vec3, Vec3>> extent;
+      for (auto [a, b] : edges) {
+        const Vec3 pa = mesh.position(Vertex(a)), pb = mesh.position(Vertex(b));
+        const double l = glm::length(pb - pa);
+        auto& loop = loops[find(a)];
+        loop.first += l, loop.second += 0.5 * l * (pa + pb);
+        auto [it, fresh] = extent.try_emplace(find(a), glm::min(pa, pb), glm::max(pa, pb));
+        if (!fresh) it->second = {glm::min(it->second.first, glm::min(pa, pb)), glm::max(it->second.second, glm::max(pa, pb))};
+      }
+      if (loops.size() < 2) continue;
+      uint32_t outer = loops.begin()->first;
+      for (const auto& [root, box] : extent)
+        if (glm::length(box.second - box.first) > glm::length(extent[outer].second - extent[outer].first)) outer = root;
+      uint32_t hole = kInvalid;
+      for (const auto& [root, loop] : loops)
+        if (root != outer && (hole == kInvalid || loop.first > loops[hole].first)) hole = root;
+      const Vec3 center = loops[hole].second / loops[hole].first;
+      // The region's principal axis in its plane.
+      const Vec3 n = normal[c];
+      const Vec3 t0 = glm::normalize(std::abs(n.x) < 0.9 ? glm::cross(n, Vec3(1, 0, 0)) : glm::cross(n, Vec3(0, 1, 0)));
+      const Vec3 t1 = glm::cross(n, t0);
+      Vec3 mean(0);
+      size_t m = 0;
+      for (auto [a, b] : edges) mean += mesh.position(Vertex(a)) + mesh.position(Vertex(b)), m += 2;
+      mean /= double(m);
+      double sxx = 0, sxy = 0, syy = 0;
+      for (auto [a, b] : edges)
+        for (uint32_t v : {a, b}) {
+          const Vec3 d = mesh.position(Vertex(v)) - mean;
+          const double x = glm::dot(d, t0), y = glm::dot(d, t1);
+          sxx += x * x, sxy += x * y, syy += y * y;
+        }
+      const double theta = 0.5 * std::atan2(2 * sxy, sxx - syy);
+      planes.push_back({c, kInvalid, center, std::cos(theta) * t0 + std::sin(theta) * t1});
     }
     // No reflex corner left: a planar region longer than twice its width is cut in the middle,
     // across its longest extent (a square image would sample it anisotropically and fold).
@@ -493,6 +662,7 @@ ChartSet segmentCharts(const SurfaceMesh& mesh, const Features& features, const 
     const uint32_t regions = out.count;
     for (uint32_t c = 0; c < regions; ++c)
       if (!disk[c]) splitIntoDisks(mesh, out.chartOf, out.count, c);
+    splitLongCurvedCharts(mesh, out.chartOf, out.count);
   }
   out.area.assign(out.count, 0.0);
   for (uint32_t f = 0; f < F; ++f) out.area[out.chartOf[f]] += mesh.faceArea(Face(f));
@@ -609,12 +779,45 @@ std::vector<uint32_t> chartPerimeters(const ChartSet& charts) {
   return perimeter;
 }
 
-void assignChartSpacings(ChartSet& charts, double spacing) {
+std::vector<double> chartSpacingScales(const SurfaceMesh& mesh, const ChartSet& charts) {
+  if (charts.chartOf.size() != mesh.numFaces() || charts.area.size() != charts.count)
+    throw Error(ErrorKind::InvalidArgument, "chart spacing scales: the charts are not of this mesh");
+  std::vector<double> curvature2(charts.count, 0.0);  // integral of k^2 over the chart
+  for (uint32_t e = 0; e < mesh.numEdges(); ++e) {
+    const Edge edge(e);
+    if (mesh.isBoundary(edge) || (!charts.crease.empty() && charts.crease[e])) continue;
+    const Face f0 = mesh.face(mesh.halfedge(edge, 0)), f1 = mesh.face(mesh.halfedge(edge, 1));
+    const uint32_t c = charts.chartOf[f0.idx];
+    if (c != charts.chartOf[f1.idx]) continue;
+    const double length = mesh.edgeLength(edge), angle = mesh.dihedralAngle(edge);
+    const double across = 2.0 * (mesh.faceArea(f0) + mesh.faceArea(f1)) / (3.0 * length);  // centroid to centroid
+    if (!(length > 0) || !(across > 0) || !std::isfinite(angle)) continue;
+    // (angle / across)^2 over the edge's diamond of area length x across / 2.
+    curvature2[c] += angle * angle * length / (2.0 * across);
+  }
+  double total2 = 0, area = 0;
+  for (uint32_t c = 0; c < charts.count; ++c) total2 += curvature2[c], area += charts.area[c];
+  std::vector<double> scales(charts.count, 1.0);
+  if (!(total2 > 0) || !(area > 0)) return scales;
+  const double mean = std::sqrt(total2 / area);
+  for (uint32_t c = 0; c < charts.count; ++c) {
+    const double k = charts.area[c] > 0 ? std::sqrt(curvature2[c] / charts.area[c]) : 0.0;
+    scales[c] = k > 0.01 * mean ? std::clamp(std::cbrt(mean / k), 0.5, 1.0) : 2.0;
+  }
+  return scales;
+}
+
+void assignChartSpacings(ChartSet& charts, double spacing, const std::vector<double>& scales) {
   if (!(spacing > 0) || !std::isfinite(spacing))
     throw Error(ErrorKind::InvalidArgument, "chart spacings: spacing " + std::to_string(spacing) + " is not positive");
+  if (!scales.empty() && scales.size() != charts.count)
+    throw Error(ErrorKind::InvalidArgument, "chart spacings: " + std::to_string(scales.size()) + " scales for " +
+                                                std::to_string(charts.count) + " charts");
   const uint32_t C = charts.count;
+  auto scale = [&](uint32_t c) { return scales.empty() || c == kInvalid ? 1e300 : scales[c]; };
   for (ChartPath& p : charts.paths) {
-    const double k = std::round(p.length / spacing);
+    const double finer = scales.empty() ? 1.0 : std::min(scale(p.left), scale(p.right));
+    const double k = std::round(p.length / (spacing * finer));
     p.spacings = uint32_t(std::clamp(k, 1.0, 1e6));
     if (p.vertices.front() == p.vertices.back()) p.spacings = std::max(p.spacings, 3u);  // a loop: no sliver
   }
@@ -764,6 +967,67 @@ ChartMesh extractChart(const SurfaceMesh& mesh, const ChartSet& charts, uint32_t
     out.border.paths.push_back(std::move(b));
   }
   return out;
+}
+
+size_t flipPlanarChart(ChartMesh& chart, const std::vector<std::pair<uint32_t, uint32_t>>& keep) {
+  const SurfaceMesh& mesh = chart.mesh;
+  if (mesh.numFaces() < 2) return 0;
+  const double cosPlanar = std::cos(0.1 * std::numbers::pi / 180.0);
+  const Vec3 normal = mesh.faceNormal(Face(0));
+  if (normal == Vec3(0)) return 0;
+  for (uint32_t f = 1; f < mesh.numFaces(); ++f)
+    if (glm::dot(mesh.faceNormal(Face(f)), normal) < cosPlanar) return 0;
+  const std::vector<Vec3>& p = mesh.positions();
+  std::vector<Triangle> tris = mesh.triangles();
+  const auto directed = [](uint32_t a, uint32_t b) { return uint64_t(a) << 32 | b; };
+  std::unordered_map<uint64_t, uint32_t> faceOf;  // directed edge -> face
+  for (uint32_t f = 0; f < tris.size(); ++f)
+    for (int k = 0; k < 3; ++k) faceOf[directed(tris[f][size_t(k)], tris[f][size_t((k + 1) % 3)])] = f;
+  std::unordered_map<uint64_t, uint8_t> fixed;
+  for (auto [a, b] : keep) fixed[directed(std::min(a, b), std::max(a, b))] = 1;
+  const auto flippable = [&](uint32_t a, uint32_t b) {
+    return faceOf.count(directed(a, b)) && faceOf.count(directed(b, a)) && !fixed.count(directed(std::min(a, b), std::max(a, b)));
+  };
+  const auto third = [&](uint32_t f, uint32_t a, uint32_t b) {
+    for (uint32_t v : tris[f])
+      if (v != a && v != b) return v;
+    return kInvalid;
+  };
+  const auto angle = [&](uint32_t at, uint32_t a, uint32_t b) { return cornerAngle(p[at], p[a], p[b]); };
+  const auto positive = [&](uint32_t a, uint32_t b, uint32_t c) {
+    const Vec3 n = glm::cross(p[b] - p[a], p[c] - p[a]);
+    return glm::dot(n, normal) > 1e-12 * glm::dot(p[b] - p[a], p[b] - p[a]) + 1e-300;
+  };
+  std::vector<std::pair<uint32_t, uint32_t>> queue;
+  for (const auto& [key, f] : faceOf) {
+    const uint32_t a = uint32_t(key >> 32), b = uint32_t(key);
+    if (a < b && flippable(a, b)) queue.push_back({a, b});
+  }
+  std::sort(queue.begin(), queue.end());  // deterministic order (the map's is not)
+  size_t flips = 0;
+  const size_t limit = 64 * tris.size();
+  while (!queue.empty() && flips < limit) {
+    const auto [a, b] = queue.back();
+    queue.pop_back();
+    if (!flippable(a, b)) continue;
+    // f = (a, b, c) and g = (b, a, d); flipped: (a, d, c) and (d, b, c).
+    const uint32_t f = faceOf[directed(a, b)], g = faceOf[directed(b, a)];
+    const uint32_t c = third(f, a, b), d = third(g, a, b);
+    if (c == kInvalid || d == kInvalid || c == d || faceOf.count(directed(c, d)) || faceOf.count(directed(d, c))) continue;
+    if (!(angle(c, a, b) + angle(d, a, b) > std::numbers::pi + 1e-9)) continue;
+    if (!positive(a, d, c) || !positive(d, b, c)) continue;
+    faceOf.erase(directed(a, b));
+    faceOf.erase(directed(b, a));
+    tris[f] = {a, d, c};
+    tris[g] = {d, b, c};
+    faceOf[directed(a, d)] = f, faceOf[directed(d, c)] = f, faceOf[directed(c, a)] = f;
+    faceOf[directed(d, b)] = g, faceOf[directed(b, c)] = g, faceOf[directed(c, d)] = g;
+    ++flips;
+    for (auto [u, v] : {std::pair(a, d), std::pair(d, b), std::pair(b, c), std::pair(c, a)})
+      if (flippable(u, v)) queue.push_back({std::min(u, v), std::max(u, v)});
+  }
+  if (flips > 0) chart.mesh = SurfaceMesh::build(p, tris, "<planar chart>");
+  return flips;
 }
 
 }  // namespace gim

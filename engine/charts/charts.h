@@ -28,17 +28,23 @@ namespace gim {
 SurfaceMesh refineLongEdges(const SurfaceMesh& mesh, double maxLength, size_t maxFaces,
                             const std::vector<std::vector<std::pair<uint32_t, uint32_t>>*>& lists = {});
 
-// Planar regions (bounded by sharp edges, all faces within 0.1 degree of one plane) are cut
-// straight where their border turns inward, and then, with no such corner left, a region longer
-// than twice its width (and at least `minWidth` wide) in the middle across its principal axis (a
-// square image would sample it anisotropically and fold): at the vertex with the largest interior angle over
-// 180 + 30 degrees (or over 180 + 1 when the region is not a disk: a round hole), the plane through
-// it, along its longer border edge and the region's normal, splits the region's faces (edge
-// splits, conforming with the neighbours), one cut per region per round, at most `maxCuts`.
-// A square hole's corner or an L-shaped face so becomes convex pieces; a reflex corner mapped
-// onto a straight side of the square would fold the grid beside it. `borders` receives the new
-// chart borders (vertex pairs on the cut planes: not creases); `edges` (may be null) are mapped
-// onto the split mesh. The surface is unchanged.
+// Planar regions, cut straight into pieces a square image samples well. First, inside each region
+// bounded by sharp edges, a patch of faces on one plane (normals within 0.1 degree) at least
+// 5 x `minWidth` wide (area >= 16 w^2, 2 area / perimeter >= w) is bordered off from the rest: a
+// CAD face blended into its neighbours by fillets becomes a chart of its own, sampled on its
+// plane, beside the fillet's. Then, one plane a round, at most `maxCuts`, a planar region (all
+// faces within 0.1 degree of one plane) is split by a plane through:
+//  - its border vertex with the largest interior angle over 180 + 30 degrees, along its longer
+//    border edge and the region's normal (a square hole's corner, an L-shaped face: a reflex
+//    corner mapped onto a straight side of the square folds the grid beside it);
+//  - else, for a region with holes, the centre of its longest hole, across the region's principal
+//    axis (a face with round holes, split into farthest-point pieces with jagged borders, folded
+//    around them);
+//  - else, for a region longer than twice its width (and at least `minWidth` wide), the middle of
+//    its principal axis, across it (a square image would sample it anisotropically and fold).
+// The plane splits the region's faces it crosses (edge splits, conforming with the neighbours).
+// `borders` receives the new chart borders (vertex pairs on the cut planes and patch borders: not
+// creases); `edges` (may be null) are mapped onto the split mesh. The surface is unchanged.
 struct PlanarCuts {
   SurfaceMesh mesh;
   std::vector<std::pair<uint32_t, uint32_t>> borders;
@@ -75,18 +81,32 @@ struct ChartSet {
 // touching itself at a vertex) is split into k regions of the faces nearest to k farthest-point
 // seeds (centroid distances across its edges), k = 2, 3, ... until each is a disk (at most 256);
 // such a split border is not a crease. A region no k splits stays whole and is cut open by its
-// bake. `extraNodes` (empty, or one flag per vertex) adds nodes on the border: where a chart's
+// bake. Then a curved disk chart longer than 8 times its width (aspect a from the isoperimetric
+// ratio Q = perimeter^2 / (16 area) = (a + 1)^2 / (4 a) of an a x 1 rectangle: a fillet strip,
+// walls blended around a part) is split the same way into at least ceil(a / 2) pieces (at most
+// 64): a square image would sample it with cells that many times longer than wide, and fold. `extraNodes` (empty, or one flag per vertex) adds nodes on the border: where a chart's
 // own cut meets its boundary, so that every cut node lands on a sample.
 // `borders` (vertex pairs that are edges of the mesh) separate charts like sharp edges do.
 ChartSet segmentCharts(const SurfaceMesh& mesh, const Features& features, const std::vector<uint8_t>& extraNodes = {},
                        bool splitToDisks = true, const std::vector<std::pair<uint32_t, uint32_t>>& borders = {});
 
-// Spacings per path: round(length / spacing), at least 1; every chart's total raised to at
-// least 8 (a 3 x 3 image) and then to a multiple of 4 (disk charts) or 2 (others), pushed along
-// a spanning tree of the chart graph; an odd cycle of the graph or a path on the boundary settles
-// the last chart. Throws gim::Error(InvalidArgument) for spacing <= 0, (Topology) when the
-// totals cannot be settled.
-void assignChartSpacings(ChartSet& charts, double spacing);
+// Per chart, its grid spacing relative to the others', from its curvature: a grid of spacing h
+// on a surface of curvature k is off by about k h^2 / 8, so the squared error over the component,
+// the sum of area x k^2 h^4 for a fixed total of area / h^2 samples, is least with h ~ k^(-1/3).
+// k^2 is the chart's mean of (dihedral angle / distance between face centroids)^2 over its inner
+// edges that are not creases; k_mean the component's. A curved chart gets (k_mean / k)^(1/3)
+// clamped to [1/2, 1] (never coarser than the uniform spacing: the estimate misses stretch), a
+// flat one (k below 1% of k_mean) 2: its grid only has to carry its border. All 1 when every
+// chart is flat. Throws gim::Error(InvalidArgument) for charts of another mesh.
+std::vector<double> chartSpacingScales(const SurfaceMesh& mesh, const ChartSet& charts);
+
+// Spacings per path: round(length / spacing), at least 1, with spacing the finer of the two
+// charts' (spacing x scale; `scales` empty: 1 each); every chart's total raised to at least 8
+// (a 3 x 3 image) and then to a multiple of 4 (disk charts) or 2 (others), pushed along a
+// spanning tree of the chart graph; an odd cycle of the graph or a path on the boundary settles
+// the last chart. Throws gim::Error(InvalidArgument) for spacing <= 0 or a scale count other
+// than the charts', (Topology) when the totals cannot be settled.
+void assignChartSpacings(ChartSet& charts, double spacing, const std::vector<double>& scales = {});
 
 // The total spacings of each chart's border paths (a path counts for both of its charts).
 std::vector<uint32_t> chartPerimeters(const ChartSet& charts);
@@ -103,5 +123,16 @@ struct ChartMesh {
   ChartBorder border;
 };
 ChartMesh extractChart(const SurfaceMesh& mesh, const ChartSet& charts, uint32_t chart);
+
+// A planar chart (every face normal within 0.1 degree of the first's) re-triangulated on its own
+// vertices by Lawson edge flips to the Delaunay triangulation: an edge whose two opposite angles
+// add up to more than pi is flipped when both new triangles keep the orientation. The boundary
+// and the edges in `keep` (chart vertex pairs: user edges) are never flipped. CAD tessellations
+// of planar faces (fans of needles from the vertices of their holes, cut and split further) so
+// get triangles the parameterization can map smoothly: with needles of 0.01 degree a map onto the
+// square was thousands of times stretched and its grid folded. Vertices, positions and the face
+// count are unchanged, so vertexOf, border and faceOf (then: the input face with that index's
+// place in the chart) stay valid. Returns the number of flips; 0 for a chart that is not planar.
+size_t flipPlanarChart(ChartMesh& chart, const std::vector<std::pair<uint32_t, uint32_t>>& keep = {});
 
 }  // namespace gim
