@@ -92,7 +92,7 @@ gim_module(format   DEPS gim_gimage OpenImageIO::OpenImageIO nlohmann_json::nloh
 gim_module(remesh   DEPS gim_gimage)
 gim_module(lod      DEPS gim_gimage)     # level-of-detail selection and crack-free stream (CPU reference)
 gim_module(eval     DEPS gim_features gim_io gim_remesh gim_lod)
-gim_module(bake     DEPS gim_sample gim_param gim_features gim_cut gim_seam gim_charts gim_eval gim_lod)
+gim_module(bake     DEPS gim_sample gim_param gim_features gim_cut gim_seam gim_charts gim_remesh gim_eval gim_lod)
 # Scenes (issue: glTF scenes). Each line is enabled by whoever creates its folder.
 gim_module(repair   DEPS gim_mesh)                       # polygon-soup repair, components
 # CGAL 5.5 (header-only): the oracle of tests/test_repair.cpp (engine/repair/repair.h says why

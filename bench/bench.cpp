@@ -152,15 +152,8 @@ void measure(const Model& model, int n, size_t samples, Row& row) {
       const auto t2 = std::chrono::steady_clock::now();
       BakeOptions mo;
       const std::vector<ChartBake> charts = bakeCharts(mesh, mo, size_t(n) * size_t(n));
-      RenderMesh all;
-      for (const ChartBake& c : charts) {
-        const RenderMesh m = remesh(c.image).mesh;
-        const uint32_t base = uint32_t(all.positions.size());
-        all.positions.insert(all.positions.end(), m.positions.begin(), m.positions.end());
-        all.normals.insert(all.normals.end(), m.normals.begin(), m.normals.end());
-        for (uint32_t i : m.indices) all.indices.push_back(base + i);
-        row.multiSamples += c.image.pixels();
-      }
+      const RenderMesh all = remeshCharts(charts);
+      for (const ChartBake& c : charts) row.multiSamples += c.image.pixels();
       row.multiSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t2).count();
       row.multiCharts = charts.size();
       row.multi = evaluate(mesh, all, eo);
@@ -197,6 +190,14 @@ std::vector<int> parseList(const std::string& s) {
     i = j + 1;
   }
   return out;
+}
+
+// A meshoptimizer figure of a row, or "-" where there was nothing to simplify.
+std::string moptText(const Row& r, double v, const char* fmt) {
+  if (!r.simplifiedVertices) return "-";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, fmt, v);
+  return buf;
 }
 
 }  // namespace
@@ -280,20 +281,14 @@ int main(int argc, char** argv) {
         std::fflush(stdout);
         continue;
       }
-      auto mopt = [&](double v, const char* fmt) {
-        if (!r.simplifiedVertices) return std::string("-");
-        char buf[32];
-        std::snprintf(buf, sizeof buf, fmt, v);
-        return std::string(buf);
-      };
       std::printf("| %s | %d | %zu | %zu | %zu | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f | %.1f | %zu / %zu | "
                   "%.5f / %.5f / %s | %.4f / %.4f / %s | %.2f / %.2f / %s | %.3f / %.3f / %s |\n",
                   m.name.c_str(), n, r.faces, r.cutEdges, r.outTriangles, r.param, r.features, r.snap, r.sample,
                   r.remesh, r.total, r.peakMiB, r.snapped.openEdges, r.plain.openEdges, r.snapped.rms, r.plain.rms,
-                  mopt(r.simplified.rms, "%.5f").c_str(), r.snapped.hausdorff, r.plain.hausdorff,
-                  mopt(r.simplified.hausdorff, "%.4f").c_str(), r.snapped.normalMeanDeg, r.plain.normalMeanDeg,
-                  mopt(r.simplified.normalMeanDeg, "%.2f").c_str(), r.snapped.sharpRecall, r.plain.sharpRecall,
-                  mopt(r.simplified.sharpRecall, "%.3f").c_str());
+                  moptText(r, r.simplified.rms, "%.5f").c_str(), r.snapped.hausdorff, r.plain.hausdorff,
+                  moptText(r, r.simplified.hausdorff, "%.4f").c_str(), r.snapped.normalMeanDeg, r.plain.normalMeanDeg,
+                  moptText(r, r.simplified.normalMeanDeg, "%.2f").c_str(), r.snapped.sharpRecall, r.plain.sharpRecall,
+                  moptText(r, r.simplified.sharpRecall, "%.3f").c_str());
       std::fflush(stdout);
     }
   }
@@ -312,19 +307,13 @@ int main(int argc, char** argv) {
       std::printf("| %s | %d | auto: %s |\n", name.c_str(), n, r.multiError);
       continue;
     }
-    auto mopt = [&](double v, const char* fmt) {
-      if (!r.simplifiedVertices) return std::string("-");
-      char buf[32];
-      std::snprintf(buf, sizeof buf, fmt, v);
-      return std::string(buf);
-    };
     std::printf("| %s | %d | %zu | %d / %zu | %.2f / %.2f | %.1f / %.1f / %s | %.5f / %.5f / %s | %.2f / %.2f / %s | "
                 "%.4f / %.4f / %s | %.1e / %.1e | %zu / %zu |\n",
                 name.c_str(), n, r.multiCharts, n * n, r.multiSamples, r.total, r.multiSeconds, r.snapped.psnr,
-                r.multi.psnr, mopt(r.simplified.psnr, "%.1f").c_str(), r.snapped.hausdorff, r.multi.hausdorff,
-                mopt(r.simplified.hausdorff, "%.5f").c_str(), r.snapped.normalP95Deg, r.multi.normalP95Deg,
-                mopt(r.simplified.normalP95Deg, "%.2f").c_str(), r.snapped.sharpRecall, r.multi.sharpRecall,
-                mopt(r.simplified.sharpRecall, "%.4f").c_str(), r.snapped.flippedShare, r.multi.flippedShare,
+                r.multi.psnr, moptText(r, r.simplified.psnr, "%.1f").c_str(), r.snapped.hausdorff, r.multi.hausdorff,
+                moptText(r, r.simplified.hausdorff, "%.5f").c_str(), r.snapped.normalP95Deg, r.multi.normalP95Deg,
+                moptText(r, r.simplified.normalP95Deg, "%.2f").c_str(), r.snapped.sharpRecall, r.multi.sharpRecall,
+                moptText(r, r.simplified.sharpRecall, "%.4f").c_str(), r.snapped.flippedShare, r.multi.flippedShare,
                 r.snapped.openEdges + r.snapped.nonManifoldEdges, r.multi.openEdges + r.multi.nonManifoldEdges);
   }
   std::fflush(stdout);

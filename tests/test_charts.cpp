@@ -69,19 +69,6 @@ SurfaceMesh wedge() {
   return SurfaceMesh::build(p, t, "<wedge>");
 }
 
-// Every chart's reconstruction in one mesh.
-RenderMesh reconstruct(const std::vector<ChartBake>& charts) {
-  RenderMesh all;
-  for (const ChartBake& c : charts) {
-    const RenderMesh m = remesh(c.image).mesh;
-    const uint32_t base = uint32_t(all.positions.size());
-    all.positions.insert(all.positions.end(), m.positions.begin(), m.positions.end());
-    all.normals.insert(all.normals.end(), m.normals.begin(), m.normals.end());
-    for (uint32_t i : m.indices) all.indices.push_back(base + i);
-  }
-  return all;
-}
-
 struct Outcome {
   EvalResult eval;
   size_t samples = 0, droppedCorners = 0, flippedParam = 0;
@@ -98,7 +85,7 @@ Outcome bakeAndEvaluate(const SurfaceMesh& mesh, size_t samples, ChartSet* set =
   }
   EvalOptions eo;
   eo.samplesPerMesh = 20000;
-  r.eval = evaluate(mesh, reconstruct(charts), eo);
+  r.eval = evaluate(mesh, remeshCharts(charts), eo);
   return r;
 }
 

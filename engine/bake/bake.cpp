@@ -10,6 +10,7 @@
 #include "cut/cut.h"
 #include "eval/lod_bounds.h"
 #include "lod/lod.h"
+#include "remesh/remesh.h"
 #include "seam/seam.h"
 
 namespace gim {
@@ -302,6 +303,18 @@ GeometryImage bake(const SurfaceMesh& input, const BakeOptions& options, BakeRep
   }
   if (reportOut) *reportOut = std::move(report);
   return image;
+}
+
+RenderMesh remeshCharts(const std::vector<ChartBake>& charts) {
+  RenderMesh all;
+  for (const ChartBake& c : charts) {
+    const RenderMesh m = remesh(c.image).mesh;
+    const uint32_t base = uint32_t(all.positions.size());
+    all.positions.insert(all.positions.end(), m.positions.begin(), m.positions.end());
+    all.normals.insert(all.normals.end(), m.normals.begin(), m.normals.end());
+    for (uint32_t i : m.indices) all.indices.push_back(base + i);
+  }
+  return all;
 }
 
 std::vector<int> chartSizes(const ChartSet& charts, double spacing, const std::vector<double>& scales) {

@@ -100,6 +100,8 @@ struct ChartBake {
 // each border path at least one spacing): the caller then keeps one chart.
 std::vector<ChartBake> bakeCharts(const SurfaceMesh& mesh, const BakeOptions& options, size_t samples,
                                   ChartSet* charts = nullptr);
+// Every chart's reconstruction (remesh()) in one mesh, in chart order, indices offset.
+RenderMesh remeshCharts(const std::vector<ChartBake>& charts);
 // n per chart for `spacing`: a disk's n - 1 is its perimeter / 4; another chart's is the larger
 // of sqrt(area) / spacing and what leaves its cut at least 2 spacings.
 std::vector<int> chartSizes(const ChartSet& charts, double spacing, const std::vector<double>& scales = {});

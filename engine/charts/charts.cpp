@@ -127,11 +127,6 @@ std::vector<std::pair<uint32_t, uint32_t>> planarPatchBorders(const SurfaceMesh&
   return borders;
 }
 
-double cornerAngle(const Vec3& p, const Vec3& a, const Vec3& b) {
-  const Vec3 u = a - p, v = b - p;
-  return std::atan2(glm::length(glm::cross(u, v)), glm::dot(u, v));
-}
-
 // Per chart: 1 when its faces form a manifold disk: around every vertex they make at most one
 // fan, and V - E + F = 1 (a connected region).
 std::vector<uint8_t> diskCharts(const SurfaceMesh& mesh, const std::vector<uint32_t>& chartOf, uint32_t count) {
@@ -422,7 +417,7 @@ PlanarCuts cutPlanarCharts(const SurfaceMesh& input, double sharpAngleDeg, size_
       Vec3 point, normal;
     };
     std::vector<Plane> planes;
-    for (uint32_t c = 0; c < count && out.cuts + planes.size() < maxCuts; ++c) {
+    for (uint32_t c = 0; c < count && planes.empty(); ++c) {
       const uint32_t v = best[c].second;
       if (v == kInvalid) continue;
       Vec3 dir(0);
@@ -506,15 +501,19 @@ PlanarCuts cutPlanarCharts(const SurfaceMesh& input, double sharpAngleDeg, size_
       const double theta = 0.5 * std::atan2(2 * sxy, sxx - syy);
       planes.push_back({c, kInvalid, center, std::cos(theta) * t0 + std::sin(theta) * t1});
     }
+    std::vector<std::vector<uint32_t>> regionFaces;
     // No reflex corner left: a planar region longer than twice its width is cut in the middle,
     // across its longest extent (a square image would sample it anisotropically and fold).
     for (uint32_t c = 0; c < count && planes.empty(); ++c) {
       if (!planar[c]) continue;
       // Extents in the region's plane along the principal axes of its vertices.
+      if (regionFaces.empty()) {  // once a round: each region's faces, in order
+        regionFaces.resize(count);
+        for (uint32_t f = 0; f < mesh.numFaces(); ++f) regionFaces[chartOf[f]].push_back(f);
+      }
       std::vector<uint32_t> verts;
-      for (uint32_t f = 0; f < mesh.numFaces(); ++f)
-        if (chartOf[f] == c)
-          for (Vertex v : mesh.vertices(Face(f))) verts.push_back(v.idx);
+      for (uint32_t f : regionFaces[c])
+        for (Vertex v : mesh.vertices(Face(f))) verts.push_back(v.idx);
       std::sort(verts.begin(), verts.end());
       verts.erase(std::unique(verts.begin(), verts.end()), verts.end());
       Vec3 mean(0);

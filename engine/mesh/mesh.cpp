@@ -21,12 +21,24 @@ std::string fmtVec(const Vec3& p) {
   throw Error(kind, source + ": " + what);
 }
 
+}  // namespace
+
 double cornerAngle(const Vec3& p, const Vec3& a, const Vec3& b) {
   const Vec3 u = a - p, w = b - p;
   return std::atan2(glm::length(glm::cross(u, w)), glm::dot(u, w));
 }
 
-}  // namespace
+double SurfaceMesh::angleSum(Vertex v) const {
+  const Vec3 p = position(v);
+  double sum = 0;
+  const Halfedge start = halfedge(v);
+  Halfedge h = start;
+  do {
+    if (!isBoundary(h)) sum += cornerAngle(p, position(toVertex(h)), position(fromVertex(prev(h))));
+    h = nextAroundVertex(h);
+  } while (h != start);
+  return sum;
+}
 
 SurfaceMesh SurfaceMesh::build(std::vector<Vec3> points, std::span<const Triangle> triangles,
                                const std::string& source) {

@@ -43,6 +43,9 @@ using Face = Handle<struct FaceTag>;
 
 using Triangle = std::array<uint32_t, 3>;
 
+// The angle at p between the directions to a and b, in [0, pi] (atan2 of |u x w| and u . w).
+double cornerAngle(const Vec3& p, const Vec3& a, const Vec3& b);
+
 class SurfaceMesh {
 public:
   SurfaceMesh() = default;
@@ -94,6 +97,9 @@ public:
   double faceArea(Face f) const;
   // Angle-weighted vertex normal (unit).
   Vec3 vertexNormal(Vertex v) const;
+  // Sum of the face angles at v: 2 pi inside a flat region, pi on a straight piece of boundary,
+  // pi / 2 at the corner of a flat square.
+  double angleSum(Vertex v) const;
   // Dihedral angle at an interior edge in radians: 0 for coplanar faces, pi for a fold back.
   double dihedralAngle(Edge e) const;
   double edgeLength(Edge e) const;

@@ -16,21 +16,6 @@ const std::string kNeedDisk = "parameterizeDisk needs a disk (one boundary loop;
 
 double angleBetween(Vec3 a, Vec3 b) { return std::atan2(glm::length(glm::cross(a, b)), glm::dot(a, b)); }
 
-// Sum of the face angles at a boundary vertex: pi on a straight stretch of boundary, pi/2 at the
-// corner of a flat square.
-double angleSum(const SurfaceMesh& mesh, Vertex v) {
-  const Vec3 p = mesh.position(v);
-  double sum = 0;
-  const Halfedge start = mesh.halfedge(v);
-  Halfedge h = start;
-  do {
-    if (!mesh.isBoundary(h))
-      sum += angleBetween(mesh.position(mesh.toVertex(h)) - p, mesh.position(mesh.fromVertex(mesh.prev(h))) - p);
-    h = mesh.nextAroundVertex(h);
-  } while (h != start);
-  return sum;
-}
-
 // The boundary vertices counter-clockwise (interior on the left, as the faces are oriented).
 std::vector<Vertex> ccwBoundary(const SurfaceMesh& mesh, const std::vector<Halfedge>& loop) {
   std::vector<Vertex> ring;
@@ -65,7 +50,7 @@ std::array<size_t, 4> chooseCorners(const SurfaceMesh& mesh, const std::vector<V
     const Vec3 p = mesh.position(ring[i]);
     const Vec3 before = mesh.position(ring[(i + n - 1) % n]), after = mesh.position(ring[(i + 1) % n]);
     const double turn = angleBetween(p - before, after - p);
-    candidates.push_back({std::llround(angleSum(mesh, ring[i]) * 1e8), std::llround(turn * 1e8), ring[i].idx, i});
+    candidates.push_back({std::llround(mesh.angleSum(ring[i]) * 1e8), std::llround(turn * 1e8), ring[i].idx, i});
   }
   std::sort(candidates.begin(), candidates.end(), [](const Candidate& a, const Candidate& b) {
     if (a.sumKey != b.sumKey) return a.sumKey < b.sumKey;

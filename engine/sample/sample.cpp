@@ -566,18 +566,7 @@ GeometryImage sampleGeometryImage(const SurfaceMesh& mesh, const Features& featu
     const Vec2 t = uv[v];
     const int k = t == Vec2(0, 0) ? 0 : t == Vec2(1, 0) ? 1 : t == Vec2(1, 1) ? 2 : t == Vec2(0, 1) ? 3 : -1;
     if (k < 0) continue;
-    double sum = 0;
-    const Halfedge start = mesh.halfedge(Vertex(v));
-    Halfedge g = start;
-    do {
-      if (!mesh.isBoundary(g)) {
-        const Vec3 p = mesh.position(Vertex(v)), a = mesh.position(mesh.toVertex(g)) - p,
-                   b = mesh.position(mesh.fromVertex(mesh.prev(g))) - p;
-        sum += std::atan2(glm::length(glm::cross(a, b)), glm::dot(a, b));
-      }
-      g = mesh.nextAroundVertex(g);
-    } while (g != start);
-    flatCorner[size_t(k)] = sum >= std::numbers::pi - 1e-3;
+    flatCorner[size_t(k)] = mesh.angleSum(Vertex(v)) >= std::numbers::pi - 1e-3;
   }
   for (int y = 0; y + 1 < n; ++y) {
     for (int x = 0; x + 1 < n; ++x) {

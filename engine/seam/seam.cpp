@@ -180,20 +180,6 @@ size_t convexStart(const SurfaceMesh& disk, const std::vector<uint32_t>& ring, c
     std::vector<double> angle;
   };
   std::vector<Segment> segments;
-  const auto interior = [&](uint32_t v) {
-    double sum = 0;
-    const Halfedge start = disk.halfedge(Vertex(v));
-    Halfedge g = start;
-    do {
-      if (!disk.isBoundary(g)) {
-        const Vec3 p = disk.position(Vertex(v)), a = disk.position(disk.toVertex(g)),
-                   b = disk.position(disk.fromVertex(disk.prev(g)));
-        sum += std::atan2(glm::length(glm::cross(a - p, b - p)), glm::dot(a - p, b - p));
-      }
-      g = disk.nextAroundVertex(g);
-    } while (g != start);
-    return sum;
-  };
   uint32_t total = 0;
   for (size_t j = 0; j < L; ++j) {
     if (!nodeVertex[orig(ring[j])]) continue;
@@ -208,7 +194,7 @@ size_t convexStart(const SurfaceMesh& disk, const std::vector<uint32_t>& ring, c
       double angle = std::numbers::pi;
       for (size_t i = 0; i < len; ++i) {
         const double f = reversed ? 1.0 - bp.fraction[len - 1 - i] : bp.fraction[i];
-        if (std::abs(f - t) <= 1e-9) angle = interior(ring[(j + i) % L]);
+        if (std::abs(f - t) <= 1e-9) angle = disk.angleSum(Vertex(ring[(j + i) % L]));
       }
       seg.angle.push_back(angle);
     }
