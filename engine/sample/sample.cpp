@@ -566,6 +566,12 @@ GeometryImage sampleGeometryImage(const SurfaceMesh& mesh, const Features& featu
     const Vec2 t = uv[v];
     const int k = t == Vec2(0, 0) ? 0 : t == Vec2(1, 0) ? 1 : t == Vec2(1, 1) ? 2 : t == Vec2(0, 1) ? 3 : -1;
     if (k < 0) continue;
+    // On a cut seam the corner's quad meets its mate's across the seam, not a neighbour's: only
+    // a corner whose two border edges lie on the input boundary (a chart border) is concerned.
+    if (seam) {
+      const uint32_t M = 4 * uint32_t(n - 1), p = uint32_t(k) * uint32_t(n - 1);
+      if (seam->ahead[p] != kInvalid || seam->ahead[(p + M - 1) % M] != kInvalid) continue;
+    }
     flatCorner[size_t(k)] = mesh.angleSum(Vertex(v)) >= std::numbers::pi - 1e-3;
   }
   for (int y = 0; y + 1 < n; ++y) {

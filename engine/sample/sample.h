@@ -44,9 +44,10 @@ struct SampleStats {
 //    triangle that does not (a quad folded over a reflex corner keeps its unfolded split, three
 //    samples on a line make no zero-area triangle), then the shorter 3D diagonal of the stored
 //    positions (tie: A-C). Before those two rules: a quad at a square corner where the mesh's
-//    interior angle (at the vertex with that corner's uv) is at least pi - 1e-3 takes the diagonal
-//    through the corner, as its triangle across the corner would lie outside the chart (over a
-//    neighbouring chart's corner triangle: a fin after welding) or be a sliver.
+//    interior angle (at the vertex with that corner's uv) is at least pi - 1e-3, and whose two
+//    border edges are on the input boundary (not on a seam), takes the diagonal through the
+//    corner, as its triangle across the corner would lie outside the chart (over a neighbouring
+//    chart's corner triangle: a fin after welding) or be a sliver.
 //  - seams (`seam` given, for a disk cut from a closed mesh or one of higher genus): border
 //    samples take seam->position (so mates are bit-identical) and the mesh's vertex normals are
 //    replaced by seam->vertexNormal when it is given. Then (paper §3.2, last paragraph) every
