@@ -21,6 +21,8 @@ namespace {
 constexpr double kPatchWidth = 5.0;
 // A curved chart longer than this many times its width is split along its length.
 constexpr double kMaxCurvedAspect = 8.0;
+// Faces whose normals are within 0.1 degree of each other lie on one plane.
+const double kCosPlanar = std::cos(0.1 * std::numbers::pi / 180.0);
 
 bool isBorder(const SurfaceMesh& mesh, const std::vector<uint32_t>& chartOf, Edge e) {
   if (mesh.isBoundary(e)) return true;
@@ -72,7 +74,6 @@ std::vector<uint32_t> floodRegions(const SurfaceMesh& mesh, const std::vector<ui
 // chart of its own, sampled on its plane, and the fillet a chart beside it.
 std::vector<std::pair<uint32_t, uint32_t>> planarPatchBorders(const SurfaceMesh& mesh, const std::vector<uint8_t>& barrier,
                                                               double minWidth) {
-  const double cosPlanar = std::cos(0.1 * std::numbers::pi / 180.0);
   const auto [lo, hi] = mesh.bounds();
   const double eps = 1e-6 * glm::length(hi - lo);
   std::vector<uint32_t> patch(mesh.numFaces(), kInvalid), stack;
@@ -85,7 +86,7 @@ std::vector<std::pair<uint32_t, uint32_t>> planarPatchBorders(const SurfaceMesh&
     const Vec3 n0 = mesh.faceNormal(Face(seed));
     const Vec3 p0 = mesh.position(mesh.vertices(Face(seed))[0]);
     const auto onPlane = [&](uint32_t f) {
-      if (glm::dot(mesh.faceNormal(Face(f)), n0) < cosPlanar) return false;
+      if (glm::dot(mesh.faceNormal(Face(f)), n0) < kCosPlanar) return false;
       for (Vertex v : mesh.vertices(Face(f)))
         if (std::abs(glm::dot(mesh.position(v) - p0, n0)) > eps) return false;
       return true;
@@ -125,6 +126,38 @@ std::vector<std::pair<uint32_t, uint32_t>> planarPatchBorders(const SurfaceMesh&
     borders.push_back({std::min(u, v), std::max(u, v)});
   }
   return borders;
+}
+
+// Per region of chartOf: whether it is planar (every face normal within 0.1 degree of its first
+// non-degenerate face's), and that normal.
+struct RegionPlanes {
+  std::vector<uint8_t> planar;
+  std::vector<Vec3> normal;
+};
+RegionPlanes regionPlanes(const SurfaceMesh& mesh, const std::vector<uint32_t>& chartOf, uint32_t count) {
+  RegionPlanes out{std::vector<uint8_t>(count, 1), std::vector<Vec3>(count, Vec3(0))};
+  for (uint32_t f = 0; f < mesh.numFaces(); ++f) {
+    const Vec3 n = mesh.faceNormal(Face(f));
+    Vec3& r = out.normal[chartOf[f]];
+    if (r == Vec3(0)) r = n;
+    else if (glm::dot(r, n) < kCosPlanar) out.planar[chartOf[f]] = 0;
+  }
+  return out;
+}
+
+// The principal axis of `points` about their mean (the direction of their largest spread) in the
+// plane of normal n.
+Vec3 principalAxis(const std::vector<Vec3>& points, const Vec3& mean, const Vec3& n) {
+  const Vec3 t0 = glm::normalize(std::abs(n.x) < 0.9 ? glm::cross(n, Vec3(1, 0, 0)) : glm::cross(n, Vec3(0, 1, 0)));
+  const Vec3 t1 = glm::cross(n, t0);
+  double sxx = 0, sxy = 0, syy = 0;
+  for (const Vec3& p : points) {
+    const Vec3 d = p - mean;
+    const double x = glm::dot(d, t0), y = glm::dot(d, t1);
+    sxx += x * x, sxy += x * y, syy += y * y;
+  }
+  const double theta = 0.5 * std::atan2(2 * sxy, sxx - syy);
+  return std::cos(theta) * t0 + std::sin(theta) * t1;
 }
 
 // Per chart: 1 when its faces form a manifold disk: around every vertex they make at most one
@@ -250,17 +283,9 @@ bool splitIntoDisks(const SurfaceMesh& mesh, std::vector<uint32_t>& chartOf, uin
 // ratio Q = perimeter^2 / (16 area): a rectangle of aspect a has Q = (a + 1)^2 / (4 a).
 void splitLongCurvedCharts(const SurfaceMesh& mesh, std::vector<uint32_t>& chartOf, uint32_t& count) {
   const size_t F = mesh.numFaces();
-  const double cosPlanar = std::cos(0.1 * std::numbers::pi / 180.0);
   std::vector<double> area(count, 0.0), perimeter(count, 0.0);
-  std::vector<uint8_t> planar(count, 1);
-  std::vector<Vec3> normal(count, Vec3(0));
-  for (uint32_t f = 0; f < F; ++f) {
-    const uint32_t c = chartOf[f];
-    area[c] += mesh.faceArea(Face(f));
-    const Vec3 n = mesh.faceNormal(Face(f));
-    if (normal[c] == Vec3(0)) normal[c] = n;
-    else if (glm::dot(normal[c], n) < cosPlanar) planar[c] = 0;
-  }
+  for (uint32_t f = 0; f < F; ++f) area[chartOf[f]] += mesh.faceArea(Face(f));
+  const std::vector<uint8_t> planar = regionPlanes(mesh, chartOf, count).planar;
   for (uint32_t e = 0; e < mesh.numEdges(); ++e)
     if (isBorder(mesh, chartOf, Edge(e)))
       for (int i = 0; i < 2; ++i) {
@@ -354,7 +379,6 @@ PlanarCuts cutPlanarCharts(const SurfaceMesh& input, double sharpAngleDeg, size_
   std::unordered_map<uint64_t, uint32_t> midpoint;  // undirected edge -> the vertex that split it
   const auto key = [](uint32_t a, uint32_t b) { return uint64_t(std::min(a, b)) << 32 | std::max(a, b); };
   const auto directed = [](uint32_t a, uint32_t b) { return uint64_t(a) << 32 | b; };
-  const double cosPlanar = std::cos(0.1 * std::numbers::pi / 180.0);
   SurfaceMesh mesh = input;
   std::vector<uint8_t> tried(points.size(), 0);  // vertices whose cut added no border
   {
@@ -374,14 +398,7 @@ PlanarCuts cutPlanarCharts(const SurfaceMesh& input, double sharpAngleDeg, size_
     const std::vector<uint32_t> chartOf = floodRegions(mesh, barrier, count);
     const std::vector<uint8_t> disk = diskCharts(mesh, chartOf, count);
     // Per region: planar?, its normal, and its most reflex border vertex.
-    std::vector<Vec3> normal(count, Vec3(0));
-    std::vector<uint8_t> planar(count, 1);
-    for (uint32_t f = 0; f < mesh.numFaces(); ++f) {
-      const Vec3 n = mesh.faceNormal(Face(f));
-      Vec3& r = normal[chartOf[f]];
-      if (r == Vec3(0)) r = n;
-      else if (glm::dot(r, n) < cosPlanar) planar[chartOf[f]] = 0;
-    }
+    const auto [planar, normal] = regionPlanes(mesh, chartOf, count);
     std::vector<std::pair<double, uint32_t>> best(count, {0.0, kInvalid});  // (angle, vertex)
     std::vector<Halfedge> bestEdge(count);
     for (uint32_t v = 0; v < mesh.numVertices(); ++v) {
@@ -483,23 +500,14 @@ PlanarCuts cutPlanarCharts(const SurfaceMesh& input, double sharpAngleDeg, size_
       for (const auto& [root, loop] : loops)
         if (root != outer && (hole == kInvalid || loop.first > loops[hole].first)) hole = root;
       const Vec3 center = loops[hole].second / loops[hole].first;
-      // The region's principal axis in its plane.
-      const Vec3 n = normal[c];
-      const Vec3 t0 = glm::normalize(std::abs(n.x) < 0.9 ? glm::cross(n, Vec3(1, 0, 0)) : glm::cross(n, Vec3(0, 1, 0)));
-      const Vec3 t1 = glm::cross(n, t0);
+      // Across the principal axis of the region's border in its plane.
+      std::vector<Vec3> ends;
       Vec3 mean(0);
-      size_t m = 0;
-      for (auto [a, b] : edges) mean += mesh.position(Vertex(a)) + mesh.position(Vertex(b)), m += 2;
-      mean /= double(m);
-      double sxx = 0, sxy = 0, syy = 0;
-      for (auto [a, b] : edges)
-        for (uint32_t v : {a, b}) {
-          const Vec3 d = mesh.position(Vertex(v)) - mean;
-          const double x = glm::dot(d, t0), y = glm::dot(d, t1);
-          sxx += x * x, sxy += x * y, syy += y * y;
-        }
-      const double theta = 0.5 * std::atan2(2 * sxy, sxx - syy);
-      planes.push_back({c, kInvalid, center, std::cos(theta) * t0 + std::sin(theta) * t1});
+      for (auto [a, b] : edges) {
+        const Vec3 pa = mesh.position(Vertex(a)), pb = mesh.position(Vertex(b));
+        ends.push_back(pa), ends.push_back(pb), mean += pa + pb;
+      }
+      planes.push_back({c, kInvalid, center, principalAxis(ends, mean / double(ends.size()), normal[c])});
     }
     std::vector<std::vector<uint32_t>> regionFaces;
     // No reflex corner left: a planar region longer than twice its width is cut in the middle,
@@ -516,20 +524,12 @@ PlanarCuts cutPlanarCharts(const SurfaceMesh& input, double sharpAngleDeg, size_
         for (Vertex v : mesh.vertices(Face(f))) verts.push_back(v.idx);
       std::sort(verts.begin(), verts.end());
       verts.erase(std::unique(verts.begin(), verts.end()), verts.end());
+      std::vector<Vec3> at;
       Vec3 mean(0);
-      for (uint32_t v : verts) mean += mesh.position(Vertex(v));
+      for (uint32_t v : verts) at.push_back(mesh.position(Vertex(v))), mean += at.back();
       mean /= double(verts.size());
-      const Vec3 n = normal[c];
-      const Vec3 t0 = glm::normalize(std::abs(n.x) < 0.9 ? glm::cross(n, Vec3(1, 0, 0)) : glm::cross(n, Vec3(0, 1, 0)));
-      const Vec3 t1 = glm::cross(n, t0);
-      double sxx = 0, sxy = 0, syy = 0;
-      for (uint32_t v : verts) {
-        const Vec3 d = mesh.position(Vertex(v)) - mean;
-        const double x = glm::dot(d, t0), y = glm::dot(d, t1);
-        sxx += x * x, sxy += x * y, syy += y * y;
-      }
-      const double theta = 0.5 * std::atan2(2 * sxy, sxx - syy);
-      const Vec3 major = std::cos(theta) * t0 + std::sin(theta) * t1, minor = glm::cross(n, major);
+      const Vec3 major = principalAxis(at, mean, normal[c]);
+      const Vec3 minor = glm::cross(normal[c], major);
       double lo0 = std::numeric_limits<double>::max(), hi0 = -lo0, lo1 = lo0, hi1 = -lo0;
       for (uint32_t v : verts) {
         const Vec3 d = mesh.position(Vertex(v)) - mean;
@@ -788,11 +788,7 @@ std::vector<double> chartSpacingScales(const SurfaceMesh& mesh, const ChartSet& 
     const Face f0 = mesh.face(mesh.halfedge(edge, 0)), f1 = mesh.face(mesh.halfedge(edge, 1));
     const uint32_t c = charts.chartOf[f0.idx];
     if (c != charts.chartOf[f1.idx]) continue;
-    const double length = mesh.edgeLength(edge), angle = mesh.dihedralAngle(edge);
-    const double across = 2.0 * (mesh.faceArea(f0) + mesh.faceArea(f1)) / (3.0 * length);  // centroid to centroid
-    if (!(length > 0) || !(across > 0) || !std::isfinite(angle)) continue;
-    // (angle / across)^2 over the edge's diamond of area length x across / 2.
-    curvature2[c] += angle * angle * length / (2.0 * across);
+    curvature2[c] += mesh.edgeBend(edge).curvature2;
   }
   double total2 = 0, area = 0;
   for (uint32_t c = 0; c < charts.count; ++c) total2 += curvature2[c], area += charts.area[c];
@@ -971,11 +967,8 @@ ChartMesh extractChart(const SurfaceMesh& mesh, const ChartSet& charts, uint32_t
 size_t flipPlanarChart(ChartMesh& chart, const std::vector<std::pair<uint32_t, uint32_t>>& keep) {
   const SurfaceMesh& mesh = chart.mesh;
   if (mesh.numFaces() < 2) return 0;
-  const double cosPlanar = std::cos(0.1 * std::numbers::pi / 180.0);
   const Vec3 normal = mesh.faceNormal(Face(0));
-  if (normal == Vec3(0)) return 0;
-  for (uint32_t f = 1; f < mesh.numFaces(); ++f)
-    if (glm::dot(mesh.faceNormal(Face(f)), normal) < cosPlanar) return 0;
+  if (normal == Vec3(0) || !regionPlanes(mesh, std::vector<uint32_t>(mesh.numFaces(), 0), 1).planar[0]) return 0;
   const std::vector<Vec3>& p = mesh.positions();
   std::vector<Triangle> tris = mesh.triangles();
   const auto directed = [](uint32_t a, uint32_t b) { return uint64_t(a) << 32 | b; };

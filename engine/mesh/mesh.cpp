@@ -246,6 +246,15 @@ double SurfaceMesh::dihedralAngle(Edge e) const {
   return std::atan2(glm::length(glm::cross(n0, n1)), glm::dot(n0, n1));
 }
 
+SurfaceMesh::EdgeBend SurfaceMesh::edgeBend(Edge e) const {
+  if (isBoundary(e)) return {};
+  const double length = edgeLength(e), angle = dihedralAngle(e);
+  const double across = 2.0 * (faceArea(face(halfedge(e, 0))) + faceArea(face(halfedge(e, 1)))) / (3.0 * length);
+  if (!(length > 0) || !(across > 0) || !std::isfinite(angle)) return {};
+  const double diamond = length * across / 2.0;
+  return {diamond, angle, angle * angle / (across * across) * diamond};
+}
+
 double SurfaceMesh::edgeLength(Edge e) const {
   const Halfedge h = halfedge(e, 0);
   return glm::length(position(toVertex(h)) - position(fromVertex(h)));

@@ -103,6 +103,14 @@ public:
   // Dihedral angle at an interior edge in radians: 0 for coplanar faces, pi for a fold back.
   double dihedralAngle(Edge e) const;
   double edgeLength(Edge e) const;
+  // The bend of the surface at an inner edge, spread over the edge's diamond (its two ends and
+  // its two faces' centroids): the diamond's area, the dihedral angle, and the integral of k^2
+  // over the diamond with k = angle / (centroid-to-centroid distance). All 0 for a boundary or
+  // degenerate edge.
+  struct EdgeBend {
+    double area = 0, angle = 0, curvature2 = 0;
+  };
+  EdgeBend edgeBend(Edge e) const;
 
   // Connected components (by faces) and boundary loops (each a list of boundary half-edges in
   // order). Euler characteristic V - E + F.

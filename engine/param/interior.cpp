@@ -442,13 +442,9 @@ std::vector<double> curvatureWeights(const SurfaceMesh& mesh, double sharpAngleR
   double totalK2 = 0, totalArea = 0;
   for (uint32_t e = 0; e < mesh.numEdges(); ++e) {
     const Edge edge(e);
-    if (mesh.isBoundary(edge)) continue;
-    const Face f0 = mesh.face(mesh.halfedge(edge, 0)), f1 = mesh.face(mesh.halfedge(edge, 1));
-    const double length = mesh.edgeLength(edge), angle = mesh.dihedralAngle(edge);
-    const double across = 2.0 * (mesh.faceArea(f0) + mesh.faceArea(f1)) / (3.0 * length);
-    if (!(length > 0) || !(across > 0) || !std::isfinite(angle)) continue;
-    const double diamond = length * across / 2.0;
-    const double bend = angle > sharpAngleRad ? 0.0 : angle * angle / (across * across) * diamond;
+    const SurfaceMesh::EdgeBend b = mesh.edgeBend(edge);
+    if (!(b.area > 0)) continue;
+    const double diamond = b.area, bend = b.angle > sharpAngleRad ? 0.0 : b.curvature2;
     for (int i = 0; i < 2; ++i) {
       const Vertex v = mesh.toVertex(mesh.halfedge(edge, i));
       k2[v.idx] += bend;
