@@ -86,7 +86,7 @@ endif()
 gim_module(cut      DEPS gim_features)
 gim_module(snap     DEPS gim_features gim_param)
 gim_module(seam     DEPS gim_cut gim_param gim_snap)   # seamless square boundary of a cut mesh
-gim_module(charts   DEPS gim_seam gim_features)   # multi-chart segmentation and border spacings
+gim_module(charts   DEPS gim_seam gim_features Eigen3::Eigen)   # multi-chart segmentation and border spacings
 gim_module(sample   DEPS gim_snap gim_gimage)
 gim_module(format   DEPS gim_gimage OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json)
 gim_module(remesh   DEPS gim_gimage)

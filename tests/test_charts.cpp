@@ -191,7 +191,7 @@ TEST_CASE("the square torus and the pipe-hole: charts with holes are cut open, b
 TEST_CASE("planar cuts: square holes and long strips become convex, squarish pieces") {
   // A slab's top face with 2 square holes: its 8 reflex corners are cut along the holes' sides.
   const SurfaceMesh slab = scenes::holedSlab(2);
-  const PlanarCuts cuts = cutPlanarCharts(slab, 30.0, 256, 0.1);
+  const PlanarCuts cuts = cutCharts(slab, 30.0, 256, 0.1);
   CHECK(cuts.cuts >= 4);
   CHECK(!cuts.borders.empty());
   CHECK(cuts.mesh.numFaces() > slab.numFaces());
@@ -202,8 +202,8 @@ TEST_CASE("planar cuts: square holes and long strips become convex, squarish pie
   const ChartSet set = segmentCharts(cuts.mesh, detectFeatures(cuts.mesh), {}, false, cuts.borders);
   for (uint32_t c = 0; c < set.count; ++c) CHECK(set.disk[c]);  // no split needed: all disks
   // No cut at all on a convex solid; a wide minimum width stops the strip cuts.
-  CHECK(cutPlanarCharts(scenes::tetrahedron(), 30.0, 256, 0.1).cuts == 0);
-  CHECK(cutPlanarCharts(slab, 30.0, 0, 0.1).cuts == 0);
+  CHECK(cutCharts(scenes::tetrahedron(), 30.0, 256, 0.1).cuts == 0);
+  CHECK(cutCharts(slab, 30.0, 0, 0.1).cuts == 0);
 }
 
 TEST_CASE("slabs of genus 10 and 23 bake watertight with every corner, deterministically") {
@@ -352,13 +352,13 @@ TEST_CASE("planar cuts: a planar face blended by a shallow bend is a chart of it
     return x <= 2 ? Vec3(x, y, 0) : Vec3(2 + (x - 2) * std::cos(a), y, (x - 2) * std::sin(a));
   }, "<bent plate>");
   CHECK(segmentCharts(bent, detectFeatures(bent), {}, false).count == 1);
-  const PlanarCuts cuts = cutPlanarCharts(bent, 30.0, 256, 0.05);
+  const PlanarCuts cuts = cutCharts(bent, 30.0, 256, 0.05);
   CHECK(cuts.borders.size() == 8);  // the bend line's 8 edges
   const ChartSet set = segmentCharts(cuts.mesh, detectFeatures(cuts.mesh), {}, false, cuts.borders);
   CHECK(set.count == 2);
   for (uint32_t c = 0; c < set.count; ++c) CHECK(planar(cuts.mesh, set, c));
   // Patches narrower than 5 x minWidth stay in the region.
-  CHECK(cutPlanarCharts(bent, 30.0, 256, 0.5).borders.empty());
+  CHECK(cutCharts(bent, 30.0, 256, 0.5).borders.empty());
 }
 
 TEST_CASE("planar cuts: a planar face with a round hole is cut through the hole into disks") {
@@ -377,7 +377,7 @@ TEST_CASE("planar cuts: a planar face with a round hole is cut through the hole 
     t.push_back({i0, o1, i1});
   }
   const SurfaceMesh ring = SurfaceMesh::build(p, t, "<holed square>");
-  const PlanarCuts cuts = cutPlanarCharts(ring, 30.0, 256, 0.05);
+  const PlanarCuts cuts = cutCharts(ring, 30.0, 256, 0.05);
   CHECK(cuts.cuts >= 1);
   CHECK(totalArea(cuts.mesh) == doctest::Approx(totalArea(ring)).epsilon(1e-12));
   const ChartSet set = segmentCharts(cuts.mesh, detectFeatures(cuts.mesh), {}, false, cuts.borders);
@@ -404,4 +404,69 @@ TEST_CASE("segmentCharts: a long curved strip is split along its length, a short
       CHECK(set.count == 1);
     }
   }
+}
+
+namespace {
+
+// A cylinder of radius 1 along z, `segments` around and `rings` + 1 rings from z = 0 to
+// `length`; `capped`: closed by a fan at each end (a round bar, as CAD parts have them).
+SurfaceMesh cylinder(int segments, int rings, double length, bool capped) {
+  std::vector<Vec3> p;
+  std::vector<Triangle> t;
+  for (int j = 0; j <= rings; ++j)
+    for (int i = 0; i < segments; ++i) {
+      const double th = 2 * std::numbers::pi * i / segments;
+      p.push_back({std::cos(th), std::sin(th), length * j / rings});
+    }
+  const auto at = [&](int i, int j) { return uint32_t(j * segments + (i % segments)); };
+  for (int j = 0; j < rings; ++j)
+    for (int i = 0; i < segments; ++i) {
+      t.push_back({at(i, j), at(i + 1, j), at(i + 1, j + 1)});
+      t.push_back({at(i, j), at(i + 1, j + 1), at(i, j + 1)});
+    }
+  if (capped) {
+    const uint32_t bottom = uint32_t(p.size()), top = bottom + 1;
+    p.push_back({0, 0, 0});
+    p.push_back({0, 0, length});
+    for (int i = 0; i < segments; ++i) {
+      t.push_back({bottom, at(i + 1, 0), at(i, 0)});
+      t.push_back({top, at(i, rings), at(i + 1, rings)});
+    }
+  }
+  return SurfaceMesh::build(p, t, "<cylinder>");
+}
+
+}  // namespace
+
+TEST_CASE("cutCharts: a tube is opened lengthwise into two disks, a long one then cut across") {
+  // Radius 1, 16 segments: each half is pi wide. 4 long, the halves are squarish (aspect 1.3);
+  // 30 long (9.5), each is cut in the middle, and again (4.8 > 4), into pieces 7.5 long (2.4).
+  for (auto [length, pieces] : {std::pair(4.0, 2u), std::pair(30.0, 8u)}) {
+    CAPTURE(length);
+    const SurfaceMesh tube = cylinder(16, int(2 * length), length, false);
+    const PlanarCuts cuts = cutCharts(tube, 30.0, 256, 0.1);
+    CHECK(cuts.cuts == pieces - 1);
+    CHECK(totalArea(cuts.mesh) == doctest::Approx(totalArea(tube)).epsilon(1e-12));
+    const ChartSet set = segmentCharts(cuts.mesh, detectFeatures(cuts.mesh), {}, false, cuts.borders);
+    REQUIRE(set.count == pieces);
+    for (uint32_t c = 0; c < set.count; ++c) {
+      CHECK(set.disk[c]);
+      // The 16-gon is symmetric about every plane through its axis and its middle: equal pieces.
+      CHECK(set.area[c] == doctest::Approx(totalArea(tube) / pieces).epsilon(1e-9));
+    }
+  }
+  // Too narrow to cut across (minWidth over the half's width): the two halves only.
+  CHECK(cutCharts(cylinder(16, 60, 30.0, false), 30.0, 256, 4.0).cuts == 1);
+}
+
+TEST_CASE("a round bar bakes into 4 charts, watertight, every crease kept, nothing folded") {
+  // Two planar caps and the wall, opened into two half cylinders (8 / pi = 2.5 long: not cut).
+  const SurfaceMesh bar = cylinder(32, 16, 8.0, true);
+  ChartSet set;
+  const Outcome r = bakeAndEvaluate(bar, 4225, &set);
+  CHECK(set.count == 4);
+  CHECK(r.samples <= 4225);
+  checkWatertight(r);
+  checkPerimeters(set);
+  CHECK(r.eval.flippedShare <= 1e-4);
 }

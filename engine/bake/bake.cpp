@@ -345,7 +345,7 @@ std::vector<ChartBake> bakeCharts(const SurfaceMesh& input, const BakeOptions& o
   // the grid spacing the budget gives.
   std::vector<std::pair<uint32_t, uint32_t>> userEdges = options.userEdges;
   const double spacing0 = std::sqrt(inputArea / double(samples));
-  PlanarCuts planar = cutPlanarCharts(input, options.sharpAngleDeg, kMaxPlanarCuts, spacing0, &userEdges);
+  PlanarCuts planar = cutCharts(input, options.sharpAngleDeg, kMaxPlanarCuts, spacing0, &userEdges);
   const SurfaceMesh mesh =
       inputArea > 0 ? refineLongEdges(planar.mesh, 2 * spacing0,
                                       std::max(planar.mesh.numFaces(), 8 * samples), {&userEdges, &planar.borders})

@@ -6,9 +6,12 @@
 #include <map>
 #include <numbers>
 #include <queue>
+#include <set>
 #include <tuple>
 #include <unordered_map>
 #include <string>
+
+#include <Eigen/Eigenvalues>
 
 #include "core/error.h"
 
@@ -21,6 +24,12 @@ namespace {
 constexpr double kPatchWidth = 5.0;
 // A curved chart longer than this many times its width is split along its length.
 constexpr double kMaxCurvedAspect = 8.0;
+// A curved disk region longer than this many times its width is cut across its principal axis
+// (cutCharts).
+constexpr double kCurvedCutAspect = 4.0;
+// A curved region's cut plane is rejected when the faces it crosses face it this much on average
+// (the area-weighted mean of |face normal . plane normal|): it would run along the surface.
+constexpr double kMaxAlong = 0.7;
 // Faces whose normals are within 0.1 degree of each other lie on one plane.
 const double kCosPlanar = std::cos(0.1 * std::numbers::pi / 180.0);
 
@@ -158,6 +167,22 @@ Vec3 principalAxis(const std::vector<Vec3>& points, const Vec3& mean, const Vec3
   }
   const double theta = 0.5 * std::atan2(2 * sxy, sxx - syy);
   return std::cos(theta) * t0 + std::sin(theta) * t1;
+}
+
+// The principal axes of `points` about their mean, by decreasing spread.
+std::array<Vec3, 3> principalAxes(const std::vector<Vec3>& points, const Vec3& mean) {
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (const Vec3& p : points) {
+    const Eigen::Vector3d d(p.x - mean.x, p.y - mean.y, p.z - mean.z);
+    cov += d * d.transpose();
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(cov);  // ascending eigenvalues
+  std::array<Vec3, 3> axes;
+  for (int i = 0; i < 3; ++i) {
+    const Eigen::Vector3d v = solver.eigenvectors().col(2 - i);
+    axes[size_t(i)] = Vec3(v.x(), v.y(), v.z());
+  }
+  return axes;
 }
 
 // Per chart: 1 when its faces form a manifold disk: around every vertex they make at most one
@@ -370,7 +395,7 @@ SurfaceMesh refineLongEdges(const SurfaceMesh& mesh, double maxLength, size_t ma
   return SurfaceMesh::build(std::move(points), tris, "<refined>");
 }
 
-PlanarCuts cutPlanarCharts(const SurfaceMesh& input, double sharpAngleDeg, size_t maxCuts, double minWidth,
+PlanarCuts cutCharts(const SurfaceMesh& input, double sharpAngleDeg, size_t maxCuts, double minWidth,
                            std::vector<std::pair<uint32_t, uint32_t>>* edges) {
   PlanarCuts out;
   std::vector<Vec3> points = input.positions();
@@ -381,6 +406,7 @@ PlanarCuts cutPlanarCharts(const SurfaceMesh& input, double sharpAngleDeg, size_
   const auto directed = [](uint32_t a, uint32_t b) { return uint64_t(a) << 32 | b; };
   SurfaceMesh mesh = input;
   std::vector<uint8_t> tried(points.size(), 0);  // vertices whose cut added no border
+  std::set<uint32_t> triedRegion;                 // curved regions (by first face) whose cut added none
   {
     FeatureOptions fo;
     fo.sharpAngleDeg = sharpAngleDeg;
@@ -432,6 +458,7 @@ PlanarCuts cutPlanarCharts(const SurfaceMesh& input, double sharpAngleDeg, size_
     struct Plane {
       uint32_t region, vertex;
       Vec3 point, normal;
+      uint32_t firstFace = kInvalid;  // a curved region's cut: its first face, not tried again
     };
     std::vector<Plane> planes;
     for (uint32_t c = 0; c < count && planes.empty(); ++c) {
@@ -459,11 +486,33 @@ PlanarCuts cutPlanarCharts(const SurfaceMesh& input, double sharpAngleDeg, size_
       }
       planes.push_back({c, v, mesh.position(Vertex(v)), glm::normalize(n)});
     }
-    // No reflex corner left: a planar region with holes is cut through its largest hole, across
-    // its principal axis (the grid of a region with a hole, split into farthest-point pieces
-    // with jagged borders, folds around the hole).
+    // No reflex corner left: a region with holes is cut through its largest hole. A planar one
+    // across its principal axis (the grid of a region with a hole, split into farthest-point
+    // pieces with jagged borders, folds around the hole); a curved one with two border loops (a
+    // tube: a cylinder's wall, a ring) by the plane through the hole's centre whose normal is the
+    // region's middle principal axis, which holds the tube's axis and so opens it lengthwise.
+    std::vector<std::vector<uint32_t>> regionFaces;
+    const auto facesOf = [&](uint32_t c) -> const std::vector<uint32_t>& {
+      if (regionFaces.empty()) {  // once a round: each region's faces, in order
+        regionFaces.resize(count);
+        for (uint32_t f = 0; f < mesh.numFaces(); ++f) regionFaces[chartOf[f]].push_back(f);
+      }
+      return regionFaces[c];
+    };
+    const auto verticesOf = [&](uint32_t c, Vec3& mean) {
+      std::vector<uint32_t> verts;
+      for (uint32_t f : facesOf(c))
+        for (Vertex v : mesh.vertices(Face(f))) verts.push_back(v.idx);
+      std::sort(verts.begin(), verts.end());
+      verts.erase(std::unique(verts.begin(), verts.end()), verts.end());
+      std::vector<Vec3> at;
+      mean = Vec3(0);
+      for (uint32_t v : verts) at.push_back(mesh.position(Vertex(v))), mean += at.back();
+      mean /= double(verts.size());
+      return at;
+    };
     for (uint32_t c = 0; c < count && planes.empty(); ++c) {
-      if (!planar[c] || disk[c]) continue;
+      if (disk[c] || (!planar[c] && triedRegion.count(facesOf(c).front()))) continue;
       // The region's border edges, grouped into loops by shared vertices (union-find).
       std::vector<std::pair<uint32_t, uint32_t>> edges;
       for (uint32_t e = 0; e < mesh.numEdges(); ++e) {
@@ -500,6 +549,14 @@ PlanarCuts cutPlanarCharts(const SurfaceMesh& input, double sharpAngleDeg, size_
       for (const auto& [root, loop] : loops)
         if (root != outer && (hole == kInvalid || loop.first > loops[hole].first)) hole = root;
       const Vec3 center = loops[hole].second / loops[hole].first;
+      if (!planar[c]) {
+        if (loops.size() > 2) continue;  // a tube has two
+        Vec3 mean;
+        const std::vector<Vec3> at = verticesOf(c, mean);
+        planes.push_back({c, kInvalid, center, principalAxes(at, mean)[1]});
+        planes.back().firstFace = facesOf(c).front();
+        continue;
+      }
       // Across the principal axis of the region's border in its plane.
       std::vector<Vec3> ends;
       Vec3 mean(0);
@@ -509,18 +566,13 @@ PlanarCuts cutPlanarCharts(const SurfaceMesh& input, double sharpAngleDeg, size_
       }
       planes.push_back({c, kInvalid, center, principalAxis(ends, mean / double(ends.size()), normal[c])});
     }
-    std::vector<std::vector<uint32_t>> regionFaces;
     // No reflex corner left: a planar region longer than twice its width is cut in the middle,
     // across its longest extent (a square image would sample it anisotropically and fold).
     for (uint32_t c = 0; c < count && planes.empty(); ++c) {
       if (!planar[c]) continue;
       // Extents in the region's plane along the principal axes of its vertices.
-      if (regionFaces.empty()) {  // once a round: each region's faces, in order
-        regionFaces.resize(count);
-        for (uint32_t f = 0; f < mesh.numFaces(); ++f) regionFaces[chartOf[f]].push_back(f);
-      }
       std::vector<uint32_t> verts;
-      for (uint32_t f : regionFaces[c])
+      for (uint32_t f : facesOf(c))
         for (Vertex v : mesh.vertices(Face(f))) verts.push_back(v.idx);
       std::sort(verts.begin(), verts.end());
       verts.erase(std::unique(verts.begin(), verts.end()), verts.end());
@@ -539,6 +591,34 @@ PlanarCuts cutPlanarCharts(const SurfaceMesh& input, double sharpAngleDeg, size_
       if (!(hi0 - lo0 > 2 * (hi1 - lo1)) || !(hi1 - lo1 >= minWidth)) continue;
       planes.push_back({c, kInvalid, mean + 0.5 * (lo0 + hi0) * major, major});
     }
+    // Last, a curved disk region longer than kCurvedCutAspect times its width (from the
+    // isoperimetric ratio, as splitLongCurvedCharts reads it) and at least minWidth wide is cut
+    // in the middle across its principal axis: a half cylinder, a fillet strip. Straight cuts
+    // give short chart borders where farthest-point pieces had long jagged ones, which cost
+    // samples (a chart's n follows its perimeter) and folded.
+    if (planes.empty()) {
+      std::vector<double> area(count, 0.0), perimeter(count, 0.0);
+      for (uint32_t f = 0; f < mesh.numFaces(); ++f) area[chartOf[f]] += mesh.faceArea(Face(f));
+      for (uint32_t e = 0; e < mesh.numEdges(); ++e)
+        for (int i = 0; i < 2; ++i) {
+          const Halfedge h = mesh.halfedge(Edge(e), i), o = SurfaceMesh::opposite(h);
+          if (!mesh.isBoundary(h) && (barrier[e] || mesh.isBoundary(o) || chartOf[mesh.face(o).idx] != chartOf[mesh.face(h).idx]))
+            perimeter[chartOf[mesh.face(h).idx]] += mesh.edgeLength(Edge(e));
+        }
+      for (uint32_t c = 0; c < count && planes.empty(); ++c) {
+        if (planar[c] || !disk[c] || !(area[c] > 0) || triedRegion.count(facesOf(c).front())) continue;
+        const double q = perimeter[c] * perimeter[c] / (16 * area[c]);
+        const double aspect = q > 1 ? 2 * q - 1 + 2 * std::sqrt(q * q - q) : 1.0;
+        if (aspect <= kCurvedCutAspect || std::sqrt(area[c] / aspect) < minWidth) continue;
+        Vec3 mean;
+        const std::vector<Vec3> at = verticesOf(c, mean);
+        const Vec3 major = principalAxes(at, mean)[0];
+        double lo = std::numeric_limits<double>::max(), hi = -lo;
+        for (const Vec3& p : at) lo = std::min(lo, glm::dot(p - mean, major)), hi = std::max(hi, glm::dot(p - mean, major));
+        planes.push_back({c, kInvalid, mean + 0.5 * (lo + hi) * major, major});
+        planes.back().firstFace = facesOf(c).front();
+      }
+    }
     if (planes.empty()) break;
     // Split: every edge of a region's face that the plane crosses, at the crossing (conforming:
     // both faces of the edge). Vertices within 1e-6 of the region's size count as on the plane.
@@ -555,6 +635,24 @@ PlanarCuts cutPlanarCharts(const SurfaceMesh& input, double sharpAngleDeg, size_
         const double d = glm::dot(points[v] - pl.point, pl.normal);
         return std::abs(d) <= eps ? 0.0 : d;
       };
+      if (pl.firstFace != kInvalid) {
+        // A curved region's plane must cross its faces, not run along them (the plane of a flat
+        // face beside the fillet would cut the face's noise).
+        double along = 0, crossed = 0;
+        for (uint32_t f : faces) {
+          double lo2 = 0, hi2 = 0;
+          int on = 0;
+          for (uint32_t v : tris[f]) lo2 = std::min(lo2, side(v)), hi2 = std::max(hi2, side(v)), on += side(v) == 0;
+          if (!(lo2 < 0 && hi2 > 0) && on != 2) continue;  // crossed, or an edge on the plane
+          const double a = mesh.faceArea(Face(f));
+          crossed += a, along += a * std::abs(glm::dot(mesh.faceNormal(Face(f)), pl.normal));
+        }
+        if (!(crossed > 0) || along > kMaxAlong * crossed) {
+          triedRegion.insert(pl.firstFace);
+          cut = true;
+          break;
+        }
+      }
       std::unordered_map<uint64_t, uint32_t> faceOf;
       for (uint32_t f = 0; f < tris.size(); ++f)
         for (int k = 0; k < 3; ++k) faceOf[directed(tris[f][size_t(k)], tris[f][size_t((k + 1) % 3)])] = f;
@@ -612,6 +710,11 @@ PlanarCuts cutPlanarCharts(const SurfaceMesh& input, double sharpAngleDeg, size_
         added = !known;
       }
       if (!added && pl.vertex != kInvalid) tried[pl.vertex] = 1;
+      if (!added && pl.firstFace != kInvalid) {
+        triedRegion.insert(pl.firstFace);
+        cut = true;
+        break;
+      }
       if (!added && pl.vertex == kInvalid) {  // nothing to split: stop here rather than loop
         cut = false;
         break;

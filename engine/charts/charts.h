@@ -28,7 +28,7 @@ namespace gim {
 SurfaceMesh refineLongEdges(const SurfaceMesh& mesh, double maxLength, size_t maxFaces,
                             const std::vector<std::vector<std::pair<uint32_t, uint32_t>>*>& lists = {});
 
-// Planar regions, cut straight into pieces a square image samples well. First, inside each region
+// Regions cut straight into pieces a square image samples well. First, inside each region
 // bounded by sharp edges, a patch of faces on one plane (normals within 0.1 degree) at least
 // 5 x `minWidth` wide (area >= 16 w^2, 2 area / perimeter >= w) is bordered off from the rest: a
 // CAD face blended into its neighbours by fillets becomes a chart of its own, sampled on its
@@ -42,6 +42,16 @@ SurfaceMesh refineLongEdges(const SurfaceMesh& mesh, double maxLength, size_t ma
 //    around them);
 //  - else, for a region longer than twice its width (and at least `minWidth` wide), the middle of
 //    its principal axis, across it (a square image would sample it anisotropically and fold).
+// Then curved regions (not planar):
+//  - a region with exactly two border loops (a tube: the wall of a cylinder or a hole, a ring) by
+//    the plane through its smaller loop's centre whose normal is the region's middle principal
+//    axis (3-D, of its vertices): it holds the tube's axis, whether the tube is long or short,
+//    and opens it lengthwise into two disks;
+//  - a disk region more than 4 times longer than wide (isoperimetric aspect, as segmentCharts
+//    reads it) and at least `minWidth` wide, in the middle of its major principal axis, across it
+//    (a half cylinder, a fillet strip).
+//  A curved region's plane that runs along its faces rather than across them (area-weighted mean
+//  |normal . plane normal| over the faces it meets above 0.7) is not used, nor tried again.
 // The plane splits the region's faces it crosses (edge splits, conforming with the neighbours).
 // `borders` receives the new chart borders (vertex pairs on the cut planes and patch borders: not
 // creases); `edges` (may be null) are mapped onto the split mesh. The surface is unchanged.
@@ -50,7 +60,7 @@ struct PlanarCuts {
   std::vector<std::pair<uint32_t, uint32_t>> borders;
   size_t cuts = 0;
 };
-PlanarCuts cutPlanarCharts(const SurfaceMesh& mesh, double sharpAngleDeg, size_t maxCuts, double minWidth,
+PlanarCuts cutCharts(const SurfaceMesh& mesh, double sharpAngleDeg, size_t maxCuts, double minWidth,
                            std::vector<std::pair<uint32_t, uint32_t>>* edges = nullptr);
 
 struct ChartPath {
