@@ -470,3 +470,31 @@ TEST_CASE("a round bar bakes into 4 charts, watertight, every crease kept, nothi
   checkPerimeters(set);
   CHECK(r.eval.flippedShare <= 1e-4);
 }
+
+TEST_CASE("cutCharts: a crease that fades out inside a face is continued to the boundary") {
+  // The unit square, 20 x 20 quads, folded along y = 1/2 by z = |y - 1/2| (a - b x): the fold's
+  // dihedral angle 2 atan(a - b x) falls below 30 degrees where a - b x < tan 15 degrees (and
+  // stays below it up to x = 1). With a = 1, b = 1.1 the crease runs from the boundary at x = 0
+  // to x = 0.65 and ends inside; its continuation to x = 1 (0.35) is shorter than it.
+  const auto fold = [](double a, double b) {
+    return fromGrid(20, 20, [a, b](double u, double v) { return Vec3(u, v, std::abs(v - 0.5) * (a - b * u)); },
+                    "<fading fold>");
+  };
+  const SurfaceMesh mesh = fold(1.0, 1.1);
+  const Features features = detectFeatures(mesh);
+  CHECK(features.numSharpEdges == 13);  // x in [0, 0.65]
+  CHECK(segmentCharts(mesh, features, {}, false).count == 1);
+  const PlanarCuts cuts = cutCharts(mesh, 30.0, 256, 0.05);
+  CHECK(cuts.cuts == 0);
+  // The continuation: the 7 edges on y = 1/2 from x = 0.65 to 1 (grid vertex (i, 10) is 10 * 21 + i).
+  std::vector<std::pair<uint32_t, uint32_t>> expected;
+  for (uint32_t i = 13; i < 20; ++i) expected.push_back({210 + i, 210 + i + 1});
+  CHECK(cuts.borders == expected);
+  const ChartSet set = segmentCharts(cuts.mesh, detectFeatures(cuts.mesh), {}, false, cuts.borders);
+  CHECK(set.count == 2);
+  // A crease shorter than 4 x minWidth, or than its continuation, is left as it is.
+  CHECK(cutCharts(mesh, 30.0, 256, 0.2).borders.empty());
+  const SurfaceMesh shorter = fold(0.5, 0.5);  // sharp for x in [0, 0.45]: 0.55 to go
+  CHECK(detectFeatures(shorter).numSharpEdges == 9);
+  CHECK(cutCharts(shorter, 30.0, 256, 0.05).borders.empty());
+}

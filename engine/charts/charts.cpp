@@ -30,6 +30,9 @@ constexpr double kCurvedCutAspect = 4.0;
 // A curved region's cut plane is rejected when the faces it crosses face it this much on average
 // (the area-weighted mean of |face normal . plane normal|): it would run along the surface.
 constexpr double kMaxAlong = 0.7;
+// A crease that ends inside a region is continued to the next border when it is at least this
+// many grid spacings long (creaseExtensions).
+constexpr double kExtendMinLength = 4.0;
 // Faces whose normals are within 0.1 degree of each other lie on one plane.
 const double kCosPlanar = std::cos(0.1 * std::numbers::pi / 180.0);
 
@@ -183,6 +186,101 @@ std::array<Vec3, 3> principalAxes(const std::vector<Vec3>& points, const Vec3& m
     axes[size_t(i)] = Vec3(v.x(), v.y(), v.z());
   }
   return axes;
+}
+
+// Where a chain of barrier edges at least `minLength` long ends inside a region (a crease fading
+// out where a fillet meets a face tangentially), the chain is continued along the edges that turn
+// least (at most 60 degrees from the way it goes, that way smoothed over the steps) until it meets
+// another barrier or the boundary. A continuation longer than its chain, or one that finds no way
+// on, is dropped: short creases of a scan (spot) would cut it into hundreds of charts. So the
+// crease becomes a chart border, sampled exactly by the charts on both sides, where inside one
+// small chart a coarse grid blurred it. Returns the continuations' edges as vertex pairs.
+std::vector<std::pair<uint32_t, uint32_t>> creaseExtensions(const SurfaceMesh& mesh, const std::vector<uint8_t>& barrier,
+                                                             double minLength) {
+  const uint32_t V = mesh.numVertices();
+  std::vector<uint32_t> valence(V, 0);
+  for (uint32_t e = 0; e < mesh.numEdges(); ++e)
+    if (barrier[e])
+      for (int i = 0; i < 2; ++i) ++valence[mesh.toVertex(mesh.halfedge(Edge(e), i)).idx];
+  const std::vector<uint32_t> valence0 = valence;
+  // The length of the chain that ends at v along `in` (back to its first vertex of another valence).
+  const auto chainLength = [&](Halfedge in) {
+    double length = 0;
+    for (size_t steps = 0; steps < mesh.numEdges(); ++steps) {
+      length += mesh.edgeLength(SurfaceMesh::edge(in));
+      const Vertex u = mesh.fromVertex(in);
+      if (valence0[u.idx] != 2) break;
+      Halfedge next;
+      const Halfedge s0 = mesh.halfedge(u);
+      Halfedge g = s0;
+      do {
+        if (barrier[SurfaceMesh::edge(g).idx] && SurfaceMesh::edge(g) != SurfaceMesh::edge(in)) next = SurfaceMesh::opposite(g);
+        g = mesh.nextAroundVertex(g);
+      } while (g != s0);
+      if (!next.valid()) break;
+      in = next;
+    }
+    return length;
+  };
+  std::vector<uint8_t> added(mesh.numEdges(), 0);
+  std::vector<std::pair<uint32_t, uint32_t>> out;
+  for (uint32_t v = 0; v < V; ++v) {
+    if (valence[v] != 1 || mesh.isBoundary(Vertex(v))) continue;
+    // The chain's last edge, into v.
+    Halfedge in;
+    const Halfedge start = mesh.halfedge(Vertex(v));
+    Halfedge g = start;
+    do {
+      if (barrier[SurfaceMesh::edge(g).idx]) in = SurfaceMesh::opposite(g);
+      g = mesh.nextAroundVertex(g);
+    } while (g != start);
+    if (!in.valid()) continue;
+    const double chain = chainLength(in);
+    if (chain < minLength) continue;
+    Vec3 dir = mesh.position(Vertex(v)) - mesh.position(mesh.fromVertex(in));
+    if (!(glm::length(dir) > 0)) continue;
+    dir = glm::normalize(dir);
+    std::vector<uint32_t> walk{v};
+    std::vector<Edge> edges;
+    bool reached = false;
+    for (uint32_t cur = v; edges.size() < mesh.numEdges();) {
+      Halfedge best;
+      double bestCos = 0.5;
+      const Halfedge s0 = mesh.halfedge(Vertex(cur));
+      Halfedge h = s0;
+      do {
+        const Edge e = SurfaceMesh::edge(h);
+        const uint32_t w = mesh.toVertex(h).idx;
+        const Vec3 d = mesh.position(Vertex(w)) - mesh.position(Vertex(cur));
+        if (!barrier[e.idx] && !added[e.idx] && glm::length(d) > 0 && std::find(walk.begin(), walk.end(), w) == walk.end()) {
+          const double c = glm::dot(d, dir) / glm::length(d);
+          if (c > bestCos) bestCos = c, best = h;
+        }
+        h = mesh.nextAroundVertex(h);
+      } while (h != s0);
+      if (!best.valid()) break;
+      const uint32_t w = mesh.toVertex(best).idx;
+      edges.push_back(SurfaceMesh::edge(best));
+      walk.push_back(w);
+      dir = glm::normalize(dir + glm::normalize(mesh.position(Vertex(w)) - mesh.position(Vertex(cur))));
+      cur = w;
+      if (valence[w] > 0 || mesh.isBoundary(Vertex(w))) {
+        reached = true;
+        break;
+      }
+    }
+    double length = 0;
+    for (Edge e : edges) length += mesh.edgeLength(e);
+    if (!reached || length > chain) continue;
+    for (size_t i = 0; i < edges.size(); ++i) {
+      added[edges[i].idx] = 1;
+      out.push_back({std::min(walk[i], walk[i + 1]), std::max(walk[i], walk[i + 1])});
+    }
+    // The continuation's far end now ends on a barrier; its inner vertices join the network.
+    for (size_t i = 1; i + 1 < walk.size(); ++i) valence[walk[i]] += 2;
+    ++valence[v], ++valence[walk.back()];
+  }
+  return out;
 }
 
 // Per chart: 1 when its faces form a manifold disk: around every vertex they make at most one
@@ -411,7 +509,11 @@ PlanarCuts cutCharts(const SurfaceMesh& input, double sharpAngleDeg, size_t maxC
     FeatureOptions fo;
     fo.sharpAngleDeg = sharpAngleDeg;
     fo.userEdges = userEdges;
-    out.borders = planarPatchBorders(mesh, barrierEdges(mesh, detectFeatures(mesh, fo), {}), kPatchWidth * minWidth);
+    const Features features = detectFeatures(mesh, fo);
+    const std::vector<std::pair<uint32_t, uint32_t>> extensions =
+        creaseExtensions(mesh, barrierEdges(mesh, features, {}), kExtendMinLength * minWidth);
+    out.borders = planarPatchBorders(mesh, barrierEdges(mesh, features, extensions), kPatchWidth * minWidth);
+    out.borders.insert(out.borders.end(), extensions.begin(), extensions.end());
   }
   for (bool cut = true; cut && out.cuts < maxCuts;) {
     cut = false;
@@ -602,7 +704,7 @@ PlanarCuts cutCharts(const SurfaceMesh& input, double sharpAngleDeg, size_t maxC
       for (uint32_t e = 0; e < mesh.numEdges(); ++e)
         for (int i = 0; i < 2; ++i) {
           const Halfedge h = mesh.halfedge(Edge(e), i), o = SurfaceMesh::opposite(h);
-          if (!mesh.isBoundary(h) && (barrier[e] || mesh.isBoundary(o) || chartOf[mesh.face(o).idx] != chartOf[mesh.face(h).idx]))
+          if (!mesh.isBoundary(h) && (mesh.isBoundary(o) || chartOf[mesh.face(o).idx] != chartOf[mesh.face(h).idx]))
             perimeter[chartOf[mesh.face(h).idx]] += mesh.edgeLength(Edge(e));
         }
       for (uint32_t c = 0; c < count && planes.empty(); ++c) {

@@ -28,7 +28,10 @@ namespace gim {
 SurfaceMesh refineLongEdges(const SurfaceMesh& mesh, double maxLength, size_t maxFaces,
                             const std::vector<std::vector<std::pair<uint32_t, uint32_t>>*>& lists = {});
 
-// Regions cut straight into pieces a square image samples well. First, inside each region
+// Regions cut straight into pieces a square image samples well. First, a crease (chain of sharp
+// edges) at least 4 x `minWidth` long that ends inside a region is continued to the next sharp
+// edge or the boundary along the edges that turn least, by at most its own length: the crease is
+// then a chart border. Then, inside each region
 // bounded by sharp edges, a patch of faces on one plane (normals within 0.1 degree) at least
 // 5 x `minWidth` wide (area >= 16 w^2, 2 area / perimeter >= w) is bordered off from the rest: a
 // CAD face blended into its neighbours by fillets becomes a chart of its own, sampled on its
