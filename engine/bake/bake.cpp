@@ -332,29 +332,39 @@ std::vector<int> chartSizes(const ChartSet& charts, double spacing, const std::v
 }
 
 constexpr size_t kMaxPlanarCuts = 256;
+// bakeCharts keeps the planar-only plan where the full one's spacing is more than this times its.
+constexpr double kStarved = 1.5;
 
-std::vector<ChartBake> bakeCharts(const SurfaceMesh& input, const BakeOptions& options, size_t samples,
-                                  ChartSet* chartsOut) {
-  if (samples < 9) throw Error(ErrorKind::InvalidArgument, "multi-chart bake: " + std::to_string(samples) + " samples is below 9");
-  if (input.numComponents() != 1)
-    throw Error(ErrorKind::Topology, "multi-chart bake: the mesh has " + std::to_string(input.numComponents()) + " components");
-  // Better-shaped triangles first: no edge longer than twice the grid spacing the budget gives.
-  double inputArea = 0;
-  for (uint32_t f = 0; f < input.numFaces(); ++f) inputArea += input.faceArea(Face(f));
-  // Planar faces cut straight at their reflex corners and holes, then no edge longer than twice
-  // the grid spacing the budget gives.
-  std::vector<std::pair<uint32_t, uint32_t>> userEdges = options.userEdges;
+namespace {
+
+// A multi-chart layout for a budget: the mesh cut and refined, its charts, and the spacings and
+// sizes of the largest total of samples that does not exceed it.
+struct ChartPlan {
+  SurfaceMesh mesh;
+  std::vector<std::pair<uint32_t, uint32_t>> userEdges;
+  ChartSet charts;
+  std::vector<double> scales;
+  std::vector<int> sizes;
+  double spacing = 0;
+};
+
+ChartPlan planCharts(const SurfaceMesh& input, const BakeOptions& options, size_t samples, double inputArea, bool curved) {
+  ChartPlan plan;
+  // Planar faces cut straight at their reflex corners and holes (and with `curved` the curved
+  // regions too), then no edge longer than twice the grid spacing the budget gives.
+  plan.userEdges = options.userEdges;
   const double spacing0 = std::sqrt(inputArea / double(samples));
-  PlanarCuts planar = cutCharts(input, options.sharpAngleDeg, kMaxPlanarCuts, spacing0, &userEdges);
-  const SurfaceMesh mesh =
-      inputArea > 0 ? refineLongEdges(planar.mesh, 2 * spacing0,
-                                      std::max(planar.mesh.numFaces(), 8 * samples), {&userEdges, &planar.borders})
-                    : std::move(planar.mesh);
+  PlanarCuts planar = cutCharts(input, options.sharpAngleDeg, kMaxPlanarCuts, spacing0, &plan.userEdges, curved);
+  plan.mesh = inputArea > 0 ? refineLongEdges(planar.mesh, 2 * spacing0, std::max(planar.mesh.numFaces(), 8 * samples),
+                                              {&plan.userEdges, &planar.borders})
+                            : std::move(planar.mesh);
+  const SurfaceMesh& mesh = plan.mesh;
   FeatureOptions fo;
   fo.sharpAngleDeg = options.sharpAngleDeg;
-  fo.userEdges = userEdges;
+  fo.userEdges = plan.userEdges;
   const Features features = detectFeatures(mesh, fo);
-  ChartSet charts = segmentCharts(mesh, features, {}, true, planar.borders);
+  ChartSet& charts = plan.charts;
+  charts = segmentCharts(mesh, features, {}, true, planar.borders);
   // Where a chart's cut (the one bakeCut makes: the same chart mesh and features) meets the
   // chart's boundary, the border gets a node.
   {
@@ -376,13 +386,12 @@ std::vector<ChartBake> bakeCharts(const SurfaceMesh& input, const BakeOptions& o
   if (!(area > 0)) throw Error(ErrorKind::EmptyMesh, "multi-chart bake: the mesh has no area");
   // The largest total of samples that does not exceed `samples`: the spacing from the area, then
   // bracketed and bisected (the total falls as the spacing grows, up to the rounding of paths).
-  const std::vector<double> scales = chartSpacingScales(mesh, charts);
-  std::vector<int> sizes;
+  plan.scales = chartSpacingScales(mesh, charts);
   auto totalFor = [&](double spacing) {
-    assignChartSpacings(charts, spacing, scales);
-    sizes = chartSizes(charts, spacing, scales);
+    assignChartSpacings(charts, spacing, plan.scales);
+    plan.sizes = chartSizes(charts, spacing, plan.scales);
     double total = 0;
-    for (int n : sizes) total += double(n) * double(n);
+    for (int n : plan.sizes) total += double(n) * double(n);
     return total;
   };
   const double budget = double(samples);
@@ -400,6 +409,41 @@ std::vector<ChartBake> bakeCharts(const SurfaceMesh& input, const BakeOptions& o
     (totalFor(mid) <= budget ? fits : over) = mid;
   }
   totalFor(fits);
+  plan.spacing = fits;
+  return plan;
+}
+
+}  // namespace
+
+std::vector<ChartBake> bakeCharts(const SurfaceMesh& input, const BakeOptions& options, size_t samples,
+                                  ChartSet* chartsOut) {
+  if (samples < 9) throw Error(ErrorKind::InvalidArgument, "multi-chart bake: " + std::to_string(samples) + " samples is below 9");
+  if (input.numComponents() != 1)
+    throw Error(ErrorKind::Topology, "multi-chart bake: the mesh has " + std::to_string(input.numComponents()) + " components");
+  double inputArea = 0;
+  for (uint32_t f = 0; f < input.numFaces(); ++f) inputArea += input.faceArea(Face(f));
+  // With the curved regions' steps (crease continuations, straight cuts of tubes and strips) the
+  // charts are better shaped but more. Where the budget cannot afford them (the uniform spacing
+  // comes out more than kStarved times the planar-only plan's: the charts' minimum sizes take
+  // the samples), the planar-only plan is baked.
+  ChartPlan plan;
+  try {
+    plan = planCharts(input, options, samples, inputArea, true);
+  } catch (const Error& e) {
+    if (e.kind() != ErrorKind::InvalidArgument) throw;
+  }
+  if (plan.spacing == 0 || plan.spacing > kStarved * std::sqrt(inputArea / double(samples))) {
+    try {
+      ChartPlan planar = planCharts(input, options, samples, inputArea, false);
+      if (plan.spacing == 0 || plan.spacing > kStarved * planar.spacing) plan = std::move(planar);
+    } catch (const Error& e) {
+      if (plan.spacing == 0) throw;
+    }
+  }
+  const SurfaceMesh& mesh = plan.mesh;
+  ChartSet& charts = plan.charts;
+  const std::vector<std::pair<uint32_t, uint32_t>>& userEdges = plan.userEdges;
+  const std::vector<int>& sizes = plan.sizes;
   std::vector<ChartBake> out(charts.count);
   for (uint32_t c = 0; c < charts.count; ++c) {
     ChartMesh chart = extractChart(mesh, charts, c);

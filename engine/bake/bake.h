@@ -94,7 +94,11 @@ struct ChartBake {
 // (flipPlanarChart) and every chart is parameterized with curvature density
 // (ParamOptions::curvatureDensity). A chart that is not a disk is cut open as bake() does (its
 // own seams), and grown while its cut does not fit (the one case where the total can exceed
-// `samples`). options.resolution and options.levels are not used (no chain). `charts`, when set,
+// `samples`). The charts come from cutCharts with its curved-region steps; where the budget
+// cannot afford the charts they make (the spacing comes out more than 1.5 times the ideal
+// sqrt(area / samples) and more than 1.5 times the planar-only plan's), from the planar steps
+// only (fandisk at 33^2: 55 charts at 7.2 times the ideal spacing, 46 dB; planar-only 41 charts,
+// 60 dB). options.resolution and options.levels are not used (no chain). `charts`, when set,
 // receives the segmentation. Throws gim::Error like bake(), naming the chart that failed, and
 // (InvalidArgument) when the charts need more than `samples` at any spacing (each at least 3 x 3,
 // each border path at least one spacing): the caller then keeps one chart.

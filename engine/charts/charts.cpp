@@ -494,7 +494,7 @@ SurfaceMesh refineLongEdges(const SurfaceMesh& mesh, double maxLength, size_t ma
 }
 
 PlanarCuts cutCharts(const SurfaceMesh& input, double sharpAngleDeg, size_t maxCuts, double minWidth,
-                           std::vector<std::pair<uint32_t, uint32_t>>* edges) {
+                     std::vector<std::pair<uint32_t, uint32_t>>* edges, bool curved) {
   PlanarCuts out;
   std::vector<Vec3> points = input.positions();
   std::vector<Triangle> tris = input.triangles();
@@ -511,7 +511,8 @@ PlanarCuts cutCharts(const SurfaceMesh& input, double sharpAngleDeg, size_t maxC
     fo.userEdges = userEdges;
     const Features features = detectFeatures(mesh, fo);
     const std::vector<std::pair<uint32_t, uint32_t>> extensions =
-        creaseExtensions(mesh, barrierEdges(mesh, features, {}), kExtendMinLength * minWidth);
+        curved ? creaseExtensions(mesh, barrierEdges(mesh, features, {}), kExtendMinLength * minWidth)
+               : std::vector<std::pair<uint32_t, uint32_t>>{};
     out.borders = planarPatchBorders(mesh, barrierEdges(mesh, features, extensions), kPatchWidth * minWidth);
     out.borders.insert(out.borders.end(), extensions.begin(), extensions.end());
   }
@@ -614,7 +615,7 @@ PlanarCuts cutCharts(const SurfaceMesh& input, double sharpAngleDeg, size_t maxC
       return at;
     };
     for (uint32_t c = 0; c < count && planes.empty(); ++c) {
-      if (disk[c] || (!planar[c] && triedRegion.count(facesOf(c).front()))) continue;
+      if (disk[c] || (!planar[c] && (!curved || triedRegion.count(facesOf(c).front())))) continue;
       // The region's border edges, grouped into loops by shared vertices (union-find).
       std::vector<std::pair<uint32_t, uint32_t>> edges;
       for (uint32_t e = 0; e < mesh.numEdges(); ++e) {
@@ -698,7 +699,7 @@ PlanarCuts cutCharts(const SurfaceMesh& input, double sharpAngleDeg, size_t maxC
     // in the middle across its principal axis: a half cylinder, a fillet strip. Straight cuts
     // give short chart borders where farthest-point pieces had long jagged ones, which cost
     // samples (a chart's n follows its perimeter) and folded.
-    if (planes.empty()) {
+    if (curved && planes.empty()) {
       std::vector<double> area(count, 0.0), perimeter(count, 0.0);
       for (uint32_t f = 0; f < mesh.numFaces(); ++f) area[chartOf[f]] += mesh.faceArea(Face(f));
       for (uint32_t e = 0; e < mesh.numEdges(); ++e)

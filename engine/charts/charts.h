@@ -55,6 +55,8 @@ SurfaceMesh refineLongEdges(const SurfaceMesh& mesh, double maxLength, size_t ma
 //    (a half cylinder, a fillet strip).
 //  A curved region's plane that runs along its faces rather than across them (area-weighted mean
 //  |normal . plane normal| over the faces it meets above 0.7) is not used, nor tried again.
+// `curved` false leaves out the crease continuations and the curved regions' cuts (planar steps
+// only: fewer, larger charts, which a small budget can afford).
 // The plane splits the region's faces it crosses (edge splits, conforming with the neighbours).
 // `borders` receives the new chart borders (vertex pairs on the cut planes and patch borders: not
 // creases); `edges` (may be null) are mapped onto the split mesh. The surface is unchanged.
@@ -64,7 +66,7 @@ struct PlanarCuts {
   size_t cuts = 0;
 };
 PlanarCuts cutCharts(const SurfaceMesh& mesh, double sharpAngleDeg, size_t maxCuts, double minWidth,
-                           std::vector<std::pair<uint32_t, uint32_t>>* edges = nullptr);
+                     std::vector<std::pair<uint32_t, uint32_t>>* edges = nullptr, bool curved = true);
 
 struct ChartPath {
   std::vector<uint32_t> vertices;  // mesh vertices in order; a closed loop repeats its node
