@@ -674,20 +674,13 @@ PlanarCuts cutCharts(const SurfaceMesh& input, double sharpAngleDeg, size_t maxC
     for (uint32_t c = 0; c < count && planes.empty(); ++c) {
       if (!planar[c]) continue;
       // Extents in the region's plane along the principal axes of its vertices.
-      std::vector<uint32_t> verts;
-      for (uint32_t f : facesOf(c))
-        for (Vertex v : mesh.vertices(Face(f))) verts.push_back(v.idx);
-      std::sort(verts.begin(), verts.end());
-      verts.erase(std::unique(verts.begin(), verts.end()), verts.end());
-      std::vector<Vec3> at;
-      Vec3 mean(0);
-      for (uint32_t v : verts) at.push_back(mesh.position(Vertex(v))), mean += at.back();
-      mean /= double(verts.size());
+      Vec3 mean;
+      const std::vector<Vec3> at = verticesOf(c, mean);
       const Vec3 major = principalAxis(at, mean, normal[c]);
       const Vec3 minor = glm::cross(normal[c], major);
       double lo0 = std::numeric_limits<double>::max(), hi0 = -lo0, lo1 = lo0, hi1 = -lo0;
-      for (uint32_t v : verts) {
-        const Vec3 d = mesh.position(Vertex(v)) - mean;
+      for (const Vec3& p : at) {
+        const Vec3 d = p - mean;
         lo0 = std::min(lo0, glm::dot(d, major)), hi0 = std::max(hi0, glm::dot(d, major));
         lo1 = std::min(lo1, glm::dot(d, minor)), hi1 = std::max(hi1, glm::dot(d, minor));
       }
