@@ -217,6 +217,7 @@ int main(int argc, char** argv) {
       {"square torus (32)", [] { return scenes::squareTorus(32); }},
       {"pipe-hole (32)", [] { return scenes::pipeHole(32); }},
       {"holed slab (genus 3)", [] { return scenes::holedSlab(3); }},
+      {"perforated plate (genus 23)", [] { return scenes::perforatedPlate(); }},
   };
   // The bundled default scene, when run from a source tree.
   for (const char* bundled : {"scenes/open_box.obj", GIM_SOURCE_DIR "/scenes/open_box.obj"})

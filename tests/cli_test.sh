@@ -58,7 +58,7 @@ PY
 "$gim" info "$tmp/plain.gim.exr" --json | grep -q '"snapped": false' && ok || bad "no-snap is recorded"
 
 # Generated scenes.
-for s in figure4 open-box flat-grid square-torus pipe-hole holed-slab; do
+for s in figure4 open-box flat-grid square-torus pipe-hole holed-slab perforated-plate; do
   "$gim" scene $s -o "$tmp/$s.obj" >/dev/null && ok || bad "scene $s"
 done
 

@@ -388,6 +388,37 @@ TEST_CASE("planar cuts: a planar face with a round hole is cut through the hole 
   }
 }
 
+TEST_CASE("planar cuts: a plate with a grid of round holes is cut along its rows, and bakes watertight") {
+  // 6 x 4 cells, 23 holes of 48 segments fanned as a CAD export fans them: genus 23.
+  const SurfaceMesh plate = scenes::perforatedPlate();
+  REQUIRE(plate.eulerCharacteristic() == -44);
+  // The cuts of the two faces run along the rows and columns: the border principal axis of a
+  // piece was a few degrees off them (the holes' polygons weigh in) and a cut across it met the
+  // next holes off their centres, leaving notches with acute corners that folded.
+  const PlanarCuts cuts = cutCharts(plate, 30.0, 256, 0.05);
+  size_t onFaces = 0, aligned = 0, throughCentres = 0;
+  for (auto [a, b] : cuts.borders) {
+    const Vec3 pa = cuts.mesh.position(Vertex(a)), pb = cuts.mesh.position(Vertex(b));
+    if (pa.z != pb.z || (pa.z != 0 && pa.z != 0.4)) continue;  // on a wall
+    ++onFaces;
+    const bool alongX = std::abs(pa.y - pb.y) < 1e-9, alongY = std::abs(pa.x - pb.x) < 1e-9;
+    aligned += alongX || alongY;
+    const double at = alongX ? pa.y : pa.x;
+    throughCentres += (alongX || alongY) && std::abs(at - std::floor(at) - 0.5) < 1e-9;
+  }
+  MESSAGE(onFaces << " border edges on the faces, " << throughCentres << " on lines through hole centres");
+  CHECK(onFaces > 0);
+  CHECK(aligned == onFaces);
+  CHECK(throughCentres >= onFaces / 2);
+  ChartSet set;
+  const Outcome r = bakeAndEvaluate(plate, 4225, &set);
+  checkWatertight(r);
+  checkPerimeters(set);
+  MESSAGE(set.count << " charts, PSNR " << r.eval.psnr << ", flipped share " << r.eval.flippedShare);
+  CHECK(r.eval.flippedShare <= 1e-3);  // 7e-3 with the principal-axis cuts
+  CHECK(r.eval.psnr > 58);            // 56.9 with them
+}
+
 TEST_CASE("segmentCharts: a long curved strip is split along its length, a short one is not") {
   // A quarter cylinder of radius 1: 20 long (aspect about 12.7) and 3 long (aspect 1.9).
   for (double length : {20.0, 3.0}) {

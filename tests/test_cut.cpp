@@ -342,6 +342,18 @@ TEST_CASE("holed slab: genus = number of holes") {
   }
 }
 
+TEST_CASE("perforated plate: genus = holes, the volume of the plate less its polygonal holes") {
+  for (auto [columns, rows, segments] : {std::array{1, 1, 8}, std::array{2, 3, 16}, std::array{6, 4, 48}}) {
+    const SurfaceMesh m = scenes::perforatedPlate(columns, rows, segments);
+    CAPTURE(columns * rows);
+    CHECK(m.boundaryLoops().empty());
+    const int holes = columns * rows - 1;
+    CHECK(m.eulerCharacteristic() == 2 - 2 * holes);
+    const double polygon = 0.5 * segments * 0.3 * 0.3 * std::sin(2 * std::numbers::pi / segments);
+    CHECK(signedVolume(m) == doctest::Approx(0.4 * (columns * rows - holes * polygon)).epsilon(1e-12));
+  }
+}
+
 TEST_CASE("solids: invalid tessellation parameters") {
   CHECK_THROWS_AS(scenes::squareTorus(7), Error);
   try {
@@ -356,6 +368,8 @@ TEST_CASE("solids: invalid tessellation parameters") {
   } catch (const Error& e) {
     CHECK(e.kind() == ErrorKind::InvalidArgument);
   }
+  CHECK_THROWS_AS(scenes::perforatedPlate(2, 2, 10), Error);  // not a multiple of 4
+  CHECK_THROWS_AS(scenes::perforatedPlate(0, 2, 16), Error);
 }
 
 TEST_CASE("cut: tetrahedron gets a two-edge cut") {

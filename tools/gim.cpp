@@ -420,7 +420,7 @@ int runEval(int argc, char** argv) {
 // ---------------------------------------------------------------------------------------------
 
 constexpr const char* kSceneUsage =
-    "gim scene figure4|open-box|flat-grid|square-torus|pipe-hole|holed-slab -o OUT.obj|OUT.glb [--subdivision K]";
+    "gim scene figure4|open-box|flat-grid|square-torus|pipe-hole|holed-slab|perforated-plate -o OUT.obj|OUT.glb [--subdivision K]";
 
 int runScene(int argc, char** argv) {
   Args args(argc, argv, {"output", "subdivision"});
@@ -432,7 +432,9 @@ int runScene(int argc, char** argv) {
                 "  square-torus  the paper's cube with a cylindrical through-hole: genus 1, 8 corners,\n"
                 "             14 sharp segments (--subdivision: segments around the hole, default 32)\n"
                 "  pipe-hole  the paper's cube with a boss and two drilled holes (default 32 segments)\n"
-                "  holed-slab a slab with K square through-holes: genus K (default 3)\n",
+                "  holed-slab a slab with K square through-holes: genus K (default 3)\n"
+                "  perforated-plate  a 6 x 4 plate with 23 round holes fanned as CAD exports are: genus 23\n"
+                "             (--subdivision K: 4K segments per hole, default 48)\n",
                 kSceneUsage);
     return 0;
   }
@@ -451,9 +453,11 @@ int runScene(int argc, char** argv) {
   else if (name == "square-torus") mesh = scenes::squareTorus(sub ? sub : 32);
   else if (name == "pipe-hole") mesh = scenes::pipeHole(sub ? sub : 32);
   else if (name == "holed-slab") mesh = scenes::holedSlab(sub ? sub : 3);
+  else if (name == "perforated-plate") mesh = scenes::perforatedPlate(6, 4, sub ? 4 * sub : 48);
   else
-    throw Error(ErrorKind::InvalidArgument,
-                "unknown scene '" + name + "' (figure4, open-box, flat-grid, square-torus, pipe-hole, holed-slab)");
+    throw Error(ErrorKind::InvalidArgument, "unknown scene '" + name +
+                                                "' (figure4, open-box, flat-grid, square-torus, pipe-hole, holed-slab, "
+                                                "perforated-plate)");
   writeMesh(output, toRenderMesh(mesh));
   std::printf("wrote %s: %zu vertices, %zu faces\n", output.c_str(), mesh.numVertices(), mesh.numFaces());
   return 0;

@@ -157,19 +157,48 @@ RegionPlanes regionPlanes(const SurfaceMesh& mesh, const std::vector<uint32_t>& 
   return out;
 }
 
-// The principal axis of `points` about their mean (the direction of their largest spread) in the
-// plane of normal n.
-Vec3 principalAxis(const std::vector<Vec3>& points, const Vec3& mean, const Vec3& n) {
+// The long side's direction of the smallest-area rectangle around `points` in the plane of
+// normal n. One of its sides lies along an edge of the points' convex hull (Freeman & Shapira
+// 1975), so a CAD face's straight sides set it: the principal axis of a near-square face with
+// holes points anywhere, and a cut across it meets the next holes off their centres.
+Vec3 rectangleAxis(const std::vector<Vec3>& points, const Vec3& n) {
   const Vec3 t0 = glm::normalize(std::abs(n.x) < 0.9 ? glm::cross(n, Vec3(1, 0, 0)) : glm::cross(n, Vec3(0, 1, 0)));
   const Vec3 t1 = glm::cross(n, t0);
-  double sxx = 0, sxy = 0, syy = 0;
-  for (const Vec3& p : points) {
-    const Vec3 d = p - mean;
-    const double x = glm::dot(d, t0), y = glm::dot(d, t1);
-    sxx += x * x, sxy += x * y, syy += y * y;
+  std::vector<Vec2> p;
+  for (const Vec3& q : points) p.push_back(Vec2(glm::dot(q, t0), glm::dot(q, t1)));
+  std::sort(p.begin(), p.end(), [](const Vec2& a, const Vec2& b) { return a.x < b.x || (a.x == b.x && a.y < b.y); });
+  p.erase(std::unique(p.begin(), p.end()), p.end());
+  if (p.size() < 2) return t0;
+  // Convex hull, counter-clockwise (Andrew's monotone chain).
+  const auto turn = [](const Vec2& o, const Vec2& a, const Vec2& b) {
+    return (a.x - o.x) * (b.y - o.y) - (a.y - o.y) * (b.x - o.x);
+  };
+  std::vector<Vec2> hull(2 * p.size());
+  size_t k = 0;
+  for (size_t i = 0; i < p.size(); ++i) {
+    while (k >= 2 && turn(hull[k - 2], hull[k - 1], p[i]) <= 0) --k;
+    hull[k++] = p[i];
   }
-  const double theta = 0.5 * std::atan2(2 * sxy, sxx - syy);
-  return std::cos(theta) * t0 + std::sin(theta) * t1;
+  for (size_t i = p.size() - 1, lower = k + 1; i-- > 0;) {
+    while (k >= lower && turn(hull[k - 2], hull[k - 1], p[i]) <= 0) --k;
+    hull[k++] = p[i];
+  }
+  hull.resize(k > 1 ? k - 1 : k);
+  Vec2 axis(1, 0);
+  double smallest = std::numeric_limits<double>::max();
+  for (size_t i = 0; hull.size() >= 2 && i < hull.size(); ++i) {
+    const Vec2 d = hull[(i + 1) % hull.size()] - hull[i];
+    if (!(glm::length(d) > 0)) continue;
+    const Vec2 e = d / glm::length(d), f(-e.y, e.x);
+    double lo0 = std::numeric_limits<double>::max(), hi0 = -lo0, lo1 = lo0, hi1 = -lo0;
+    for (const Vec2& q : hull) {
+      lo0 = std::min(lo0, glm::dot(q, e)), hi0 = std::max(hi0, glm::dot(q, e));
+      lo1 = std::min(lo1, glm::dot(q, f)), hi1 = std::max(hi1, glm::dot(q, f));
+    }
+    const double area = (hi0 - lo0) * (hi1 - lo1);
+    if (area < smallest * (1 - 1e-9)) smallest = area, axis = hi0 - lo0 >= hi1 - lo1 ? e : f;
+  }
+  return axis.x * t0 + axis.y * t1;
 }
 
 // The principal axes of `points` about their mean, by decreasing spread.
@@ -602,6 +631,21 @@ PlanarCuts cutCharts(const SurfaceMesh& input, double sharpAngleDeg, size_t maxC
       }
       return regionFaces[c];
     };
+    std::vector<std::vector<std::pair<uint32_t, uint32_t>>> regionBorders;
+    const auto borderEdgesOf = [&](uint32_t c) -> const std::vector<std::pair<uint32_t, uint32_t>>& {
+      if (regionBorders.empty()) {  // once a round: each region's border edges (region on one side), in order
+        regionBorders.resize(count);
+        for (uint32_t e = 0; e < mesh.numEdges(); ++e) {
+          const Halfedge h0 = mesh.halfedge(Edge(e), 0), h1 = mesh.halfedge(Edge(e), 1);
+          const uint32_t c0 = mesh.isBoundary(h0) ? kInvalid : chartOf[mesh.face(h0).idx];
+          const uint32_t c1 = mesh.isBoundary(h1) ? kInvalid : chartOf[mesh.face(h1).idx];
+          if (c0 == c1) continue;
+          for (uint32_t r : {c0, c1})
+            if (r != kInvalid) regionBorders[r].push_back({mesh.toVertex(h0).idx, mesh.toVertex(h1).idx});
+        }
+      }
+      return regionBorders[c];
+    };
     const auto verticesOf = [&](uint32_t c, Vec3& mean) {
       std::vector<uint32_t> verts;
       for (uint32_t f : facesOf(c))
@@ -617,13 +661,7 @@ PlanarCuts cutCharts(const SurfaceMesh& input, double sharpAngleDeg, size_t maxC
     for (uint32_t c = 0; c < count && planes.empty(); ++c) {
       if (disk[c] || (!planar[c] && (!curved || triedRegion.count(facesOf(c).front())))) continue;
       // The region's border edges, grouped into loops by shared vertices (union-find).
-      std::vector<std::pair<uint32_t, uint32_t>> edges;
-      for (uint32_t e = 0; e < mesh.numEdges(); ++e) {
-        const Halfedge h0 = mesh.halfedge(Edge(e), 0), h1 = mesh.halfedge(Edge(e), 1);
-        const bool in0 = !mesh.isBoundary(h0) && chartOf[mesh.face(h0).idx] == c;
-        const bool in1 = !mesh.isBoundary(h1) && chartOf[mesh.face(h1).idx] == c;
-        if (in0 != in1) edges.push_back({mesh.toVertex(h0).idx, mesh.toVertex(h1).idx});
-      }
+      const std::vector<std::pair<uint32_t, uint32_t>>& edges = borderEdgesOf(c);
       std::unordered_map<uint32_t, uint32_t> parent;
       const auto find = [&](uint32_t v) {
         while (parent[v] != v) v = parent[v] = parent[parent[v]];
@@ -648,10 +686,19 @@ PlanarCuts cutCharts(const SurfaceMesh& input, double sharpAngleDeg, size_t maxC
       uint32_t outer = loops.begin()->first;
       for (const auto& [root, box] : extent)
         if (glm::length(box.second - box.first) > glm::length(extent[outer].second - extent[outer].first)) outer = root;
+      // The largest hole; of holes as large (within 1e-3), the one nearest the outer border's
+      // centroid (equal holes in a row or grid: the cut then halves the region).
+      const auto centerOf = [&](uint32_t root) { return loops[root].second / loops[root].first; };
+      const Vec3 middle = centerOf(outer);
       uint32_t hole = kInvalid;
-      for (const auto& [root, loop] : loops)
-        if (root != outer && (hole == kInvalid || loop.first > loops[hole].first)) hole = root;
-      const Vec3 center = loops[hole].second / loops[hole].first;
+      for (const auto& [root, loop] : loops) {
+        if (root == outer) continue;
+        if (hole == kInvalid || loop.first > (1 + 1e-3) * loops[hole].first ||
+            (loop.first >= (1 - 1e-3) * loops[hole].first &&
+             glm::length(centerOf(root) - middle) < glm::length(centerOf(hole) - middle)))
+          hole = root;
+      }
+      const Vec3 center = centerOf(hole);
       if (!planar[c]) {
         if (loops.size() > 2) continue;  // a tube has two
         Vec3 mean;
@@ -667,7 +714,29 @@ PlanarCuts cutCharts(const SurfaceMesh& input, double sharpAngleDeg, size_t maxC
         const Vec3 pa = mesh.position(Vertex(a)), pb = mesh.position(Vertex(b));
         ends.push_back(pa), ends.push_back(pb), mean += pa + pb;
       }
-      planes.push_back({c, kInvalid, center, principalAxis(ends, mean / double(ends.size()), normal[c])});
+      const Vec3 major = rectangleAxis(ends, normal[c]);
+      // Or through more hole centres: of the lines through the hole's centre and another's within
+      // 40 degrees of that cut, the one through the most centres (within 1% of the hole's radius),
+      // then the nearest to it. A row or grid of holes (a perforated plate, a tray) is then cut
+      // through every centre on the line, not across the next holes off-centre.
+      const Vec3 across = glm::cross(normal[c], major);
+      const double tolerance = 0.01 * loops[hole].first / (2 * std::numbers::pi);
+      Vec3 cutNormal = major;
+      std::pair<int, double> bestLine{1, std::cos(40 * std::numbers::pi / 180)};
+      for (const auto& [root, loop] : loops) {
+        if (root == outer || root == hole) continue;
+        Vec3 d = centerOf(root) - center;
+        d -= glm::dot(d, normal[c]) * normal[c];
+        if (!(glm::length(d) > tolerance)) continue;
+        d = glm::normalize(d);
+        const Vec3 side = glm::normalize(glm::cross(d, normal[c]));
+        int through = 0;
+        for (const auto& [other, l] : loops)
+          through += other != outer && std::abs(glm::dot(centerOf(other) - center, side)) <= tolerance;
+        const std::pair<int, double> line{through, std::abs(glm::dot(d, across))};
+        if (line.second > std::cos(40 * std::numbers::pi / 180) && line > bestLine) bestLine = line, cutNormal = side;
+      }
+      planes.push_back({c, kInvalid, center, cutNormal});
     }
     // No reflex corner left: a planar region longer than twice its width is cut in the middle,
     // across its longest extent (a square image would sample it anisotropically and fold).
@@ -676,7 +745,7 @@ PlanarCuts cutCharts(const SurfaceMesh& input, double sharpAngleDeg, size_t maxC
       // Extents in the region's plane along the principal axes of its vertices.
       Vec3 mean;
       const std::vector<Vec3> at = verticesOf(c, mean);
-      const Vec3 major = principalAxis(at, mean, normal[c]);
+      const Vec3 major = rectangleAxis(at, normal[c]);
       const Vec3 minor = glm::cross(normal[c], major);
       double lo0 = std::numeric_limits<double>::max(), hi0 = -lo0, lo1 = lo0, hi1 = -lo0;
       for (const Vec3& p : at) {

@@ -321,6 +321,53 @@ SurfaceMesh holedSlab(int holes) {
   return b.build("<holed slab>");
 }
 
+SurfaceMesh perforatedPlate(int columns, int rows, int segments) {
+  if (columns < 1 || rows < 1 || segments < 8 || segments % 4 != 0)
+    throw Error(ErrorKind::InvalidArgument, "perforated plate: needs columns, rows >= 1 and segments a multiple of 4 (>= 8), got " +
+                                                std::to_string(columns) + " x " + std::to_string(rows) + ", " +
+                                                std::to_string(segments) + " segments");
+  if (double(columns) * rows > 1e6 || segments > 4096)
+    throw Error(ErrorKind::Resource, "perforated plate: at most 10^6 cells and 4096 segments");
+  constexpr double kRadius = 0.3, kThickness = 0.4;
+  Builder b;
+  const auto corner = [&](int x, int y, double z) { return b.vertex({double(x), double(y), z}); };
+  const auto rim = [&](int i, int j, int m, double z) {  // hole point m of cell (i, j), counter-clockwise
+    const double a = 2 * std::numbers::pi * (m % segments) / segments;
+    return b.vertex({i + 0.5 + kRadius * std::cos(a), j + 0.5 + kRadius * std::sin(a), z});
+  };
+  // Counter-clockwise seen from outside: from +z on the top face, from -z on the bottom.
+  const auto face = [&](uint32_t p, uint32_t q, uint32_t r, bool top) { top ? b.triangle(p, q, r) : b.triangle(p, r, q); };
+  const int quarter = segments / 4;
+  for (int j = 0; j < rows; ++j)
+    for (int i = 0; i < columns; ++i) {
+      const bool hole = i != 0 || j != 0;
+      for (const bool top : {true, false}) {
+        const double z = top ? kThickness : 0.0;
+        // The cell's corners counter-clockwise from (i + 1, j); side s runs from c[s] to c[s + 1].
+        const std::array<uint32_t, 4> c = {corner(i + 1, j, z), corner(i + 1, j + 1, z), corner(i, j + 1, z), corner(i, j, z)};
+        if (!hole) {
+          face(c[3], c[0], c[1], top);
+          face(c[3], c[1], c[2], top);
+          continue;
+        }
+        for (int s = 0; s < 4; ++s) {
+          face(c[size_t(s)], c[size_t((s + 1) % 4)], rim(i, j, s * quarter, z), top);  // the side's triangle
+          for (int m = s * quarter; m < (s + 1) * quarter; ++m)  // the fan of corner c[s + 1]
+            face(c[size_t((s + 1) % 4)], rim(i, j, m + 1, z), rim(i, j, m, z), top);
+        }
+      }
+      if (hole)
+        for (int m = 0; m < segments; ++m)  // the hole's wall, facing its axis
+          b.quad(rim(i, j, m, 0), rim(i, j, m, kThickness), rim(i, j, m + 1, kThickness), rim(i, j, m + 1, 0));
+    }
+  const auto wall = [&](int x0, int y0, int x1, int y1) {  // counter-clockwise around the plate
+    b.quad(corner(x0, y0, 0), corner(x1, y1, 0), corner(x1, y1, kThickness), corner(x0, y0, kThickness));
+  };
+  for (int i = 0; i < columns; ++i) wall(i, 0, i + 1, 0), wall(i + 1, rows, i, rows);
+  for (int j = 0; j < rows; ++j) wall(columns, j, columns, j + 1), wall(0, j + 1, 0, j);
+  return b.build("<perforated plate>");
+}
+
 SurfaceMesh tetrahedron() {
   std::vector<Vec3> p = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
   std::vector<Triangle> t = {{0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 2, 3}};

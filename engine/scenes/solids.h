@@ -31,4 +31,12 @@ SurfaceMesh pipeHole(int segments = 16);
 // gim::Error(InvalidArgument) for holes < 0 and (Resource) for holes > 100000.
 SurfaceMesh holedSlab(int holes);
 
+// A perforated plate, triangulated as CAD exporters do: `columns` x `rows` unit cells, z in
+// [0, 0.4], a round through-hole of radius 0.3 (a `segments`-gon, a multiple of 4) at the centre
+// of every cell but the first (x, y in [0, 1]). A face's cell is fanned from its 4 corners to the
+// quarters of its hole (needles), one triangle per cell side. Genus columns * rows - 1 (23 by
+// default, 2278 vertices). Throws gim::Error(InvalidArgument) for counts < 1 or segments not a
+// multiple of 4 (or < 8), (Resource) for more than 10^6 cells or 4096 segments.
+SurfaceMesh perforatedPlate(int columns = 6, int rows = 4, int segments = 48);
+
 }  // namespace gim::scenes
