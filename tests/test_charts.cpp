@@ -392,30 +392,30 @@ TEST_CASE("planar cuts: a plate with a grid of round holes is cut along its rows
   // 6 x 4 cells, 23 holes of 48 segments fanned as a CAD export fans them: genus 23.
   const SurfaceMesh plate = scenes::perforatedPlate();
   REQUIRE(plate.eulerCharacteristic() == -44);
-  // The cuts of the two faces run along the rows and columns: the border principal axis of a
-  // piece was a few degrees off them (the holes' polygons weigh in) and a cut across it met the
-  // next holes off their centres, leaving notches with acute corners that folded.
+  // The hole cuts of the two faces run along the rows and columns, through the centres: the
+  // border principal axis of a piece was a few degrees off them (the holes' polygons weigh in)
+  // and a cut across it met the next holes off their centres, leaving notches with acute corners
+  // that folded (0 of 1046 border edges on such lines). The strip cuts that follow may be
+  // oblique.
   const PlanarCuts cuts = cutCharts(plate, 30.0, 256, 0.05);
-  size_t onFaces = 0, aligned = 0, throughCentres = 0;
+  size_t onFaces = 0, throughCentres = 0;
   for (auto [a, b] : cuts.borders) {
     const Vec3 pa = cuts.mesh.position(Vertex(a)), pb = cuts.mesh.position(Vertex(b));
     if (pa.z != pb.z || (pa.z != 0 && pa.z != 0.4)) continue;  // on a wall
     ++onFaces;
     const bool alongX = std::abs(pa.y - pb.y) < 1e-9, alongY = std::abs(pa.x - pb.x) < 1e-9;
-    aligned += alongX || alongY;
     const double at = alongX ? pa.y : pa.x;
     throughCentres += (alongX || alongY) && std::abs(at - std::floor(at) - 0.5) < 1e-9;
   }
   MESSAGE(onFaces << " border edges on the faces, " << throughCentres << " on lines through hole centres");
   CHECK(onFaces > 0);
-  CHECK(aligned == onFaces);
   CHECK(throughCentres >= onFaces / 2);
   ChartSet set;
   const Outcome r = bakeAndEvaluate(plate, 4225, &set);
   checkWatertight(r);
   checkPerimeters(set);
   MESSAGE(set.count << " charts, PSNR " << r.eval.psnr << ", flipped share " << r.eval.flippedShare);
-  CHECK(r.eval.flippedShare <= 1e-3);  // 7e-3 with the principal-axis cuts
+  CHECK(r.eval.flippedShare <= 1e-4);  // 7e-3 with the principal-axis cuts, 6e-4 without pass 4
   CHECK(r.eval.psnr > 58);            // 56.9 with them
 }
 

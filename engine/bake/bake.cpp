@@ -343,7 +343,6 @@ struct ChartPlan {
   SurfaceMesh mesh;
   std::vector<std::pair<uint32_t, uint32_t>> userEdges;
   ChartSet charts;
-  std::vector<double> scales;
   std::vector<int> sizes;
   double spacing = 0;
 };
@@ -386,10 +385,10 @@ ChartPlan planCharts(const SurfaceMesh& input, const BakeOptions& options, size_
   if (!(area > 0)) throw Error(ErrorKind::EmptyMesh, "multi-chart bake: the mesh has no area");
   // The largest total of samples that does not exceed `samples`: the spacing from the area, then
   // bracketed and bisected (the total falls as the spacing grows, up to the rounding of paths).
-  plan.scales = chartSpacingScales(mesh, charts);
+  const std::vector<double> scales = chartSpacingScales(mesh, charts);
   auto totalFor = [&](double spacing) {
-    assignChartSpacings(charts, spacing, plan.scales);
-    plan.sizes = chartSizes(charts, spacing, plan.scales);
+    assignChartSpacings(charts, spacing, scales);
+    plan.sizes = chartSizes(charts, spacing, scales);
     double total = 0;
     for (int n : plan.sizes) total += double(n) * double(n);
     return total;

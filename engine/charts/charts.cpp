@@ -157,6 +157,21 @@ RegionPlanes regionPlanes(const SurfaceMesh& mesh, const std::vector<uint32_t>& 
   return out;
 }
 
+// The principal axis of `points` about their mean (the direction of their largest spread) in the
+// plane of normal n.
+Vec3 principalAxis(const std::vector<Vec3>& points, const Vec3& mean, const Vec3& n) {
+  const Vec3 t0 = glm::normalize(std::abs(n.x) < 0.9 ? glm::cross(n, Vec3(1, 0, 0)) : glm::cross(n, Vec3(0, 1, 0)));
+  const Vec3 t1 = glm::cross(n, t0);
+  double sxx = 0, sxy = 0, syy = 0;
+  for (const Vec3& p : points) {
+    const Vec3 d = p - mean;
+    const double x = glm::dot(d, t0), y = glm::dot(d, t1);
+    sxx += x * x, sxy += x * y, syy += y * y;
+  }
+  const double theta = 0.5 * std::atan2(2 * sxy, sxx - syy);
+  return std::cos(theta) * t0 + std::sin(theta) * t1;
+}
+
 // The long side's direction of the smallest-area rectangle around `points` in the plane of
 // normal n. One of its sides lies along an edge of the points' convex hull (Freeman & Shapira
 // 1975), so a CAD face's straight sides set it: the principal axis of a near-square face with
@@ -430,28 +445,40 @@ bool splitIntoDisks(const SurfaceMesh& mesh, std::vector<uint32_t>& chartOf, uin
   return false;
 }
 
-// Splits each curved disk chart longer than kMaxCurvedAspect times its width into at least
-// ceil(aspect / 2) farthest-point pieces (segmentCharts says why). Aspect from the isoperimetric
-// ratio Q = perimeter^2 / (16 area): a rectangle of aspect a has Q = (a + 1)^2 / (4 a).
-void splitLongCurvedCharts(const SurfaceMesh& mesh, std::vector<uint32_t>& chartOf, uint32_t& count) {
-  const size_t F = mesh.numFaces();
-  std::vector<double> area(count, 0.0), perimeter(count, 0.0);
-  for (uint32_t f = 0; f < F; ++f) area[chartOf[f]] += mesh.faceArea(Face(f));
-  const std::vector<uint8_t> planar = regionPlanes(mesh, chartOf, count).planar;
+// Per region: its area, and the aspect a of the rectangle with its isoperimetric ratio
+// Q = perimeter^2 / (16 area) = (a + 1)^2 / (4 a) (1 where Q <= 1 or the area is 0). The
+// perimeter counts region borders and the mesh boundary.
+struct RegionShapes {
+  std::vector<double> area, aspect;
+};
+RegionShapes regionShapes(const SurfaceMesh& mesh, const std::vector<uint32_t>& chartOf, uint32_t count) {
+  RegionShapes out{std::vector<double>(count, 0.0), std::vector<double>(count, 1.0)};
+  std::vector<double> perimeter(count, 0.0);
+  for (uint32_t f = 0; f < mesh.numFaces(); ++f) out.area[chartOf[f]] += mesh.faceArea(Face(f));
   for (uint32_t e = 0; e < mesh.numEdges(); ++e)
     if (isBorder(mesh, chartOf, Edge(e)))
       for (int i = 0; i < 2; ++i) {
         const Halfedge h = mesh.halfedge(Edge(e), i);
         if (!mesh.isBoundary(h)) perimeter[chartOf[mesh.face(h).idx]] += mesh.edgeLength(Edge(e));
       }
+  for (uint32_t c = 0; c < count; ++c) {
+    if (!(out.area[c] > 0)) continue;
+    const double q = perimeter[c] * perimeter[c] / (16 * out.area[c]);
+    if (q > 1) out.aspect[c] = 2 * q - 1 + 2 * std::sqrt(q * q - q);
+  }
+  return out;
+}
+
+// Splits each curved disk chart longer than kMaxCurvedAspect times its width into at least
+// ceil(aspect / 2) farthest-point pieces (segmentCharts says why).
+void splitLongCurvedCharts(const SurfaceMesh& mesh, std::vector<uint32_t>& chartOf, uint32_t& count) {
+  const RegionShapes shapes = regionShapes(mesh, chartOf, count);
+  const std::vector<uint8_t> planar = regionPlanes(mesh, chartOf, count).planar;
   const std::vector<uint8_t> disk = diskCharts(mesh, chartOf, count);
   const uint32_t charts = count;
   for (uint32_t c = 0; c < charts; ++c) {
-    if (planar[c] || !disk[c] || !(area[c] > 0)) continue;
-    const double q = perimeter[c] * perimeter[c] / (16 * area[c]);
-    const double aspect = q > 1 ? 2 * q - 1 + 2 * std::sqrt(q * q - q) : 1.0;
-    if (aspect <= kMaxCurvedAspect) continue;
-    splitIntoDisks(mesh, chartOf, count, c, uint32_t(std::min(64.0, std::ceil(aspect / 2))));
+    if (planar[c] || !disk[c] || !(shapes.area[c] > 0) || shapes.aspect[c] <= kMaxCurvedAspect) continue;
+    splitIntoDisks(mesh, chartOf, count, c, uint32_t(std::min(64.0, std::ceil(shapes.aspect[c] / 2))));
   }
 }
 
@@ -534,23 +561,23 @@ PlanarCuts cutCharts(const SurfaceMesh& input, double sharpAngleDeg, size_t maxC
   SurfaceMesh mesh = input;
   std::vector<uint8_t> tried(points.size(), 0);  // vertices whose cut added no border
   std::set<uint32_t> triedRegion;                 // curved regions (by first face) whose cut added none
-  {
+  const auto featuresOf = [&](const SurfaceMesh& m) {
     FeatureOptions fo;
     fo.sharpAngleDeg = sharpAngleDeg;
     fo.userEdges = userEdges;
-    const Features features = detectFeatures(mesh, fo);
+    return detectFeatures(m, fo);
+  };
+  Features initial = featuresOf(mesh);  // also the first round's: its mesh is the input
+  {
     const std::vector<std::pair<uint32_t, uint32_t>> extensions =
-        curved ? creaseExtensions(mesh, barrierEdges(mesh, features, {}), kExtendMinLength * minWidth)
+        curved ? creaseExtensions(mesh, barrierEdges(mesh, initial, {}), kExtendMinLength * minWidth)
                : std::vector<std::pair<uint32_t, uint32_t>>{};
-    out.borders = planarPatchBorders(mesh, barrierEdges(mesh, features, extensions), kPatchWidth * minWidth);
+    out.borders = planarPatchBorders(mesh, barrierEdges(mesh, initial, extensions), kPatchWidth * minWidth);
     out.borders.insert(out.borders.end(), extensions.begin(), extensions.end());
   }
-  for (bool cut = true; cut && out.cuts < maxCuts;) {
+  for (bool cut = true, first = true; cut && out.cuts < maxCuts; first = false) {
     cut = false;
-    FeatureOptions fo;
-    fo.sharpAngleDeg = sharpAngleDeg;
-    fo.userEdges = userEdges;
-    const Features features = detectFeatures(mesh, fo);
+    const Features features = first ? std::move(initial) : featuresOf(mesh);
     const std::vector<uint8_t> barrier = barrierEdges(mesh, features, out.borders);
     uint32_t count = 0;
     const std::vector<uint32_t> chartOf = floodRegions(mesh, barrier, count);
@@ -745,7 +772,7 @@ PlanarCuts cutCharts(const SurfaceMesh& input, double sharpAngleDeg, size_t maxC
       // Extents in the region's plane along the principal axes of its vertices.
       Vec3 mean;
       const std::vector<Vec3> at = verticesOf(c, mean);
-      const Vec3 major = rectangleAxis(at, normal[c]);
+      const Vec3 major = principalAxis(at, mean, normal[c]);
       const Vec3 minor = glm::cross(normal[c], major);
       double lo0 = std::numeric_limits<double>::max(), hi0 = -lo0, lo1 = lo0, hi1 = -lo0;
       for (const Vec3& p : at) {
@@ -762,19 +789,11 @@ PlanarCuts cutCharts(const SurfaceMesh& input, double sharpAngleDeg, size_t maxC
     // give short chart borders where farthest-point pieces had long jagged ones, which cost
     // samples (a chart's n follows its perimeter) and folded.
     if (curved && planes.empty()) {
-      std::vector<double> area(count, 0.0), perimeter(count, 0.0);
-      for (uint32_t f = 0; f < mesh.numFaces(); ++f) area[chartOf[f]] += mesh.faceArea(Face(f));
-      for (uint32_t e = 0; e < mesh.numEdges(); ++e)
-        for (int i = 0; i < 2; ++i) {
-          const Halfedge h = mesh.halfedge(Edge(e), i), o = SurfaceMesh::opposite(h);
-          if (!mesh.isBoundary(h) && (mesh.isBoundary(o) || chartOf[mesh.face(o).idx] != chartOf[mesh.face(h).idx]))
-            perimeter[chartOf[mesh.face(h).idx]] += mesh.edgeLength(Edge(e));
-        }
+      const RegionShapes shapes = regionShapes(mesh, chartOf, count);
       for (uint32_t c = 0; c < count && planes.empty(); ++c) {
-        if (planar[c] || !disk[c] || !(area[c] > 0) || triedRegion.count(facesOf(c).front())) continue;
-        const double q = perimeter[c] * perimeter[c] / (16 * area[c]);
-        const double aspect = q > 1 ? 2 * q - 1 + 2 * std::sqrt(q * q - q) : 1.0;
-        if (aspect <= kCurvedCutAspect || std::sqrt(area[c] / aspect) < minWidth) continue;
+        if (planar[c] || !disk[c] || !(shapes.area[c] > 0) || triedRegion.count(facesOf(c).front())) continue;
+        const double aspect = shapes.aspect[c];
+        if (aspect <= kCurvedCutAspect || std::sqrt(shapes.area[c] / aspect) < minWidth) continue;
         Vec3 mean;
         const std::vector<Vec3> at = verticesOf(c, mean);
         const Vec3 major = principalAxes(at, mean)[0];
