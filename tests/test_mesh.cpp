@@ -127,3 +127,34 @@ TEST_CASE("non-manifold vertex between two closed fans (double cone)") {
                              {0, 5, 4}, {0, 4, 6}, {4, 5, 6}, {0, 6, 5}};
   CHECK(kindOf(p, t) == ErrorKind::NonManifoldVertex);
 }
+
+TEST_CASE("flatNormal: a plane by its vertices' distance, slivers and few digits allowed") {
+  // A 4 x 4 grid of unit squares on z = 0, counter-clockwise from +z.
+  const auto grid = [](auto&& height) {
+    std::vector<Vec3> p;
+    std::vector<Triangle> t;
+    for (int y = 0; y <= 4; ++y)
+      for (int x = 0; x <= 4; ++x) p.push_back({double(x), double(y), height(x, y)});
+    for (uint32_t y = 0; y < 4; ++y)
+      for (uint32_t x = 0; x < 4; ++x) {
+        const uint32_t a = y * 5 + x;
+        t.push_back({a, a + 1, a + 6});
+        t.push_back({a, a + 6, a + 5});
+      }
+    return std::pair(p, t);
+  };
+  auto [p, t] = grid([](int, int) { return 0.0; });
+  CHECK(SurfaceMesh::build(p, t, "flat").flatNormal() == Vec3(0, 0, 1));
+  // Heights off by up to 2e-4 (written with 4 digits), and a sliver on the border edge
+  // (2,0)-(3,0) standing up on it: its normal is horizontal, its vertices are on the plane.
+  auto [q, u] = grid([](int x, int y) { return ((x * 7 + y * 3) % 5 - 2) * 1e-4; });
+  q.push_back({2.5, 0.0, 1e-4});
+  u.push_back({3, 2, 25});
+  const SurfaceMesh noisy = SurfaceMesh::build(q, u, "noisy");
+  REQUIRE(noisy.faceNormal(Face(32)).y == doctest::Approx(1.0).epsilon(1e-3));
+  const Vec3 n = noisy.flatNormal();
+  CHECK(n.z == doctest::Approx(1.0).epsilon(1e-6));
+  // A bend of 0.1 in 5.7 (a dihedral angle of a few degrees) is not flat.
+  auto [r, w] = grid([](int x, int) { return x == 4 ? 0.1 : 0.0; });
+  CHECK(SurfaceMesh::build(r, w, "bent").flatNormal() == Vec3(0));
+}

@@ -6,6 +6,7 @@
 #include "core/error.h"
 #include "features/features.h"
 #include "scenes/scenes.h"
+#include "param/param.h"
 #include "snap/snap.h"
 
 using namespace gim;
@@ -313,6 +314,63 @@ TEST_CASE("no features: the grid stays regular") {
   CHECK(g.stats.intersections == 0);
   CHECK(g.stats.cornersSnapped + g.stats.edgePass1 + g.stats.edgePass2 + g.stats.refusedFold == 0);
   CHECK(r.uv[r.index(3, 2)] == Vec2(0.5, 2.0 / 6.0));
+}
+
+TEST_CASE("pass 4: a flat chart whose regular grid folds is untangled on its plane") {
+  // The unit square, its uv a swirl about the centre: each point turned by 4 (1 - 4r^2)^2 radians
+  // at distance r < 0.5 (area-preserving, one-to-one, the border fixed). Mapped back to the
+  // plane, the regular 9 x 9 grid folds around the centre.
+  const SurfaceMesh mesh = scenes::flatGrid(96);
+  std::vector<Vec2> uv(mesh.numVertices());
+  for (uint32_t v = 0; v < mesh.numVertices(); ++v) {
+    const Vec2 d = Vec2(mesh.position(Vertex(v))) - Vec2(0.5);
+    const double r = glm::length(d), a = r < 0.5 ? 4 * (1 - 4 * r * r) * (1 - 4 * r * r) : 0.0;
+    uv[v] = Vec2(0.5) + Vec2(std::cos(a) * d.x - std::sin(a) * d.y, std::sin(a) * d.x + std::cos(a) * d.y);
+  }
+  REQUIRE(countFlipped(mesh, uv) == 0);
+  const Features features = detectFeatures(mesh);
+  const UvLocator locator(mesh, uv);
+  const auto onPlane = [&](Vec2 t) {
+    const UvLocator::Hit hit = locator.locate(t);
+    const auto fv = mesh.vertices(hit.face);
+    return Vec2(hit.bary[0] * mesh.position(fv[0]) + hit.bary[1] * mesh.position(fv[1]) + hit.bary[2] * mesh.position(fv[2]));
+  };
+  // Quads whose two diagonals both give a clockwise triangle on the plane.
+  const auto folded = [&](const SampleGrid& g) {
+    size_t count = 0;
+    const auto ccw = [&](size_t a, size_t b, size_t c) {
+      const Vec2 p = onPlane(g.uv[a]), q = onPlane(g.uv[b]), r = onPlane(g.uv[c]);
+      return (q.x - p.x) * (r.y - p.y) - (q.y - p.y) * (r.x - p.x) > 0;
+    };
+    for (int y = 0; y + 1 < g.n; ++y)
+      for (int x = 0; x + 1 < g.n; ++x) {
+        const size_t a = g.index(x, y), b = g.index(x + 1, y), c = g.index(x + 1, y + 1), d = g.index(x, y + 1);
+        count += !(ccw(a, b, c) && ccw(a, c, d)) && !(ccw(a, b, d) && ccw(b, c, d));
+      }
+    return count;
+  };
+  SnapOptions paper;
+  paper.untangle = false;
+  const SampleGrid before = alignGrid(mesh, features, uv, 9, paper), after = alignGrid(mesh, features, uv, 9);
+  MESSAGE(folded(before) << " folded quads before, " << after.stats.untangled << " moves");
+  CHECK(folded(before) >= 4);
+  CHECK(before.stats.untangled == 0);
+  CHECK(folded(after) == 0);
+  CHECK(after.stats.untangled > 0);
+  for (size_t s = 0; s < after.uv.size(); ++s) {
+    const int x = int(s) % 9, y = int(s) / 9;
+    if (x == 0 || y == 0 || x == 8 || y == 8) CHECK(after.uv[s] == before.uv[s]);  // the border stays
+    CHECK(after.uv[s].x >= 0);
+    CHECK(after.uv[s].x <= 1);
+    CHECK(after.uv[s].y >= 0);
+    CHECK(after.uv[s].y <= 1);
+  }
+  // The same again: deterministic. A mesh that is not planar is left alone.
+  CHECK(alignGrid(mesh, features, uv, 9).uv == after.uv);
+  SampleGrid bent = before;
+  const SurfaceMesh patch = scenes::figure4Patch(4);
+  CHECK(untangleFlat(patch, scenes::projectionUv(patch), bent) == 0);
+  CHECK(bent.uv == before.uv);
 }
 
 TEST_CASE("fold refusal: two corners that would shear one quad") {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <unordered_map>
 
@@ -244,6 +245,23 @@ double SurfaceMesh::dihedralAngle(Edge e) const {
   const Vec3 n0 = faceNormal(face(halfedge(e, 0)));
   const Vec3 n1 = faceNormal(face(halfedge(e, 1)));
   return std::atan2(glm::length(glm::cross(n0, n1)), glm::dot(n0, n1));
+}
+
+Vec3 SurfaceMesh::flatNormal() const {
+  if (numFaces() == 0) return Vec3(0);
+  Vec3 sum(0), mean(0), lo(std::numeric_limits<double>::max()), hi(-std::numeric_limits<double>::max());
+  for (uint32_t f = 0; f < numFaces(); ++f) {
+    const auto v = vertices(Face(f));
+    sum += glm::cross(position(v[1]) - position(v[0]), position(v[2]) - position(v[0]));
+  }
+  for (const Vec3& p : positions()) mean += p, lo = glm::min(lo, p), hi = glm::max(hi, p);
+  mean /= double(numVertices());
+  if (!(glm::length(sum) > 0)) return Vec3(0);
+  const Vec3 n = glm::normalize(sum);
+  const double tolerance = 1e-3 * glm::length(hi - lo);
+  for (const Vec3& p : positions())
+    if (!(std::abs(glm::dot(p - mean, n)) <= tolerance)) return Vec3(0);
+  return n;
 }
 
 SurfaceMesh::EdgeBend SurfaceMesh::edgeBend(Edge e) const {

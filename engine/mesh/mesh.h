@@ -111,6 +111,11 @@ public:
     double area = 0, angle = 0, curvature2 = 0;
   };
   EdgeBend edgeBend(Edge e) const;
+  // The unit normal of the plane the mesh lies on, else (0, 0, 0): every vertex within 1e-3 of
+  // the bounding-box diagonal of the plane through the vertices' mean whose normal is the sum of
+  // the faces' area vectors. By distance, not by face normals, and loosely: a CAD face's slivers
+  // have arbitrary normals, and its vertices are written with a few digits (block: 1e-4 off).
+  Vec3 flatNormal() const;
 
   // Connected components (by faces) and boundary loops (each a list of boundary half-edges in
   // order). Euler characteristic V - E + F.

@@ -2,10 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <numbers>
 #include <string>
 #include <tuple>
 
 #include "core/error.h"
+#include "param/param.h"
 
 namespace gim {
 
@@ -475,7 +478,119 @@ SampleGrid alignGrid(const SurfaceMesh& mesh, const Features& features, const st
   if (options.corners) aligner.corners();
   if (options.pass1) aligner.edgePass(2);
   if (options.pass2) aligner.edgePass(3);
+  if (options.untangle && options.tiles == 0) grid.stats.untangled = untangleFlat(mesh, uv, grid);
   return grid;
+}
+
+size_t untangleFlat(const SurfaceMesh& mesh, const std::vector<Vec2>& uv, SampleGrid& grid) {
+  const Vec3 normal = mesh.flatNormal();
+  const int n = grid.n;
+  if (normal == Vec3(0) || n < 3) return 0;
+  // Plane coordinates (t0, t1, normal right-handed: counter-clockwise on the plane is
+  // counter-clockwise seen from the normal's side, as the faces and their uv are).
+  const Vec3 t0 = glm::normalize(std::abs(normal.x) < 0.9 ? glm::cross(normal, Vec3(1, 0, 0)) : glm::cross(normal, Vec3(0, 1, 0)));
+  const Vec3 t1 = glm::cross(normal, t0);
+  std::vector<Vec2> plane(mesh.numVertices());
+  Vec2 lo(std::numeric_limits<double>::max()), hi(-std::numeric_limits<double>::max());
+  for (uint32_t v = 0; v < mesh.numVertices(); ++v) {
+    const Vec3 p = mesh.position(Vertex(v));
+    plane[v] = Vec2(glm::dot(p, t0), glm::dot(p, t1));
+    lo = glm::min(lo, plane[v]), hi = glm::max(hi, plane[v]);
+  }
+  const double inside = 1e-9 * glm::length(hi - lo);  // a located point this far off is outside
+  const UvLocator onUv(mesh, uv), onPlane(mesh, plane);
+  const auto mix = [&](const UvLocator::Hit& hit, const std::vector<Vec2>& at) {
+    const auto fv = mesh.vertices(hit.face);
+    return hit.bary[0] * at[fv[0].idx] + hit.bary[1] * at[fv[1].idx] + hit.bary[2] * at[fv[2].idx];
+  };
+  std::vector<Vec2> at(grid.uv.size());
+  for (size_t s = 0; s < at.size(); ++s) at[s] = mix(onUv.locate(grid.uv[s]), plane);
+
+  // A quad's folds: the fewer clockwise (or flat) triangles of its two diagonals; and the
+  // smallest doubled area of that diagonal's two triangles.
+  const auto area = [&](size_t a, size_t b, size_t c) {
+    const Vec2 u = at[b] - at[a], w = at[c] - at[a];
+    return u.x * w.y - u.y * w.x;
+  };
+  struct Score {
+    int folds = 0;
+    double smallest = std::numeric_limits<double>::max();
+  };
+  const auto quad = [&](int x, int y, Score& score) {
+    const size_t a = grid.index(x, y), b = grid.index(x + 1, y), c = grid.index(x + 1, y + 1), d = grid.index(x, y + 1);
+    const double ac0 = area(a, b, c), ac1 = area(a, c, d), bd0 = area(a, b, d), bd1 = area(b, c, d);
+    const int ac = (ac0 <= 0) + (ac1 <= 0), bd = (bd0 <= 0) + (bd1 <= 0);
+    const double small = ac < bd || (ac == bd && std::min(ac0, ac1) >= std::min(bd0, bd1)) ? std::min(ac0, ac1) : std::min(bd0, bd1);
+    score.folds += std::min(ac, bd);
+    score.smallest = std::min(score.smallest, small);
+  };
+  const auto around = [&](int x, int y) {  // the quads of sample (x, y)
+    Score score;
+    for (int qy = std::max(0, y - 1); qy <= std::min(n - 2, y); ++qy)
+      for (int qx = std::max(0, x - 1); qx <= std::min(n - 2, x); ++qx) quad(qx, qy, score);
+    return score;
+  };
+  const auto free = [&](int x, int y) {
+    return x > 0 && y > 0 && x < n - 1 && y < n - 1 && grid.kind[grid.index(x, y)] == SnapKind::None;
+  };
+  size_t moves = 0;
+  int reach = 0;
+  for (int round = 0; round < 64; ++round) {
+    std::vector<uint8_t> folded(grid.uv.size(), 0), candidate(grid.uv.size(), 0);
+    bool any = false;
+    for (int y = 0; y + 1 < n; ++y)
+      for (int x = 0; x + 1 < n; ++x) {
+        Score score;
+        quad(x, y, score);
+        if (score.folds == 0) continue;
+        any = true;
+        for (int cy = y - reach; cy <= y + 1 + reach; ++cy)
+          for (int cx = x - reach; cx <= x + 1 + reach; ++cx)
+            if (free(cx, cy)) candidate[grid.index(cx, cy)] = 1;
+      }
+    if (!any) break;
+    bool moved = false;
+    for (int y = 1; y + 1 < n; ++y)
+      for (int x = 1; x + 1 < n; ++x) {
+        const size_t s = grid.index(x, y);
+        if (!candidate[s]) continue;
+        Vec2 mean(0), mean4(0);
+        double spread = 0;
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dx = -1; dx <= 1; ++dx)
+            if (dx != 0 || dy != 0) {
+              const Vec2 q = at[grid.index(x + dx, y + dy)];
+              mean += q / 8.0;
+              if (dx == 0 || dy == 0) mean4 += q / 4.0, spread += glm::length(q - at[s]) / 4.0;
+            }
+        const Score before = around(x, y);
+        const Vec2 from = at[s];
+        // Candidates: towards the means of the 8 and of the 4 neighbours, then a compass search
+        // (8 directions, steps from half the mean neighbour distance down by halves).
+        std::vector<Vec2> tries;
+        for (double step : {1.0, 0.5, 0.25}) tries.push_back(from + step * (mean - from)), tries.push_back(from + step * (mean4 - from));
+        for (double h = 0.5 * spread; h > 0.01 * spread; h *= 0.5)
+          for (int k = 0; k < 8; ++k) {
+            const double a = k * std::numbers::pi / 4;
+            tries.push_back(from + h * Vec2(std::cos(a), std::sin(a)));
+          }
+        for (const Vec2& to : tries) {
+          const UvLocator::Hit hit = onPlane.locate(to);
+          if (!(glm::length(mix(hit, plane) - to) <= inside)) continue;  // outside the mesh
+          at[s] = to;
+          const Score after = around(x, y);
+          if (after.folds < before.folds || (after.folds == before.folds && after.smallest > before.smallest && before.folds > 0)) {
+            grid.uv[s] = mix(hit, uv);
+            ++moves;
+            moved = true;
+            break;
+          }
+          at[s] = from;
+        }
+      }
+    if (!moved && ++reach > 3) break;
+  }
+  return moves;
 }
 
 size_t countUncapturedCrossings(const SurfaceMesh& mesh, const Features& features, const std::vector<Vec2>& uv,

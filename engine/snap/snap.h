@@ -47,6 +47,8 @@ struct SnapOptions {
   // (n - 1) / tiles) are treated like the square's sides: their samples move only along them
   // and the lattice corners never move, so tile borders are the same curves at every level.
   int tiles = 0;
+  // Pass 4 (ours, not the paper's) on a planar mesh without tiles: untangleFlat.
+  bool untangle = true;
 };
 
 struct SnapStats {
@@ -58,6 +60,7 @@ struct SnapStats {
   size_t refusedFold = 0;        // moves refused because a quad would fold
   size_t intersections = 0;      // (point, grid edge) intersections found by pass 1
   size_t mateMoves = 0;          // border samples moved with their mate across a seam
+  size_t untangled = 0;          // moves of pass 4 (untangleFlat)
 };
 
 // The seams of a disk cut from a closed mesh (or one of higher genus), as the grid's border sees
@@ -108,6 +111,17 @@ SampleGrid regularGrid(int n);
 // With `seam`, also throws gim::Error(InvalidArgument) when its arrays do not have 4(n-1) entries.
 SampleGrid alignGrid(const SurfaceMesh& mesh, const Features& features, const std::vector<Vec2>& uv,
                      int n, const SnapOptions& options = {}, const SeamInfo* seam = nullptr);
+
+// Pass 4, for a planar mesh (SurfaceMesh::flatNormal): every point of it is on the surface, so an inner sample may move
+// anywhere in it. A regular grid mapped through a map far from affine (a face with notches
+// mapped onto the square) folds: grid triangles turn clockwise on the plane, and a quad folds
+// when both its diagonals give such a triangle. Each free sample (not snapped, not on the
+// square's border) of a folded quad, then each within 1, 2, 3 samples of one where a round moved
+// none, moves towards the mean of its 8 neighbours on the plane (the whole way, half, a quarter)
+// when that lowers its quads' folds, or raises their smallest triangle without adding one, and
+// stays inside the mesh; its uv is the moved point's (point location on the plane). At most 64
+// rounds. Returns the moves; 0 for a mesh that is not planar. Deterministic.
+size_t untangleFlat(const SurfaceMesh& mesh, const std::vector<Vec2>& uv, SampleGrid& grid);
 
 // Quality: the number of (sharp edge, grid edge) intersections farther than `tolerance` from both
 // of the grid edge's samples, i.e. sharp crossings the grid will sample incorrectly (0 is the
