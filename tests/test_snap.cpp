@@ -316,61 +316,130 @@ TEST_CASE("no features: the grid stays regular") {
   CHECK(r.uv[r.index(3, 2)] == Vec2(0.5, 2.0 / 6.0));
 }
 
-TEST_CASE("pass 4: a flat chart whose regular grid folds is untangled on its plane") {
-  // The unit square, its uv a swirl about the centre: each point turned by 4 (1 - 4r^2)^2 radians
-  // at distance r < 0.5 (area-preserving, one-to-one, the border fixed). Mapped back to the
-  // plane, the regular 9 x 9 grid folds around the centre.
-  const SurfaceMesh mesh = scenes::flatGrid(96);
-  std::vector<Vec2> uv(mesh.numVertices());
-  for (uint32_t v = 0; v < mesh.numVertices(); ++v) {
-    const Vec2 d = Vec2(mesh.position(Vertex(v))) - Vec2(0.5);
+namespace {
+
+// The unit square's uv as a swirl about the centre: each point turned by 4 (1 - 4r^2)^2 radians
+// at distance r < 0.5 (area-preserving, one-to-one, the border fixed). Mapped back to the
+// square, the regular 9 x 9 grid folds around the centre.
+std::vector<Vec2> swirlUv(const SurfaceMesh& square) {
+  std::vector<Vec2> uv(square.numVertices());
+  for (uint32_t v = 0; v < square.numVertices(); ++v) {
+    const Vec2 d = Vec2(square.position(Vertex(v))) - Vec2(0.5);
     const double r = glm::length(d), a = r < 0.5 ? 4 * (1 - 4 * r * r) * (1 - 4 * r * r) : 0.0;
     uv[v] = Vec2(0.5) + Vec2(std::cos(a) * d.x - std::sin(a) * d.y, std::sin(a) * d.x + std::cos(a) * d.y);
   }
-  REQUIRE(countFlipped(mesh, uv) == 0);
-  const Features features = detectFeatures(mesh);
-  const UvLocator locator(mesh, uv);
-  const auto onPlane = [&](Vec2 t) {
-    const UvLocator::Hit hit = locator.locate(t);
-    const auto fv = mesh.vertices(hit.face);
-    return Vec2(hit.bary[0] * mesh.position(fv[0]) + hit.bary[1] * mesh.position(fv[1]) + hit.bary[2] * mesh.position(fv[2]));
+  return uv;
+}
+
+// A sample's point on the unit square (flatGrid's xy), through the uv of the square's mesh.
+Vec2 onSquare(const SurfaceMesh& square, const UvLocator& locator, Vec2 t) {
+  const UvLocator::Hit hit = locator.locate(t);
+  const auto fv = square.vertices(hit.face);
+  return Vec2(hit.bary[0] * square.position(fv[0]) + hit.bary[1] * square.position(fv[1]) + hit.bary[2] * square.position(fv[2]));
+}
+
+// Quads whose two diagonals both give a clockwise triangle on the square: the folds of a grid on
+// the square, or (mapped back by the same uv) on a surface the square was bent into.
+size_t foldedOnSquare(const SurfaceMesh& square, const std::vector<Vec2>& uv, const SampleGrid& g) {
+  const UvLocator locator(square, uv);
+  const auto ccw = [&](size_t a, size_t b, size_t c) {
+    const Vec2 p = onSquare(square, locator, g.uv[a]), q = onSquare(square, locator, g.uv[b]), r = onSquare(square, locator, g.uv[c]);
+    return (q.x - p.x) * (r.y - p.y) - (q.y - p.y) * (r.x - p.x) > 0;
   };
-  // Quads whose two diagonals both give a clockwise triangle on the plane.
-  const auto folded = [&](const SampleGrid& g) {
-    size_t count = 0;
-    const auto ccw = [&](size_t a, size_t b, size_t c) {
-      const Vec2 p = onPlane(g.uv[a]), q = onPlane(g.uv[b]), r = onPlane(g.uv[c]);
-      return (q.x - p.x) * (r.y - p.y) - (q.y - p.y) * (r.x - p.x) > 0;
-    };
-    for (int y = 0; y + 1 < g.n; ++y)
-      for (int x = 0; x + 1 < g.n; ++x) {
-        const size_t a = g.index(x, y), b = g.index(x + 1, y), c = g.index(x + 1, y + 1), d = g.index(x, y + 1);
-        count += !(ccw(a, b, c) && ccw(a, c, d)) && !(ccw(a, b, d) && ccw(b, c, d));
-      }
-    return count;
-  };
-  SnapOptions paper;
-  paper.untangle = false;
-  const SampleGrid before = alignGrid(mesh, features, uv, 9, paper), after = alignGrid(mesh, features, uv, 9);
-  MESSAGE(folded(before) << " folded quads before, " << after.stats.untangled << " moves");
-  CHECK(folded(before) >= 4);
-  CHECK(before.stats.untangled == 0);
-  CHECK(folded(after) == 0);
-  CHECK(after.stats.untangled > 0);
+  size_t count = 0;
+  for (int y = 0; y + 1 < g.n; ++y)
+    for (int x = 0; x + 1 < g.n; ++x) {
+      const size_t a = g.index(x, y), b = g.index(x + 1, y), c = g.index(x + 1, y + 1), d = g.index(x, y + 1);
+      count += !(ccw(a, b, c) && ccw(a, c, d)) && !(ccw(a, b, d) && ccw(b, c, d));
+    }
+  return count;
+}
+
+// flatGrid(k) bent by `lift` (x, y) -> 3-D point, the same triangles.
+SurfaceMesh bent(const SurfaceMesh& square, Vec3 (*lift)(Vec2)) {
+  std::vector<Vec3> points;
+  for (const Vec3& p : square.positions()) points.push_back(lift(Vec2(p)));
+  return SurfaceMesh::build(points, square.triangles(), "<bent>");
+}
+
+void checkUntangled(const SampleGrid& before, const SampleGrid& after) {
   for (size_t s = 0; s < after.uv.size(); ++s) {
-    const int x = int(s) % 9, y = int(s) / 9;
-    if (x == 0 || y == 0 || x == 8 || y == 8) CHECK(after.uv[s] == before.uv[s]);  // the border stays
+    const int x = int(s) % after.n, y = int(s) / after.n;
+    if (x == 0 || y == 0 || x == after.n - 1 || y == after.n - 1) CHECK(after.uv[s] == before.uv[s]);  // the border stays
+    if (before.kind[s] != SnapKind::None) CHECK(after.uv[s] == before.uv[s]);                          // so do snapped samples
     CHECK(after.uv[s].x >= 0);
     CHECK(after.uv[s].x <= 1);
     CHECK(after.uv[s].y >= 0);
     CHECK(after.uv[s].y <= 1);
   }
-  // The same again: deterministic. A mesh that is not planar is left alone.
+}
+
+}  // namespace
+
+TEST_CASE("pass 4: a flat chart whose regular grid folds is untangled on its plane") {
+  const SurfaceMesh mesh = scenes::flatGrid(96);
+  const std::vector<Vec2> uv = swirlUv(mesh);
+  REQUIRE(countFlipped(mesh, uv) == 0);
+  const Features features = detectFeatures(mesh);
+  SnapOptions paper;
+  paper.untangle = false;
+  const SampleGrid before = alignGrid(mesh, features, uv, 9, paper), after = alignGrid(mesh, features, uv, 9);
+  MESSAGE(foldedOnSquare(mesh, uv, before) << " folded quads before, " << after.stats.untangled << " moves");
+  CHECK(foldedOnSquare(mesh, uv, before) >= 4);
+  CHECK(before.stats.untangled == 0);
+  CHECK(foldedOnSquare(mesh, uv, after) == 0);
+  CHECK(after.stats.untangled > 0);
+  checkUntangled(before, after);
+  // The same again: deterministic. A grid without folds is left alone.
   CHECK(alignGrid(mesh, features, uv, 9).uv == after.uv);
-  SampleGrid bent = before;
-  const SurfaceMesh patch = scenes::figure4Patch(4);
-  CHECK(untangleFlat(patch, scenes::projectionUv(patch), bent) == 0);
-  CHECK(bent.uv == before.uv);
+  SampleGrid again = after;
+  CHECK(untangleGrid(mesh, features, uv, again) == 0);
+  CHECK(again.uv == after.uv);
+  // Bad arguments.
+  const std::vector<Vec2> fewer(uv.begin(), uv.end() - 1);
+  CHECK_THROWS_AS(untangleGrid(mesh, features, fewer, again), Error);
+  CHECK_THROWS_AS(untangleGrid(scenes::figure4Patch(4), features, uv, again), Error);
+}
+
+TEST_CASE("pass 4: a curved chart whose grid folds is untangled on its surface") {
+  // The swirled square rolled onto a cylinder of radius 1 (an isometry), so folds on the surface
+  // are folds on the square.
+  const SurfaceMesh square = scenes::flatGrid(96);
+  const std::vector<Vec2> uv = swirlUv(square);
+  const SurfaceMesh mesh = bent(square, [](Vec2 p) { return Vec3(std::sin(1.5 * (p.x - 0.5)), p.y, 1 - std::cos(1.5 * (p.x - 0.5))); });
+  REQUIRE(mesh.flatNormal() == Vec3(0));
+  const Features features = detectFeatures(mesh);
+  REQUIRE(features.numSharpEdges == 0);
+  SnapOptions paper;
+  paper.untangle = false;
+  const SampleGrid before = alignGrid(mesh, features, uv, 9, paper), after = alignGrid(mesh, features, uv, 9);
+  MESSAGE(foldedOnSquare(square, uv, before) << " folded quads before, " << after.stats.untangled << " moves");
+  CHECK(foldedOnSquare(square, uv, before) >= 4);
+  CHECK(foldedOnSquare(square, uv, after) == 0);
+  checkUntangled(before, after);
+  CHECK(alignGrid(mesh, features, uv, 9).uv == after.uv);
+}
+
+TEST_CASE("pass 4: a sample never moves across a crease inside the chart") {
+  // The swirled square folded into a roof along x = 0.5 (slopes +-0.5: a 53 degree crease).
+  const SurfaceMesh square = scenes::flatGrid(96);
+  const std::vector<Vec2> uv = swirlUv(square);
+  const SurfaceMesh mesh = bent(square, [](Vec2 p) { return Vec3(p.x, p.y, 0.5 * std::abs(p.x - 0.5)); });
+  const Features features = detectFeatures(mesh);
+  REQUIRE(features.numSharpEdges == 96);
+  SnapOptions paper;
+  paper.untangle = false;
+  const SampleGrid before = alignGrid(mesh, features, uv, 9, paper), after = alignGrid(mesh, features, uv, 9);
+  MESSAGE(foldedOnSquare(square, uv, before) << " folded quads before, " << foldedOnSquare(square, uv, after) << " after, "
+                                             << after.stats.untangled << " moves");
+  CHECK(after.stats.untangled > 0);
+  CHECK(foldedOnSquare(square, uv, after) < foldedOnSquare(square, uv, before));
+  checkUntangled(before, after);
+  const UvLocator locator(square, uv);
+  for (size_t s = 0; s < after.uv.size(); ++s) {
+    const double from = onSquare(square, locator, before.uv[s]).x - 0.5, to = onSquare(square, locator, after.uv[s]).x - 0.5;
+    CHECK(from * to >= 0);  // the same side of the crease
+  }
 }
 
 TEST_CASE("fold refusal: two corners that would shear one quad") {
@@ -533,7 +602,12 @@ TEST_CASE("determinism: two runs give identical grids") {
   CHECK(a.pass == b.pass);
   CHECK(a.stats.intersections == b.stats.intersections);
   CHECK(a.stats.edgePass1 == b.stats.edgePass1);
-  CHECK(allQuadsConvex(a));
+  CHECK(a.stats.untangled == b.stats.untangled);
+  // The paper's passes keep every quad convex in uv (pass 4 moves samples on the surface, and
+  // may not).
+  SnapOptions paper;
+  paper.untangle = false;
+  CHECK(allQuadsConvex(alignGrid(mesh, features, uv, 33, paper)));
 }
 
 TEST_CASE("collinear and through-sample sharp edges") {

@@ -160,8 +160,7 @@ RegionPlanes regionPlanes(const SurfaceMesh& mesh, const std::vector<uint32_t>& 
 // The principal axis of `points` about their mean (the direction of their largest spread) in the
 // plane of normal n.
 Vec3 principalAxis(const std::vector<Vec3>& points, const Vec3& mean, const Vec3& n) {
-  const Vec3 t0 = glm::normalize(std::abs(n.x) < 0.9 ? glm::cross(n, Vec3(1, 0, 0)) : glm::cross(n, Vec3(0, 1, 0)));
-  const Vec3 t1 = glm::cross(n, t0);
+  const auto [t0, t1] = planeBasis(n);
   double sxx = 0, sxy = 0, syy = 0;
   for (const Vec3& p : points) {
     const Vec3 d = p - mean;
@@ -177,8 +176,7 @@ Vec3 principalAxis(const std::vector<Vec3>& points, const Vec3& mean, const Vec3
 // 1975), so a CAD face's straight sides set it: the principal axis of a near-square face with
 // holes points anywhere, and a cut across it meets the next holes off their centres.
 Vec3 rectangleAxis(const std::vector<Vec3>& points, const Vec3& n) {
-  const Vec3 t0 = glm::normalize(std::abs(n.x) < 0.9 ? glm::cross(n, Vec3(1, 0, 0)) : glm::cross(n, Vec3(0, 1, 0)));
-  const Vec3 t1 = glm::cross(n, t0);
+  const auto [t0, t1] = planeBasis(n);
   std::vector<Vec2> p;
   for (const Vec3& q : points) p.push_back(Vec2(glm::dot(q, t0), glm::dot(q, t1)));
   std::sort(p.begin(), p.end(), [](const Vec2& a, const Vec2& b) { return a.x < b.x || (a.x == b.x && a.y < b.y); });

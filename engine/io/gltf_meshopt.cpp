@@ -17,20 +17,15 @@ namespace {
 using Json = nlohmann::json;
 constexpr const char* kExtension = "EXT_meshopt_compression";
 
-uint32_t u32(const std::string& s, size_t at) {
-  const auto* b = reinterpret_cast<const unsigned char*>(s.data()) + at;
-  return uint32_t(b[0]) | uint32_t(b[1]) << 8 | uint32_t(b[2]) << 16 | uint32_t(b[3]) << 24;
-}
-
 // The JSON and BIN chunks of a GLB; false when the container is malformed (the reader says so).
 bool splitGlb(const std::string& bytes, std::string& json, std::string& bin) {
   if (bytes.size() < 20 || bytes.compare(0, 4, "glTF") != 0) return false;
-  const size_t jsonLength = u32(bytes, 12);
-  if (u32(bytes, 16) != 0x4E4F534Au || jsonLength > bytes.size() - 20) return false;
+  const size_t jsonLength = glbWord(bytes, 12);
+  if (glbWord(bytes, 16) != 0x4E4F534Au || jsonLength > bytes.size() - 20) return false;
   json = bytes.substr(20, jsonLength);
   const size_t at = 20 + jsonLength;
-  if (bytes.size() - at >= 8 && u32(bytes, at + 4) == 0x004E4942u) {
-    const size_t binLength = u32(bytes, at);
+  if (bytes.size() - at >= 8 && glbWord(bytes, at + 4) == 0x004E4942u) {
+    const size_t binLength = glbWord(bytes, at);
     if (binLength > bytes.size() - at - 8) return false;
     bin = bytes.substr(at + 8, binLength);
   }

@@ -25,6 +25,7 @@
 #include <glm/gtc/type_ptr.hpp>
 #include <tiny_gltf.h>
 
+#include "io/glb.h"
 #include "io/gltf_meshopt.h"
 #include "io/soup.h"
 
@@ -166,11 +167,6 @@ std::string firstLine(const std::string& s) {
   if (b == std::string::npos) return "unknown error";
   size_t e = s.find_first_of("\r\n", b);
   return s.substr(b, e == std::string::npos ? std::string::npos : e - b);
-}
-
-uint32_t readU32(const std::string& s, size_t at) {
-  const auto* b = reinterpret_cast<const unsigned char*>(s.data()) + at;
-  return uint32_t(b[0]) | uint32_t(b[1]) << 8 | uint32_t(b[2]) << 16 | uint32_t(b[3]) << 24;
 }
 
 // A typed, strided window onto a buffer, checked against the buffer's size.
@@ -602,9 +598,9 @@ void loadModel(const std::string& source, const std::string& bytes, bool binary,
                tinygltf::Model& model) {
   if (binary) {
     if (bytes.size() < 12 || bytes.compare(0, 4, "glTF") != 0) fail(ErrorKind::Parse, source, "not a binary glTF file (bad magic)");
-    if (readU32(bytes, 4) != 2) fail(ErrorKind::Parse, source, "unsupported GLB version " + std::to_string(readU32(bytes, 4)));
-    if (readU32(bytes, 8) > bytes.size())
-      fail(ErrorKind::Io, source, "truncated GLB: header says " + std::to_string(readU32(bytes, 8)) + " bytes, file has " +
+    if (glbWord(bytes, 4) != 2) fail(ErrorKind::Parse, source, "unsupported GLB version " + std::to_string(glbWord(bytes, 4)));
+    if (glbWord(bytes, 8) > bytes.size())
+      fail(ErrorKind::Io, source, "truncated GLB: header says " + std::to_string(glbWord(bytes, 8)) + " bytes, file has " +
                                       std::to_string(bytes.size()));
   }
   if (bytes.size() > 0xffffffffull) fail(ErrorKind::Resource, source, "glTF files of 4 GiB or more are not supported");

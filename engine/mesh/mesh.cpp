@@ -29,6 +29,11 @@ double cornerAngle(const Vec3& p, const Vec3& a, const Vec3& b) {
   return std::atan2(glm::length(glm::cross(u, w)), glm::dot(u, w));
 }
 
+std::array<Vec3, 2> planeBasis(const Vec3& n) {
+  const Vec3 t0 = glm::normalize(std::abs(n.x) < 0.9 ? glm::cross(n, Vec3(1, 0, 0)) : glm::cross(n, Vec3(0, 1, 0)));
+  return {t0, glm::cross(n, t0)};
+}
+
 double SurfaceMesh::angleSum(Vertex v) const {
   const Vec3 p = position(v);
   double sum = 0;

@@ -46,6 +46,10 @@ using Triangle = std::array<uint32_t, 3>;
 // The angle at p between the directions to a and b, in [0, pi] (atan2 of |u x w| and u . w).
 double cornerAngle(const Vec3& p, const Vec3& a, const Vec3& b);
 
+// Two unit vectors t0, t1 spanning the plane of unit normal n, with (t0, t1, n) right-handed:
+// counter-clockwise in (t0, t1) coordinates is counter-clockwise seen from n's side.
+std::array<Vec3, 2> planeBasis(const Vec3& n);
+
 class SurfaceMesh {
 public:
   SurfaceMesh() = default;

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <optional>
 #include <string>
 #include <tuple>
 
@@ -478,39 +479,141 @@ SampleGrid alignGrid(const SurfaceMesh& mesh, const Features& features, const st
   if (options.corners) aligner.corners();
   if (options.pass1) aligner.edgePass(2);
   if (options.pass2) aligner.edgePass(3);
-  if (options.untangle && options.tiles == 0) grid.stats.untangled = untangleFlat(mesh, uv, grid);
+  if (options.untangle && options.tiles == 0) grid.stats.untangled = untangleGrid(mesh, features, uv, grid);
   return grid;
 }
 
-size_t untangleFlat(const SurfaceMesh& mesh, const std::vector<Vec2>& uv, SampleGrid& grid) {
-  const Vec3 normal = mesh.flatNormal();
+size_t untangleGrid(const SurfaceMesh& mesh, const Features& features, const std::vector<Vec2>& uv, SampleGrid& grid) {
+  checkFeaturesMatch(mesh, features, "untangleGrid");
+  if (uv.size() != mesh.numVertices())
+    throw Error(ErrorKind::InvalidArgument, "untangleGrid: " + std::to_string(uv.size()) + " uv for " +
+                                                std::to_string(mesh.numVertices()) + " vertices");
   const int n = grid.n;
-  if (normal == Vec3(0) || n < 3) return 0;
-  // Plane coordinates (t0, t1, normal right-handed: counter-clockwise on the plane is
-  // counter-clockwise seen from the normal's side, as the faces and their uv are).
-  const Vec3 t0 = glm::normalize(std::abs(normal.x) < 0.9 ? glm::cross(normal, Vec3(1, 0, 0)) : glm::cross(normal, Vec3(0, 1, 0)));
-  const Vec3 t1 = glm::cross(normal, t0);
-  std::vector<Vec2> plane(mesh.numVertices());
-  Vec2 lo(std::numeric_limits<double>::max()), hi(-std::numeric_limits<double>::max());
-  for (uint32_t v = 0; v < mesh.numVertices(); ++v) {
-    const Vec3 p = mesh.position(Vertex(v));
-    plane[v] = Vec2(glm::dot(p, t0), glm::dot(p, t1));
-    lo = glm::min(lo, plane[v]), hi = glm::max(hi, plane[v]);
+  if (n < 3) return 0;
+  const Vec3 flat = mesh.flatNormal();
+  const bool planar = flat != Vec3(0);
+
+  // Smooth regions (faces joined across edges that are not sharp): a sample never moves into
+  // another one, across a crease inside the chart.
+  std::vector<uint32_t> region(mesh.numFaces(), kInvalid);
+  for (uint32_t seed = 0, next = 0; seed < mesh.numFaces(); ++seed) {
+    if (region[seed] != kInvalid) continue;
+    std::vector<uint32_t> stack{seed};
+    region[seed] = next;
+    while (!stack.empty()) {
+      const Face f(stack.back());
+      stack.pop_back();
+      Halfedge h = mesh.halfedge(f);
+      for (int k = 0; k < 3; ++k, h = mesh.next(h)) {
+        const Face g = mesh.face(SurfaceMesh::opposite(h));
+        if (!g.valid() || region[g.idx] != kInvalid || features.isSharp(SurfaceMesh::edge(h))) continue;
+        region[g.idx] = next;
+        stack.push_back(g.idx);
+      }
+    }
+    ++next;
   }
-  const double inside = 1e-9 * glm::length(hi - lo);  // a located point this far off is outside
-  const UvLocator onUv(mesh, uv), onPlane(mesh, plane);
-  const auto mix = [&](const UvLocator::Hit& hit, const std::vector<Vec2>& at) {
+
+  // Reference normals, which say which way a grid triangle should face: the plane's, else per
+  // face corner the sum of the area vectors of the faces around its vertex in its smooth region
+  // (a CAD face's slivers weigh nothing, and a crease does not blend its two sides).
+  std::vector<Vec3> cornerNormal(3 * mesh.numFaces(), flat);
+  if (!planar) {
+    std::vector<Vec3> weight(mesh.numFaces());
+    for (uint32_t f = 0; f < mesh.numFaces(); ++f) weight[f] = mesh.faceArea(Face(f)) * mesh.faceNormal(Face(f));
+    std::vector<uint32_t> ring;
+    for (uint32_t v = 0; v < mesh.numVertices(); ++v) {
+      ring.clear();
+      const Halfedge start = mesh.halfedge(Vertex(v));
+      Halfedge h = start;
+      do {
+        if (mesh.face(h).valid()) ring.push_back(mesh.face(h).idx);
+        h = mesh.nextAroundVertex(h);
+      } while (h != start);
+      for (uint32_t f : ring) {
+        Vec3 sum(0);
+        for (uint32_t g : ring)
+          if (region[g] == region[f]) sum += weight[g];
+        const auto fv = mesh.vertices(Face(f));
+        const uint32_t k = fv[0].idx == v ? 0 : fv[1].idx == v ? 1 : 2;
+        cornerNormal[3 * f + k] = glm::length(sum) > 0 ? glm::normalize(sum) : Vec3(0);
+      }
+    }
+  }
+  const UvLocator onUv(mesh, uv);
+  const auto mix = [&](const UvLocator::Hit& hit, const auto& at) {
     const auto fv = mesh.vertices(hit.face);
     return hit.bary[0] * at[fv[0].idx] + hit.bary[1] * at[fv[1].idx] + hit.bary[2] * at[fv[2].idx];
   };
-  std::vector<Vec2> at(grid.uv.size());
-  for (size_t s = 0; s < at.size(); ++s) at[s] = mix(onUv.locate(grid.uv[s]), plane);
+  // A planar mesh moves its samples on its plane (t0, t1): point location there gives the uv.
+  const std::array<Vec3, 2> axes = planeBasis(planar ? flat : Vec3(0, 0, 1));
+  std::vector<Vec2> plane;
+  double inside = 0;  // a point located this far off is outside the mesh
+  std::optional<UvLocator> onPlane;
+  if (planar) {
+    Vec2 lo(std::numeric_limits<double>::max()), hi(-std::numeric_limits<double>::max());
+    for (const Vec3& p : mesh.positions()) {
+      plane.push_back(Vec2(glm::dot(p, axes[0]), glm::dot(p, axes[1])));
+      lo = glm::min(lo, plane.back()), hi = glm::max(hi, plane.back());
+    }
+    inside = 1e-9 * glm::length(hi - lo);
+    onPlane.emplace(mesh, plane);
+  }
 
-  // A quad's folds: the fewer clockwise (or flat) triangles of its two diagonals; and the
-  // smallest doubled area of that diagonal's two triangles.
+  // A sample's place on the surface: position, reference normal, smooth region.
+  struct Place {
+    Vec3 p, normal;
+    uint32_t region = kInvalid;
+  };
+  const auto placeOf = [&](const UvLocator::Hit& hit) {
+    const size_t c = 3 * size_t(hit.face.idx);
+    Place place{mix(hit, mesh.positions()),
+                hit.bary[0] * cornerNormal[c] + hit.bary[1] * cornerNormal[c + 1] + hit.bary[2] * cornerNormal[c + 2],
+                region[hit.face.idx]};
+    if (glm::length(place.normal) > 0) place.normal = glm::normalize(place.normal);
+    return place;
+  };
+  std::vector<Place> at(grid.uv.size());
+  for (size_t s = 0; s < at.size(); ++s) at[s] = placeOf(onUv.locate(grid.uv[s]));
+
+  // The uv of a point near the surface, seen from sample s: on a plane by point location; on a
+  // curved mesh by Gauss-Newton steps through the faces' affine maps (least squares in each
+  // face's barycentric frame). False when it leaves the mesh.
+  struct Moved {
+    Vec2 uv;
+    Place place;
+  };
+  const auto locateNear = [&](size_t s, const Vec3& target, Moved& out) {
+    if (planar) {
+      const Vec2 q(glm::dot(target, axes[0]), glm::dot(target, axes[1]));
+      const UvLocator::Hit hit = onPlane->locate(q);
+      if (!(glm::length(mix(hit, plane) - q) <= inside)) return false;
+      out = {mix(hit, uv), placeOf(hit)};
+      return true;
+    }
+    Vec2 u = grid.uv[s];
+    UvLocator::Hit hit = onUv.locate(u);
+    for (int step = 0; step < 4; ++step) {
+      const auto fv = mesh.vertices(hit.face);
+      const Vec3 p0 = mesh.position(fv[0]), e1 = mesh.position(fv[1]) - p0, e2 = mesh.position(fv[2]) - p0;
+      const Vec3 r = target - mix(hit, mesh.positions());
+      const double g11 = glm::dot(e1, e1), g12 = glm::dot(e1, e2), g22 = glm::dot(e2, e2), det = g11 * g22 - g12 * g12;
+      if (!(det > 1e-24 * g11 * g22)) break;  // a degenerate face: stay where the steps got
+      const double b1 = (g22 * glm::dot(e1, r) - g12 * glm::dot(e2, r)) / det, b2 = (g11 * glm::dot(e2, r) - g12 * glm::dot(e1, r)) / det;
+      const Vec2 du = b1 * (uv[fv[1].idx] - uv[fv[0].idx]) + b2 * (uv[fv[2].idx] - uv[fv[0].idx]);
+      u += du;
+      hit = onUv.locate(u);
+      if (!(glm::length(mix(hit, uv) - u) <= 1e-9)) return false;
+      if (glm::length(du) < 1e-12) break;
+    }
+    out = {u, placeOf(hit)};
+    return true;
+  };
+
+  // A quad's folds: the fewer triangles facing against the reference normals (or flat) of its
+  // two diagonals; and the smallest area (times the normals' sum) of that diagonal's triangles.
   const auto area = [&](size_t a, size_t b, size_t c) {
-    const Vec2 u = at[b] - at[a], w = at[c] - at[a];
-    return u.x * w.y - u.y * w.x;
+    return glm::dot(glm::cross(at[b].p - at[a].p, at[c].p - at[a].p), at[a].normal + at[b].normal + at[c].normal);
   };
   struct Score {
     int folds = 0;
@@ -535,8 +638,9 @@ size_t untangleFlat(const SurfaceMesh& mesh, const std::vector<Vec2>& uv, Sample
   };
   size_t moves = 0;
   int reach = 0;
+  std::vector<uint8_t> candidate(grid.uv.size());
   for (int round = 0; round < 64; ++round) {
-    std::vector<uint8_t> folded(grid.uv.size(), 0), candidate(grid.uv.size(), 0);
+    std::fill(candidate.begin(), candidate.end(), uint8_t(0));
     bool any = false;
     for (int y = 0; y + 1 < n; ++y)
       for (int x = 0; x + 1 < n; ++x) {
@@ -554,33 +658,37 @@ size_t untangleFlat(const SurfaceMesh& mesh, const std::vector<Vec2>& uv, Sample
       for (int x = 1; x + 1 < n; ++x) {
         const size_t s = grid.index(x, y);
         if (!candidate[s]) continue;
-        Vec2 mean(0), mean4(0);
+        const Place from = at[s];
+        const auto tangent = [&](const Vec3& d) { return d - glm::dot(d, from.normal) * from.normal; };
+        Vec3 mean(0), mean4(0);
         double spread = 0;
         for (int dy = -1; dy <= 1; ++dy)
           for (int dx = -1; dx <= 1; ++dx)
             if (dx != 0 || dy != 0) {
-              const Vec2 q = at[grid.index(x + dx, y + dy)];
+              const Vec3 q = at[grid.index(x + dx, y + dy)].p;
               mean += q / 8.0;
-              if (dx == 0 || dy == 0) mean4 += q / 4.0, spread += glm::length(q - at[s]) / 4.0;
+              if (dx == 0 || dy == 0) mean4 += q / 4.0, spread += glm::length(tangent(q - from.p)) / 4.0;
             }
         const Score before = around(x, y);
-        const Vec2 from = at[s];
         // Candidates: towards the means of the 8 and of the 4 neighbours, then a compass search
-        // (8 directions, steps from half the mean neighbour distance down by halves).
-        std::vector<Vec2> tries;
-        for (double step : {1.0, 0.5, 0.25}) tries.push_back(from + step * (mean - from)), tries.push_back(from + step * (mean4 - from));
+        // in the tangent plane (8 directions, steps from half the mean neighbour distance down
+        // by halves).
+        std::vector<Vec3> tries;
+        for (double step : {1.0, 0.5, 0.25})
+          tries.push_back(from.p + step * tangent(mean - from.p)), tries.push_back(from.p + step * tangent(mean4 - from.p));
+        const std::array<Vec3, 2> dirs = planar || !(glm::length(from.normal) > 0) ? axes : planeBasis(from.normal);
         for (double h = 0.5 * spread; h > 0.01 * spread; h *= 0.5)
           for (int k = 0; k < 8; ++k) {
             const double a = k * std::numbers::pi / 4;
-            tries.push_back(from + h * Vec2(std::cos(a), std::sin(a)));
+            tries.push_back(from.p + h * (std::cos(a) * dirs[0] + std::sin(a) * dirs[1]));
           }
-        for (const Vec2& to : tries) {
-          const UvLocator::Hit hit = onPlane.locate(to);
-          if (!(glm::length(mix(hit, plane) - to) <= inside)) continue;  // outside the mesh
-          at[s] = to;
+        for (const Vec3& to : tries) {
+          Moved dest;
+          if (!locateNear(s, to, dest) || dest.place.region != from.region) continue;
+          at[s] = dest.place;
           const Score after = around(x, y);
           if (after.folds < before.folds || (after.folds == before.folds && after.smallest > before.smallest && before.folds > 0)) {
-            grid.uv[s] = mix(hit, uv);
+            grid.uv[s] = dest.uv;
             ++moves;
             moved = true;
             break;

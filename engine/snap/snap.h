@@ -47,7 +47,7 @@ struct SnapOptions {
   // (n - 1) / tiles) are treated like the square's sides: their samples move only along them
   // and the lattice corners never move, so tile borders are the same curves at every level.
   int tiles = 0;
-  // Pass 4 (ours, not the paper's) on a planar mesh without tiles: untangleFlat.
+  // Pass 4 (ours, not the paper's) without tiles: untangleGrid.
   bool untangle = true;
 };
 
@@ -60,7 +60,7 @@ struct SnapStats {
   size_t refusedFold = 0;        // moves refused because a quad would fold
   size_t intersections = 0;      // (point, grid edge) intersections found by pass 1
   size_t mateMoves = 0;          // border samples moved with their mate across a seam
-  size_t untangled = 0;          // moves of pass 4 (untangleFlat)
+  size_t untangled = 0;          // moves of pass 4 (untangleGrid)
 };
 
 // The seams of a disk cut from a closed mesh (or one of higher genus), as the grid's border sees
@@ -112,16 +112,19 @@ SampleGrid regularGrid(int n);
 SampleGrid alignGrid(const SurfaceMesh& mesh, const Features& features, const std::vector<Vec2>& uv,
                      int n, const SnapOptions& options = {}, const SeamInfo* seam = nullptr);
 
-// Pass 4, for a planar mesh (SurfaceMesh::flatNormal): every point of it is on the surface, so an inner sample may move
-// anywhere in it. A regular grid mapped through a map far from affine (a face with notches
-// mapped onto the square) folds: grid triangles turn clockwise on the plane, and a quad folds
-// when both its diagonals give such a triangle. Each free sample (not snapped, not on the
-// square's border) of a folded quad, then each within 1, 2, 3 samples of one where a round moved
-// none, moves towards the mean of its 8 neighbours on the plane (the whole way, half, a quarter)
-// when that lowers its quads' folds, or raises their smallest triangle without adding one, and
-// stays inside the mesh; its uv is the moved point's (point location on the plane). At most 64
-// rounds. Returns the moves; 0 for a mesh that is not planar. Deterministic.
-size_t untangleFlat(const SurfaceMesh& mesh, const std::vector<Vec2>& uv, SampleGrid& grid);
+// Pass 4 (ours, not the paper's). A regular grid mapped through a map far from affine (a face
+// with notches mapped onto the square, a fillet beside a snapped crease) folds: grid triangles
+// face against the surface, and a quad folds when both its diagonals give such a triangle. Each
+// free sample (not snapped, not on the square's border) of a folded quad, then each within 1,
+// 2, 3 samples of one where a round moved none, moves on the surface when that lowers its quads'
+// folds, or raises their smallest triangle without adding one. Tries: towards the mean of its 8
+// and of its 4 neighbours (the whole way, half, a quarter), then a compass search in the tangent
+// plane. A planar mesh (SurfaceMesh::flatNormal) moves samples on its plane, their uv by point
+// location there; a curved one through the faces' affine maps, with the area-weighted vertex
+// normals as the side a triangle should face, and a sample never leaves its smooth region (faces
+// joined across edges that are not sharp). At most 64 rounds. Returns the moves. Throws
+// gim::Error(InvalidArgument) when uv or features are not of this mesh. Deterministic.
+size_t untangleGrid(const SurfaceMesh& mesh, const Features& features, const std::vector<Vec2>& uv, SampleGrid& grid);
 
 // Quality: the number of (sharp edge, grid edge) intersections farther than `tolerance` from both
 // of the grid edge's samples, i.e. sharp crossings the grid will sample incorrectly (0 is the
