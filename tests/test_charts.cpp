@@ -162,6 +162,57 @@ TEST_CASE("the tetrahedron: 4 charts, 6 paths; spacings follow the lengths") {
   for (double scale : chartSpacingScales(mesh, set)) CHECK(scale == 1.0);
 }
 
+TEST_CASE("border paths: with a chord tolerance, a path gets a chord per 40 degrees it turns and chords within it") {
+  const SurfaceMesh mesh = scenes::perforatedPlate(3, 2, 48);  // 5 round holes, rims of 48 edges
+  ChartSet set = segmentCharts(mesh, detectFeatures(mesh));
+  // The rims are split among the face's charts: arcs of k edges turn (k - 1) 7.5 degrees.
+  std::vector<size_t> arcs;
+  for (size_t i = 0; i < set.paths.size(); ++i) {
+    const ChartPath& p = set.paths[i];
+    double turning = 0;
+    for (size_t v = 1; v + 1 < p.vertices.size(); ++v) {
+      const Vec3 a = mesh.position(Vertex(p.vertices[v - 1])), b = mesh.position(Vertex(p.vertices[v])),
+                 c = mesh.position(Vertex(p.vertices[v + 1]));
+      turning += std::acos(std::clamp(glm::dot(glm::normalize(b - a), glm::normalize(c - b)), -1.0, 1.0));
+    }
+    CHECK(p.turning == doctest::Approx(turning).epsilon(1e-9));
+    if (p.turning > 1) {
+      arcs.push_back(i);
+      CHECK(p.turning == doctest::Approx(double(p.vertices.size() - 2) * std::numbers::pi / 24).epsilon(1e-9));
+    }
+  }
+  REQUIRE(arcs.size() >= 10);
+  const auto turns = [&](size_t i) { return uint32_t(std::ceil(set.paths[i].turning / (40 * std::numbers::pi / 180) - 1e-9)); };
+  const auto edges = [&](size_t i) { return uint32_t(set.paths[i].vertices.size() - 1); };
+  // A spacing far beyond the plate: without a tolerance an arc gets 1 spacing (or what its chart's
+  // minimum of 8 adds); with a loose one a chord per 40 degrees; with a tight one every edge.
+  assignChartSpacings(set, 1e3, {}, 0);
+  size_t short_ = 0;
+  for (size_t i : arcs) short_ += set.paths[i].spacings < turns(i);
+  CHECK(short_ > 0);
+  assignChartSpacings(set, 1e3, {}, 1e9);
+  checkPerimeters(set);
+  for (size_t i : arcs) CHECK(set.paths[i].spacings >= turns(i));
+  assignChartSpacings(set, 1e3, {}, 1e-9);
+  checkPerimeters(set);
+  for (size_t i : arcs) CHECK(set.paths[i].spacings >= edges(i));
+  // In between, the arc estimate: m chords of an arc of length L turning T are off it by L T / (8 m^2).
+  const ChartPath& arc = set.paths[arcs[0]];
+  assignChartSpacings(set, 1e3, {}, arc.length * arc.turning / (8 * 12.0 * 12.0));
+  CHECK(arc.spacings >= 12);
+  // Baked: the square torus of 32 segments at 289 samples. Its crease loops (32-gons) were
+  // sampled with 3 chords each (recall 0.987, 55.3 dB); now with one per 40 degrees they turn.
+  const SurfaceMesh torus = scenes::squareTorus(32);
+  ChartSet baked;
+  const Outcome r = bakeAndEvaluate(torus, 289, &baked);
+  checkWatertight(r);  // recall >= 0.999 among the rest
+  checkPerimeters(baked);
+  CHECK(r.samples <= 289);
+  CHECK(r.eval.psnr > 57);
+  for (const ChartPath& p : baked.paths)
+    CHECK(p.spacings >= std::min(uint32_t(p.vertices.size() - 1), uint32_t(std::ceil(p.turning / (40 * std::numbers::pi / 180) - 1e-9))));
+}
+
 TEST_CASE("the square torus and the pipe-hole: charts with holes are cut open, borders still watertight") {
   for (const SurfaceMesh& mesh : {scenes::squareTorus(16), scenes::pipeHole(16)}) {
     ChartSet set;

@@ -332,6 +332,9 @@ std::vector<int> chartSizes(const ChartSet& charts, double spacing, const std::v
 }
 
 constexpr size_t kMaxPlanarCuts = 256;
+// Chart border chords stay within this share of the bounding-box diagonal of the path they stand
+// for, where the budget affords it: 0.3% (block at 65^2: recall 0.982 -> 0.996).
+constexpr double kChordTolerance = 0.003;
 // bakeCharts keeps the planar-only plan where the full one's spacing is more than this times its.
 constexpr double kStarved = 1.5;
 
@@ -345,6 +348,7 @@ struct ChartPlan {
   ChartSet charts;
   std::vector<int> sizes;
   double spacing = 0;
+  bool chordFloor = false;  // the border paths keep kChordTolerance (assignChartSpacings)
 };
 
 ChartPlan planCharts(const SurfaceMesh& input, const BakeOptions& options, size_t samples, double inputArea, bool curved) {
@@ -386,17 +390,26 @@ ChartPlan planCharts(const SurfaceMesh& input, const BakeOptions& options, size_
   // The largest total of samples that does not exceed `samples`: the spacing from the area, then
   // bracketed and bisected (the total falls as the spacing grows, up to the rounding of paths).
   const std::vector<double> scales = chartSpacingScales(mesh, charts);
+  // Border paths get chords within kChordTolerance of the diagonal where the budget affords it
+  // (assignChartSpacings), else only what the spacing gives.
+  const auto box = mesh.bounds();
+  double chordTolerance = kChordTolerance * glm::length(box[1] - box[0]);
   auto totalFor = [&](double spacing) {
-    assignChartSpacings(charts, spacing, scales);
+    assignChartSpacings(charts, spacing, scales, chordTolerance);
     plan.sizes = chartSizes(charts, spacing, scales);
     double total = 0;
     for (int n : plan.sizes) total += double(n) * double(n);
     return total;
   };
   const double budget = double(samples);
-  double fits = std::sqrt(area / budget), over = fits;
-  double total = totalFor(fits);
-  for (int i = 0; i < 60 && total > budget; ++i) over = fits, total = totalFor(fits *= 1.25);
+  double fits = 0, over = 0, total = 0;
+  for (bool first = true;; first = false) {
+    fits = over = std::sqrt(area / budget);
+    total = totalFor(fits);
+    for (int i = 0; i < 60 && total > budget; ++i) over = fits, total = totalFor(fits *= 1.25);
+    if (total <= budget || !first) break;
+    chordTolerance = 0;
+  }
   if (total > budget)
     throw Error(ErrorKind::InvalidArgument, "the " + std::to_string(charts.count) + " charts need at least " +
                                                 std::to_string(size_t(total)) + " samples, more than the " +
@@ -409,6 +422,7 @@ ChartPlan planCharts(const SurfaceMesh& input, const BakeOptions& options, size_
   }
   totalFor(fits);
   plan.spacing = fits;
+  plan.chordFloor = chordTolerance > 0;
   return plan;
 }
 
@@ -434,7 +448,10 @@ std::vector<ChartBake> bakeCharts(const SurfaceMesh& input, const BakeOptions& o
   if (plan.spacing == 0 || plan.spacing > kStarved * std::sqrt(inputArea / double(samples))) {
     try {
       ChartPlan planar = planCharts(input, options, samples, inputArea, false);
-      if (plan.spacing == 0 || plan.spacing > kStarved * planar.spacing) plan = std::move(planar);
+      // A plan whose border chords keep the tolerance beats one that could not afford it.
+      if (plan.spacing == 0 || planar.chordFloor > plan.chordFloor ||
+          (planar.chordFloor == plan.chordFloor && plan.spacing > kStarved * planar.spacing))
+        plan = std::move(planar);
     } catch (const Error& e) {
       if (plan.spacing == 0) throw;
     }

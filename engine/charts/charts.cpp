@@ -1000,6 +1000,11 @@ ChartSet segmentCharts(const SurfaceMesh& mesh, const Features& features, const 
       p.fraction.push_back(i + 1 == p.vertices.size() ? 1.0
                            : cum.back() > 0            ? cum[i] / cum.back()
                                                        : double(i) / double(p.vertices.size() - 1));
+    for (size_t i = 1; i + 1 < p.vertices.size(); ++i) {
+      const Vec3 a = mesh.position(Vertex(p.vertices[i - 1])), b = mesh.position(Vertex(p.vertices[i])),
+                 c = mesh.position(Vertex(p.vertices[i + 1]));
+      p.turning += std::atan2(glm::length(glm::cross(b - a, c - b)), glm::dot(b - a, c - b));
+    }
     out.paths.push_back(std::move(p));
   };
   // From every node, each unvisited border edge, in the direction with a face on the left.
@@ -1087,7 +1092,11 @@ std::vector<double> chartSpacingScales(const SurfaceMesh& mesh, const ChartSet& 
   return scales;
 }
 
-void assignChartSpacings(ChartSet& charts, double spacing, const std::vector<double>& scales) {
+// The most a path turns per spacing: each chord then lies within half of it of the path's
+// direction, 20 degrees (gim eval counts a sharp edge recalled within 30).
+constexpr double kMaxTurn = 40.0 * std::numbers::pi / 180.0;
+
+void assignChartSpacings(ChartSet& charts, double spacing, const std::vector<double>& scales, double chordTolerance) {
   if (!(spacing > 0) || !std::isfinite(spacing))
     throw Error(ErrorKind::InvalidArgument, "chart spacings: spacing " + std::to_string(spacing) + " is not positive");
   if (!scales.empty() && scales.size() != charts.count)
@@ -1097,7 +1106,15 @@ void assignChartSpacings(ChartSet& charts, double spacing, const std::vector<dou
   auto scale = [&](uint32_t c) { return scales.empty() || c == kInvalid ? 1e300 : scales[c]; };
   for (ChartPath& p : charts.paths) {
     const double finer = scales.empty() ? 1.0 : std::min(scale(p.left), scale(p.right));
-    const double k = std::round(p.length / (spacing * finer));
+    // With a chord tolerance: enough spacings that no chord turns more than kMaxTurn from the
+    // path it stands for (a hole sampled as a square misses its rim) and that the chords stay
+    // within the tolerance (an arc of length L turning T cut into m chords is off them by about
+    // L T / (8 m^2)), but never more than the path has edges.
+    double turned = 0;
+    if (chordTolerance > 0)
+      turned = std::min(std::max(std::ceil(p.turning / kMaxTurn - 1e-9), std::ceil(std::sqrt(p.length * p.turning / (8 * chordTolerance)) - 1e-9)),
+                        double(p.vertices.size() - 1));
+    const double k = std::max(std::round(p.length / (spacing * finer)), turned);
     p.spacings = uint32_t(std::clamp(k, 1.0, 1e6));
     if (p.vertices.front() == p.vertices.back()) p.spacings = std::max(p.spacings, 3u);  // a loop: no sliver
   }

@@ -75,6 +75,7 @@ struct ChartPath {
   // The chart of the faces left of the path (each edge vertices[i] -> vertices[i + 1] is a
   // half-edge of a face of chart `left`) and right of it (kInvalid on the mesh's boundary).
   uint32_t left = kInvalid, right = kInvalid;
+  double turning = 0;              // the sum of the angles between consecutive edges
   uint32_t spacings = 0;           // assignChartSpacings
 };
 
@@ -116,12 +117,14 @@ ChartSet segmentCharts(const SurfaceMesh& mesh, const Features& features, const 
 std::vector<double> chartSpacingScales(const SurfaceMesh& mesh, const ChartSet& charts);
 
 // Spacings per path: round(length / spacing), at least 1, with spacing the finer of the two
-// charts' (spacing x scale; `scales` empty: 1 each); every chart's total raised to at least 8
+// charts' (spacing x scale; `scales` empty: 1 each); with chordTolerance > 0 also at least one
+// per 40 degrees the path turns and enough that its chords stay within chordTolerance of it (an
+// arc of length L turning T in m chords: L T / (8 m^2)), at most one per edge; every chart's total raised to at least 8
 // (a 3 x 3 image) and then to a multiple of 4 (disk charts) or 2 (others), pushed along a
 // spanning tree of the chart graph; an odd cycle of the graph or a path on the boundary settles
 // the last chart. Throws gim::Error(InvalidArgument) for spacing <= 0 or a scale count other
 // than the charts', (Topology) when the totals cannot be settled.
-void assignChartSpacings(ChartSet& charts, double spacing, const std::vector<double>& scales = {});
+void assignChartSpacings(ChartSet& charts, double spacing, const std::vector<double>& scales = {}, double chordTolerance = 0);
 
 // The total spacings of each chart's border paths (a path counts for both of its charts).
 std::vector<uint32_t> chartPerimeters(const ChartSet& charts);
