@@ -200,6 +200,7 @@ TEST_CASE("border paths: with a chord tolerance, a path gets a chord per 40 degr
   const ChartPath& arc = set.paths[arcs[0]];
   assignChartSpacings(set, 1e3, {}, arc.length * arc.turning / (8 * 12.0 * 12.0));
   CHECK(arc.spacings >= 12);
+  CHECK(arc.spacings < arc.vertices.size() - 1);
   // Baked: the square torus of 32 segments at 289 samples. Its crease loops (32-gons) were
   // sampled with 3 chords each (recall 0.987, 55.3 dB); now with one per 40 degrees they turn.
   const SurfaceMesh torus = scenes::squareTorus(32);

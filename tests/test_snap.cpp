@@ -1,5 +1,6 @@
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -355,6 +356,12 @@ size_t foldedOnSquare(const SurfaceMesh& square, const std::vector<Vec2>& uv, co
   return count;
 }
 
+// The unit square rolled onto a cylinder of radius 2/3, 1.5 radians across (lengths kept).
+Vec3 rolled(Vec2 p) {
+  const double a = 1.5 * (p.x - 0.5);
+  return Vec3(std::sin(a) / 1.5, p.y, (1 - std::cos(a)) / 1.5);
+}
+
 // flatGrid(k) bent by `lift` (x, y) -> 3-D point, the same triangles.
 SurfaceMesh bent(const SurfaceMesh& square, Vec3 (*lift)(Vec2)) {
   std::vector<Vec3> points;
@@ -398,15 +405,16 @@ TEST_CASE("pass 4: a flat chart whose regular grid folds is untangled on its pla
   // Bad arguments.
   const std::vector<Vec2> fewer(uv.begin(), uv.end() - 1);
   CHECK_THROWS_AS(untangleGrid(mesh, features, fewer, again), Error);
-  CHECK_THROWS_AS(untangleGrid(scenes::figure4Patch(4), features, uv, again), Error);
+  const SurfaceMesh patch = scenes::figure4Patch(4);
+  CHECK_THROWS_AS(untangleGrid(mesh, detectFeatures(patch), uv, again), Error);
 }
 
 TEST_CASE("pass 4: a curved chart whose grid folds is untangled on its surface") {
-  // The swirled square rolled onto a cylinder of radius 1 (an isometry), so folds on the surface
-  // are folds on the square.
+  // The swirled square rolled onto a cylinder (an isometry: radius 2/3, 1.5 radians across), so
+  // folds on the surface are folds on the square.
   const SurfaceMesh square = scenes::flatGrid(96);
   const std::vector<Vec2> uv = swirlUv(square);
-  const SurfaceMesh mesh = bent(square, [](Vec2 p) { return Vec3(std::sin(1.5 * (p.x - 0.5)), p.y, 1 - std::cos(1.5 * (p.x - 0.5))); });
+  const SurfaceMesh mesh = bent(square, rolled);
   REQUIRE(mesh.flatNormal() == Vec3(0));
   const Features features = detectFeatures(mesh);
   REQUIRE(features.numSharpEdges == 0);
@@ -421,24 +429,56 @@ TEST_CASE("pass 4: a curved chart whose grid folds is untangled on its surface")
 }
 
 TEST_CASE("pass 4: a sample never moves across a crease inside the chart") {
-  // The swirled square folded into a roof along x = 0.5 (slopes +-0.5: a 53 degree crease).
   const SurfaceMesh square = scenes::flatGrid(96);
   const std::vector<Vec2> uv = swirlUv(square);
-  const SurfaceMesh mesh = bent(square, [](Vec2 p) { return Vec3(p.x, p.y, 0.5 * std::abs(p.x - 0.5)); });
-  const Features features = detectFeatures(mesh);
-  REQUIRE(features.numSharpEdges == 96);
+  const UvLocator locator(square, uv);
   SnapOptions paper;
   paper.untangle = false;
-  const SampleGrid before = alignGrid(mesh, features, uv, 9, paper), after = alignGrid(mesh, features, uv, 9);
-  MESSAGE(foldedOnSquare(square, uv, before) << " folded quads before, " << foldedOnSquare(square, uv, after) << " after, "
-                                             << after.stats.untangled << " moves");
-  CHECK(after.stats.untangled > 0);
-  CHECK(foldedOnSquare(square, uv, after) < foldedOnSquare(square, uv, before));
-  checkUntangled(before, after);
-  const UvLocator locator(square, uv);
-  for (size_t s = 0; s < after.uv.size(); ++s) {
-    const double from = onSquare(square, locator, before.uv[s]).x - 0.5, to = onSquare(square, locator, after.uv[s]).x - 0.5;
-    CHECK(from * to >= 0);  // the same side of the crease
+  SUBCASE("a crease across the chart: the swirled square folded into a roof along x = 0.5") {
+    // Slopes +-0.5: a 53 degree crease.
+    const SurfaceMesh mesh = bent(square, [](Vec2 p) { return Vec3(p.x, p.y, 0.5 * std::abs(p.x - 0.5)); });
+    const Features features = detectFeatures(mesh);
+    REQUIRE(features.numSharpEdges == 96);
+    const SampleGrid before = alignGrid(mesh, features, uv, 9, paper), after = alignGrid(mesh, features, uv, 9);
+    MESSAGE(foldedOnSquare(square, uv, before) << " folded quads before, " << foldedOnSquare(square, uv, after)
+                                               << " after, " << after.stats.untangled << " moves");
+    CHECK(after.stats.untangled > 0);
+    CHECK(foldedOnSquare(square, uv, after) < foldedOnSquare(square, uv, before));
+    checkUntangled(before, after);
+    for (size_t s = 0; s < after.uv.size(); ++s) {
+      const double from = onSquare(square, locator, before.uv[s]).x - 0.5, to = onSquare(square, locator, after.uv[s]).x - 0.5;
+      CHECK(from * to >= 0);  // the same side of the crease
+    }
+  }
+  SUBCASE("a crease ending inside the chart: the unfolding move back is refused") {
+    // The rolled square with its own uv, user sharp edges along x = 52/96 for y in [0.25, 0.75]
+    // (they leave the chart one smooth piece), and a 5 x 5 grid whose centre sample is pushed
+    // from (0.5, 0.5) to (0.8, 0.5), past its right neighbour: its quads fold. Every move back
+    // towards its neighbours crosses the crease, so it stays on the crease's right.
+    const SurfaceMesh mesh = bent(square, rolled);
+    const std::vector<Vec2> flat = scenes::projectionUv(square);
+    const double crease = 52.0 / 96.0;
+    FeatureOptions fo;
+    std::vector<uint32_t> chain;
+    for (uint32_t v = 0; v < square.numVertices(); ++v) {
+      const Vec3 p = square.position(Vertex(v));
+      if (std::abs(p.x - crease) < 1e-9 && p.y >= 0.25 - 1e-9 && p.y <= 0.75 + 1e-9) chain.push_back(v);
+    }
+    std::sort(chain.begin(), chain.end(), [&](uint32_t a, uint32_t b) { return square.position(Vertex(a)).y < square.position(Vertex(b)).y; });
+    for (size_t i = 0; i + 1 < chain.size(); ++i) fo.userEdges.push_back({chain[i], chain[i + 1]});
+    REQUIRE(chain.size() == 49);
+    const Features withCrease = detectFeatures(mesh, fo), without = detectFeatures(mesh);
+    REQUIRE(withCrease.numSharpEdges == 48);
+    REQUIRE(without.numSharpEdges == 0);
+    SampleGrid pushed = regularGrid(5);
+    pushed.uv[pushed.index(2, 2)] = Vec2(0.8, 0.5);
+    SampleGrid free = pushed, kept = pushed;
+    CHECK(untangleGrid(mesh, without, flat, free) > 0);
+    CHECK(free.uv[free.index(2, 2)].x < crease);  // without the crease it moves back
+    untangleGrid(mesh, withCrease, flat, kept);
+    CHECK(kept.uv[kept.index(2, 2)].x > crease);
+    for (size_t s = 0; s < kept.uv.size(); ++s)
+      if (s != kept.index(2, 2)) CHECK((kept.uv[s].x - crease) * (pushed.uv[s].x - crease) > 0);
   }
 }
 

@@ -332,8 +332,8 @@ std::vector<int> chartSizes(const ChartSet& charts, double spacing, const std::v
 }
 
 constexpr size_t kMaxPlanarCuts = 256;
-// Chart border chords stay within this share of the bounding-box diagonal of the path they stand
-// for, where the budget affords it: 0.3% (block at 65^2: recall 0.982 -> 0.996).
+// Chart border chords stay within this share of the mesh's bounding-box diagonal of the paths
+// they stand for, where the budget affords it: 0.3% (block at 65^2: recall 0.982 -> 0.996).
 constexpr double kChordTolerance = 0.003;
 // bakeCharts keeps the planar-only plan where the full one's spacing is more than this times its.
 constexpr double kStarved = 1.5;
@@ -448,7 +448,10 @@ std::vector<ChartBake> bakeCharts(const SurfaceMesh& input, const BakeOptions& o
   if (plan.spacing == 0 || plan.spacing > kStarved * std::sqrt(inputArea / double(samples))) {
     try {
       ChartPlan planar = planCharts(input, options, samples, inputArea, false);
-      // A plan whose border chords keep the tolerance beats one that could not afford it.
+      // A plan whose border chords keep the tolerance beats one that could not afford it, however
+      // coarse its spacing: planar charts need samples only on their borders (block at 65^2: the
+      // curved plan keeps it at 10 times the ideal spacing, 61.9 dB against 59.7 for the
+      // planar-only plan without it).
       if (plan.spacing == 0 || planar.chordFloor > plan.chordFloor ||
           (planar.chordFloor == plan.chordFloor && plan.spacing > kStarved * planar.spacing))
         plan = std::move(planar);

@@ -1000,6 +1000,7 @@ ChartSet segmentCharts(const SurfaceMesh& mesh, const Features& features, const 
       p.fraction.push_back(i + 1 == p.vertices.size() ? 1.0
                            : cum.back() > 0            ? cum[i] / cum.back()
                                                        : double(i) / double(p.vertices.size() - 1));
+    // The turns at inner vertices (the ends, a loop's node too, are samples: no chord spans them).
     for (size_t i = 1; i + 1 < p.vertices.size(); ++i) {
       const Vec3 a = mesh.position(Vertex(p.vertices[i - 1])), b = mesh.position(Vertex(p.vertices[i])),
                  c = mesh.position(Vertex(p.vertices[i + 1]));

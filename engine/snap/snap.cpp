@@ -493,53 +493,74 @@ size_t untangleGrid(const SurfaceMesh& mesh, const Features& features, const std
   const Vec3 flat = mesh.flatNormal();
   const bool planar = flat != Vec3(0);
 
-  // Smooth regions (faces joined across edges that are not sharp): a sample never moves into
-  // another one, across a crease inside the chart.
-  std::vector<uint32_t> region(mesh.numFaces(), kInvalid);
-  for (uint32_t seed = 0, next = 0; seed < mesh.numFaces(); ++seed) {
-    if (region[seed] != kInvalid) continue;
-    std::vector<uint32_t> stack{seed};
-    region[seed] = next;
-    while (!stack.empty()) {
-      const Face f(stack.back());
-      stack.pop_back();
-      Halfedge h = mesh.halfedge(f);
-      for (int k = 0; k < 3; ++k, h = mesh.next(h)) {
-        const Face g = mesh.face(SurfaceMesh::opposite(h));
-        if (!g.valid() || region[g.idx] != kInvalid || features.isSharp(SurfaceMesh::edge(h))) continue;
-        region[g.idx] = next;
-        stack.push_back(g.idx);
-      }
-    }
-    ++next;
-  }
-
   // Reference normals, which say which way a grid triangle should face: the plane's, else per
-  // face corner the sum of the area vectors of the faces around its vertex in its smooth region
-  // (a CAD face's slivers weigh nothing, and a crease does not blend its two sides).
+  // face corner the sum of the area vectors of the faces in its wedge (the faces around the vertex
+  // between two sharp edges: a CAD face's slivers weigh nothing, and a crease does not blend its
+  // two sides).
   std::vector<Vec3> cornerNormal(3 * mesh.numFaces(), flat);
   if (!planar) {
     std::vector<Vec3> weight(mesh.numFaces());
     for (uint32_t f = 0; f < mesh.numFaces(); ++f) weight[f] = mesh.faceArea(Face(f)) * mesh.faceNormal(Face(f));
-    std::vector<uint32_t> ring;
-    for (uint32_t v = 0; v < mesh.numVertices(); ++v) {
-      ring.clear();
-      const Halfedge start = mesh.halfedge(Vertex(v));
-      Halfedge h = start;
-      do {
-        if (mesh.face(h).valid()) ring.push_back(mesh.face(h).idx);
-        h = mesh.nextAroundVertex(h);
-      } while (h != start);
-      for (uint32_t f : ring) {
-        Vec3 sum(0);
-        for (uint32_t g : ring)
-          if (region[g] == region[f]) sum += weight[g];
+    std::vector<Halfedge> ring;
+    std::vector<uint32_t> wedge;
+    const auto close = [&](uint32_t v) {  // the faces in `wedge` share one normal
+      Vec3 sum(0);
+      for (uint32_t f : wedge) sum += weight[f];
+      for (uint32_t f : wedge) {
         const auto fv = mesh.vertices(Face(f));
         const uint32_t k = fv[0].idx == v ? 0 : fv[1].idx == v ? 1 : 2;
         cornerNormal[3 * f + k] = glm::length(sum) > 0 ? glm::normalize(sum) : Vec3(0);
       }
+      wedge.clear();
+    };
+    for (uint32_t v = 0; v < mesh.numVertices(); ++v) {
+      // The outgoing half-edges counter-clockwise; the face of ring[i] and that of ring[i + 1]
+      // share ring[i + 1]'s edge. Start at a sharp or boundary one, so no wedge wraps around.
+      ring.clear();
+      const Halfedge start = mesh.halfedge(Vertex(v));
+      Halfedge h = start;
+      size_t first = 0;
+      do {
+        if ((features.isSharp(SurfaceMesh::edge(h)) || !mesh.face(h).valid()) && first == 0) first = ring.size() + 1;
+        ring.push_back(h);
+        h = mesh.nextAroundVertex(h);
+      } while (h != start);
+      first = first == 0 ? 0 : first - 1;
+      for (size_t i = 0; i < ring.size(); ++i) {
+        const Halfedge g = ring[(first + i) % ring.size()];
+        if (i > 0 && features.isSharp(SurfaceMesh::edge(g))) close(v);
+        if (mesh.face(g).valid()) wedge.push_back(mesh.face(g).idx);
+      }
+      close(v);
     }
   }
+  // Sharp edges in uv, bucketed: a sample never moves across one (a crease inside the chart).
+  std::vector<std::array<Vec2, 2>> creases;
+  for (uint32_t e = 0; e < mesh.numEdges(); ++e)
+    if (features.isSharp(Edge(e))) {
+      const Halfedge h = mesh.halfedge(Edge(e), 0);
+      creases.push_back({uv[mesh.fromVertex(h).idx], uv[mesh.toVertex(h).idx]});
+    }
+  const int cells = std::clamp(int(std::sqrt(double(creases.size()))), 1, 256);
+  const auto cellOf = [&](double t) { return std::clamp(int(t * cells), 0, cells - 1); };
+  std::vector<std::vector<uint32_t>> bucket(size_t(cells) * size_t(cells));
+  for (uint32_t c = 0; c < creases.size(); ++c) {
+    const Vec2 lo = glm::min(creases[c][0], creases[c][1]), hi = glm::max(creases[c][0], creases[c][1]);
+    for (int y = cellOf(lo.y); y <= cellOf(hi.y); ++y)
+      for (int x = cellOf(lo.x); x <= cellOf(hi.x); ++x) bucket[size_t(y) * size_t(cells) + size_t(x)].push_back(c);
+  }
+  const auto crossesCrease = [&](Vec2 a, Vec2 b) {  // touching counts
+    const Vec2 lo = glm::min(a, b), hi = glm::max(a, b);
+    const auto side = [](Vec2 p, Vec2 q, Vec2 r) { return cross(q - p, r - p); };
+    for (int y = cellOf(lo.y); y <= cellOf(hi.y); ++y)
+      for (int x = cellOf(lo.x); x <= cellOf(hi.x); ++x)
+        for (uint32_t c : bucket[size_t(y) * size_t(cells) + size_t(x)]) {
+          const Vec2 p = creases[c][0], q = creases[c][1];
+          if (side(a, b, p) * side(a, b, q) <= 0 && side(p, q, a) * side(p, q, b) <= 0) return true;
+        }
+    return false;
+  };
+
   const UvLocator onUv(mesh, uv);
   const auto mix = [&](const UvLocator::Hit& hit, const auto& at) {
     const auto fv = mesh.vertices(hit.face);
@@ -560,16 +581,14 @@ size_t untangleGrid(const SurfaceMesh& mesh, const Features& features, const std
     onPlane.emplace(mesh, plane);
   }
 
-  // A sample's place on the surface: position, reference normal, smooth region.
+  // A sample's place on the surface: position and reference normal.
   struct Place {
     Vec3 p, normal;
-    uint32_t region = kInvalid;
   };
   const auto placeOf = [&](const UvLocator::Hit& hit) {
     const size_t c = 3 * size_t(hit.face.idx);
     Place place{mix(hit, mesh.positions()),
-                hit.bary[0] * cornerNormal[c] + hit.bary[1] * cornerNormal[c + 1] + hit.bary[2] * cornerNormal[c + 2],
-                region[hit.face.idx]};
+                hit.bary[0] * cornerNormal[c] + hit.bary[1] * cornerNormal[c + 1] + hit.bary[2] * cornerNormal[c + 2]};
     if (glm::length(place.normal) > 0) place.normal = glm::normalize(place.normal);
     return place;
   };
@@ -598,7 +617,7 @@ size_t untangleGrid(const SurfaceMesh& mesh, const Features& features, const std
       const Vec3 p0 = mesh.position(fv[0]), e1 = mesh.position(fv[1]) - p0, e2 = mesh.position(fv[2]) - p0;
       const Vec3 r = target - mix(hit, mesh.positions());
       const double g11 = glm::dot(e1, e1), g12 = glm::dot(e1, e2), g22 = glm::dot(e2, e2), det = g11 * g22 - g12 * g12;
-      if (!(det > 1e-24 * g11 * g22)) break;  // a degenerate face: stay where the steps got
+      if (!(det > 1e-12 * g11 * g22)) break;  // a sliver or degenerate face: stay where the steps got
       const double b1 = (g22 * glm::dot(e1, r) - g12 * glm::dot(e2, r)) / det, b2 = (g11 * glm::dot(e2, r) - g12 * glm::dot(e1, r)) / det;
       const Vec2 du = b1 * (uv[fv[1].idx] - uv[fv[0].idx]) + b2 * (uv[fv[2].idx] - uv[fv[0].idx]);
       u += du;
@@ -671,20 +690,20 @@ size_t untangleGrid(const SurfaceMesh& mesh, const Features& features, const std
             }
         const Score before = around(x, y);
         // Candidates: towards the means of the 8 and of the 4 neighbours, then a compass search
-        // in the tangent plane (8 directions, steps from half the mean neighbour distance down
-        // by halves).
+        // in the tangent plane (8 directions, steps from the mean neighbour distance down by
+        // halves).
         std::vector<Vec3> tries;
         for (double step : {1.0, 0.5, 0.25})
           tries.push_back(from.p + step * tangent(mean - from.p)), tries.push_back(from.p + step * tangent(mean4 - from.p));
         const std::array<Vec3, 2> dirs = planar || !(glm::length(from.normal) > 0) ? axes : planeBasis(from.normal);
-        for (double h = 0.5 * spread; h > 0.01 * spread; h *= 0.5)
+        for (double h = spread; h > 0.01 * spread; h *= 0.5)
           for (int k = 0; k < 8; ++k) {
             const double a = k * std::numbers::pi / 4;
             tries.push_back(from.p + h * (std::cos(a) * dirs[0] + std::sin(a) * dirs[1]));
           }
         for (const Vec3& to : tries) {
           Moved dest;
-          if (!locateNear(s, to, dest) || dest.place.region != from.region) continue;
+          if (!locateNear(s, to, dest) || crossesCrease(grid.uv[s], dest.uv)) continue;
           at[s] = dest.place;
           const Score after = around(x, y);
           if (after.folds < before.folds || (after.folds == before.folds && after.smallest > before.smallest && before.folds > 0)) {

@@ -120,9 +120,10 @@ SampleGrid alignGrid(const SurfaceMesh& mesh, const Features& features, const st
 // folds, or raises their smallest triangle without adding one. Tries: towards the mean of its 8
 // and of its 4 neighbours (the whole way, half, a quarter), then a compass search in the tangent
 // plane. A planar mesh (SurfaceMesh::flatNormal) moves samples on its plane, their uv by point
-// location there; a curved one through the faces' affine maps, with the area-weighted vertex
-// normals as the side a triangle should face, and a sample never leaves its smooth region (faces
-// joined across edges that are not sharp). At most 64 rounds. Returns the moves. Throws
+// location there; a curved one through the faces' affine maps, with area-weighted normals per
+// face corner over its wedge (the faces around the vertex between two sharp edges) as the side a
+// triangle should face. A move whose uv segment meets a sharp edge is refused: samples never
+// cross a crease. May leave quads non-convex in uv. At most 64 rounds. Returns the moves. Throws
 // gim::Error(InvalidArgument) when uv or features are not of this mesh. Deterministic.
 size_t untangleGrid(const SurfaceMesh& mesh, const Features& features, const std::vector<Vec2>& uv, SampleGrid& grid);
 
