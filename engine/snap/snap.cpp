@@ -519,13 +519,12 @@ size_t untangleGrid(const SurfaceMesh& mesh, const Features& features, const std
       ring.clear();
       const Halfedge start = mesh.halfedge(Vertex(v));
       Halfedge h = start;
-      size_t first = 0;
       do {
-        if ((features.isSharp(SurfaceMesh::edge(h)) || !mesh.face(h).valid()) && first == 0) first = ring.size() + 1;
         ring.push_back(h);
         h = mesh.nextAroundVertex(h);
       } while (h != start);
-      first = first == 0 ? 0 : first - 1;
+      const auto split = [&](Halfedge g) { return features.isSharp(SurfaceMesh::edge(g)) || !mesh.face(g).valid(); };
+      const size_t first = size_t(std::find_if(ring.begin(), ring.end(), split) - ring.begin()) % ring.size();
       for (size_t i = 0; i < ring.size(); ++i) {
         const Halfedge g = ring[(first + i) % ring.size()];
         if (i > 0 && features.isSharp(SurfaceMesh::edge(g))) close(v);
@@ -551,13 +550,12 @@ size_t untangleGrid(const SurfaceMesh& mesh, const Features& features, const std
   }
   const auto crossesCrease = [&](Vec2 a, Vec2 b) {  // touching counts
     const Vec2 lo = glm::min(a, b), hi = glm::max(a, b);
-    const auto side = [](Vec2 p, Vec2 q, Vec2 r) { return cross(q - p, r - p); };
+    double at[2];
+    bool collinear = false;
     for (int y = cellOf(lo.y); y <= cellOf(hi.y); ++y)
       for (int x = cellOf(lo.x); x <= cellOf(hi.x); ++x)
-        for (uint32_t c : bucket[size_t(y) * size_t(cells) + size_t(x)]) {
-          const Vec2 p = creases[c][0], q = creases[c][1];
-          if (side(a, b, p) * side(a, b, q) <= 0 && side(p, q, a) * side(p, q, b) <= 0) return true;
-        }
+        for (uint32_t c : bucket[size_t(y) * size_t(cells) + size_t(x)])
+          if (intersect(creases[c][0], creases[c][1], a, b, at, collinear) > 0) return true;
     return false;
   };
 
