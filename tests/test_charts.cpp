@@ -12,8 +12,10 @@
 #include "core/error.h"
 #include "eval/eval.h"
 #include "features/features.h"
+#include "io/io.h"
 #include "remesh/remesh.h"
 #include "scenes/solids.h"
+#include "shared_data.h"
 
 using namespace gim;
 
@@ -580,4 +582,23 @@ TEST_CASE("cutCharts: a crease that fades out inside a face is continued to the 
   const SurfaceMesh shorter = fold(0.5, 0.5);  // sharp for x in [0, 0.45]: 0.55 to go
   CHECK(detectFeatures(shorter).numSharpEdges == 9);
   CHECK(cutCharts(shorter, 30.0, 256, 0.05).borders.empty());
+}
+
+TEST_CASE("segmentCharts: regions that pinch at a vertex end as disks; the parts bake watertight (skipped without ../shared/data)" *
+          doctest::skip(!std::filesystem::exists(sharedModels() / "rocker_arm_2500.off"))) {
+  // On these scans and CAD parts the farthest-point pieces of some regions stay pinched at a
+  // vertex for every k up to 256 (before: the chart stayed one, and its extraction failed on the
+  // non-manifold vertex). The bisection then splits each pinch apart.
+  for (const char* name : {"rocker_arm_2500.off", "sharp_sphere.off"}) {
+    CAPTURE(std::string(name));
+    const SurfaceMesh mesh = readMesh((sharedModels() / name).string());
+    ChartSet set;
+    const Outcome r = bakeAndEvaluate(mesh, 4225, &set);
+    CHECK(r.samples <= 4225);
+    for (uint32_t c = 0; c < set.count; ++c) CHECK(set.disk[c]);
+    CHECK(r.eval.openEdges == 0);
+    CHECK(r.eval.nonManifoldEdges == 0);
+    CHECK(r.eval.sharpRecall >= 0.8);
+    MESSAGE(std::string(name) << ": " << set.count << " charts, " << r.samples << " samples, PSNR " << r.eval.psnr << " dB");
+  }
 }

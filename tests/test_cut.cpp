@@ -14,6 +14,7 @@
 #include "cut/cut.h"
 #include "features/features.h"
 #include "scenes/solids.h"
+#include "shared_data.h"
 
 using namespace gim;
 
@@ -531,13 +532,6 @@ TEST_CASE("cut: errors") {
   } catch (const Error& e) {
     CHECK(e.kind() == ErrorKind::InvalidArgument);
   }
-}
-
-// ../shared/data beside the source tree (GIM_DATA_DIR overrides); the test is reported as skipped
-// when the models are not there.
-std::filesystem::path sharedModels() {
-  const char* env = std::getenv("GIM_DATA_DIR");
-  return (env && *env ? std::filesystem::path(env) : std::filesystem::path(GIM_SOURCE_DIR) / ".." / "shared" / "data") / "models";
 }
 
 TEST_CASE("cut: sample models (skipped without ../shared/data)" *

@@ -13,6 +13,7 @@
 #include "sceneeval/sceneeval.h"
 #include "scenes/scenes.h"
 #include "scenes/solids.h"
+#include "shared_data.h"
 
 using namespace gim;
 
@@ -71,7 +72,6 @@ InputPrimitive splitNormalCube() {
   return p;
 }
 
-std::filesystem::path sharedData() { return std::filesystem::path(GIM_SOURCE_DIR) / ".." / "shared" / "data"; }
 bool haveShared() { return std::filesystem::exists(sharedData() / "gltf" / "Duck" / "Duck.glb"); }
 
 }  // namespace

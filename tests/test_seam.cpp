@@ -16,6 +16,7 @@
 #include "remesh/remesh.h"
 #include "scenes/solids.h"
 #include "seam/seam.h"
+#include "shared_data.h"
 
 using namespace gim;
 
@@ -297,12 +298,7 @@ TEST_CASE("bake: several components are refused with a clear error") {
   }
 }
 
-// ../shared/data beside the source tree (GIM_DATA_DIR overrides).
-std::filesystem::path fandiskPath() {
-  const char* env = std::getenv("GIM_DATA_DIR");
-  return (env && *env ? std::filesystem::path(env) : std::filesystem::path(GIM_SOURCE_DIR) / ".." / "shared" / "data") /
-         "models" / "fandisk.off";
-}
+std::filesystem::path fandiskPath() { return sharedModels() / "fandisk.off"; }
 
 TEST_CASE("fandisk: watertight, snapping beats the regular grid (skipped without the model)" *
           doctest::skip(!std::filesystem::exists(fandiskPath()))) {

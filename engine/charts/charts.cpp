@@ -5,8 +5,10 @@
 #include <limits>
 #include <map>
 #include <numbers>
+#include <optional>
 #include <queue>
 #include <set>
+#include <span>
 #include <tuple>
 #include <unordered_map>
 #include <string>
@@ -325,23 +327,37 @@ std::vector<std::pair<uint32_t, uint32_t>> creaseExtensions(const SurfaceMesh& m
   return out;
 }
 
-// Per chart: 1 when its faces form a manifold disk: around every vertex they make at most one
-// fan, and V - E + F = 1 (a connected region).
-std::vector<uint8_t> diskCharts(const SurfaceMesh& mesh, const std::vector<uint32_t>& chartOf, uint32_t count) {
+// Per chart of the faces `faces` (every face when empty): 1 when its faces form a manifold disk:
+// around every vertex they make at most one fan, and V - E + F = 1 (a connected region). Charts
+// with faces outside `faces` get no meaningful entry, so the list holds whole charts.
+std::vector<uint8_t> diskCharts(const SurfaceMesh& mesh, const std::vector<uint32_t>& chartOf, uint32_t count,
+                                std::span<const uint32_t> faces = {}) {
   std::vector<long> chi(count, 0);
   std::vector<uint8_t> manifold(count, 1);
-  for (uint32_t f = 0; f < mesh.numFaces(); ++f) ++chi[chartOf[f]];
-  for (uint32_t e = 0; e < mesh.numEdges(); ++e) {
-    const Halfedge h0 = mesh.halfedge(Edge(e), 0), h1 = mesh.halfedge(Edge(e), 1);
-    const uint32_t c0 = mesh.isBoundary(h0) ? kInvalid : chartOf[mesh.face(h0).idx];
-    const uint32_t c1 = mesh.isBoundary(h1) ? kInvalid : chartOf[mesh.face(h1).idx];
-    if (c0 != kInvalid) --chi[c0];
-    if (c1 != kInvalid && c1 != c0) --chi[c1];
-  }
-  std::vector<uint32_t> fans;
-  for (uint32_t v = 0; v < mesh.numVertices(); ++v) {
+  std::vector<uint32_t> vertices;
+  auto eachFace = [&](auto&& visit) {
+    if (faces.empty())
+      for (uint32_t f = 0; f < mesh.numFaces(); ++f) visit(f);
+    else
+      for (uint32_t f : faces) visit(f);
+  };
+  // F - E: each edge once per chart on either side.
+  eachFace([&](uint32_t f) {
+    const uint32_t c = chartOf[f];
+    ++chi[c];
+    Halfedge h = mesh.halfedge(Face(f));
+    for (int k = 0; k < 3; ++k, h = mesh.next(h)) {
+      const Halfedge o = SurfaceMesh::opposite(h);
+      if (mesh.isBoundary(o) || chartOf[mesh.face(o).idx] != c || h.idx < o.idx) --chi[c];
+      vertices.push_back(mesh.fromVertex(h).idx);
+    }
+  });
+  std::sort(vertices.begin(), vertices.end());
+  vertices.erase(std::unique(vertices.begin(), vertices.end()), vertices.end());
+  std::vector<uint32_t> fans, ring;  // ring: chart of the face of each outgoing half-edge (kInvalid: none)
+  for (uint32_t v : vertices) {
     // Fans: runs of one chart's faces around v, split by half-edges whose faces differ.
-    std::vector<uint32_t> ring;  // chart of the face of each outgoing half-edge (kInvalid: none)
+    ring.clear();
     const Halfedge start = mesh.halfedge(Vertex(v));
     Halfedge g = start;
     do {
@@ -369,78 +385,169 @@ std::vector<uint8_t> diskCharts(const SurfaceMesh& mesh, const std::vector<uint3
   return disk;
 }
 
-// Splits chart c into k regions of faces nearest (across its own edges, by centroid distance)
-// to k seeds placed farthest-point first, for k = minPieces, minPieces + 1, ... until every region
-// is a disk or kMaxPieces; the regions get c and new chart numbers. Returns false (chartOf
-// unchanged) when no k works.
+// Faces (of one chart) grown from farthest-point seeds, across their own edges by centroid
+// distance: each new seed takes the faces it comes strictly nearer to (ties keep the lower seed).
+class SeedRegions {
+ public:
+  // Seed 0 is faces[first].
+  SeedRegions(const SurfaceMesh& mesh, std::vector<uint32_t> faces, uint32_t first = 0) : faces_(std::move(faces)) {
+    std::unordered_map<uint32_t, uint32_t> localOf;
+    localOf.reserve(faces_.size());
+    for (uint32_t i = 0; i < faces_.size(); ++i) localOf.emplace(faces_[i], i);
+    centroid_.resize(faces_.size());
+    adjacent_.resize(faces_.size());
+    for (uint32_t i = 0; i < faces_.size(); ++i) {
+      const auto v = mesh.vertices(Face(faces_[i]));
+      centroid_[i] = (mesh.position(v[0]) + mesh.position(v[1]) + mesh.position(v[2])) / 3.0;
+      Halfedge h = mesh.halfedge(Face(faces_[i]));
+      for (int k = 0; k < 3; ++k, h = mesh.next(h)) {
+        const Halfedge o = SurfaceMesh::opposite(h);
+        const auto it = mesh.isBoundary(o) ? localOf.end() : localOf.find(mesh.face(o).idx);
+        adjacent_[i][k] = it == localOf.end() ? kInvalid : it->second;
+      }
+    }
+    dist_.assign(faces_.size(), std::numeric_limits<double>::infinity());
+    owner_.assign(faces_.size(), kInvalid);
+    if (first < faces_.size()) grow(first);
+  }
+  const std::vector<uint32_t>& faces() const { return faces_; }
+  uint32_t seeds() const { return seeds_; }
+  // Adds the face farthest from the seeds so far (unreachable ones first) as a seed; false when
+  // every face is a seed.
+  bool addFarthest() {
+    uint32_t far = 0;
+    for (uint32_t i = 1; i < faces_.size(); ++i)
+      if (dist_[i] > dist_[far]) far = i;
+    if (faces_.empty() || !(dist_[far] > 0)) return false;
+    grow(far);
+    return true;
+  }
+  // Adds faces()[i] as a seed; false when it is one already.
+  bool addSeed(uint32_t i) {
+    if (!(dist_[i] > 0)) return false;
+    grow(i);
+    return true;
+  }
+  // Seed 0's faces get chart c, seed s > 0's chart first + s - 1.
+  void assign(std::vector<uint32_t>& chartOf, uint32_t c, uint32_t first) const {
+    for (uint32_t i = 0; i < faces_.size(); ++i) chartOf[faces_[i]] = owner_[i] == 0 ? c : first + owner_[i] - 1;
+  }
+  std::vector<uint32_t> facesOf(uint32_t s) const {
+    std::vector<uint32_t> out;
+    for (uint32_t i = 0; i < faces_.size(); ++i)
+      if (owner_[i] == s) out.push_back(faces_[i]);
+    return out;
+  }
+
+ private:
+  void grow(uint32_t seed) {
+    const uint32_t s = seeds_++;
+    dist_[seed] = 0, owner_[seed] = s;
+    std::priority_queue<std::pair<double, uint32_t>, std::vector<std::pair<double, uint32_t>>, std::greater<>> queue;
+    queue.push({0.0, seed});
+    while (!queue.empty()) {
+      const auto [d, i] = queue.top();
+      queue.pop();
+      if (d > dist_[i]) continue;
+      for (uint32_t j : adjacent_[i]) {
+        if (j == kInvalid) continue;
+        const double dj = d + glm::length(centroid_[j] - centroid_[i]);
+        if (dj < dist_[j]) dist_[j] = dj, owner_[j] = s, queue.push({dj, j});
+      }
+    }
+  }
+  std::vector<uint32_t> faces_;
+  std::vector<Vec3> centroid_;
+  std::vector<std::array<uint32_t, 3>> adjacent_;  // within faces_ (kInvalid: none)
+  std::vector<double> dist_;
+  std::vector<uint32_t> owner_;
+  uint32_t seeds_ = 0;
+};
+
+std::vector<uint32_t> facesOfChart(const std::vector<uint32_t>& chartOf, uint32_t c) {
+  std::vector<uint32_t> faces;
+  for (uint32_t f = 0; f < chartOf.size(); ++f)
+    if (chartOf[f] == c) faces.push_back(f);
+  return faces;
+}
+
+// Splits chart c into the k SeedRegions of k seeds, for k = minPieces, minPieces + 1, ... until
+// every region is a disk or kMaxPieces; the regions get c and new chart numbers. Returns false
+// (chartOf unchanged) when no k works.
 bool splitIntoDisks(const SurfaceMesh& mesh, std::vector<uint32_t>& chartOf, uint32_t& count, uint32_t c,
                     uint32_t minPieces = 2) {
-  std::vector<uint32_t> faces;
-  for (uint32_t f = 0; f < mesh.numFaces(); ++f)
-    if (chartOf[f] == c) faces.push_back(f);
+  SeedRegions regions(mesh, facesOfChart(chartOf, c));
+  const std::vector<uint32_t>& faces = regions.faces();
   if (faces.size() < 2) return false;
-  std::vector<uint32_t> localOf(mesh.numFaces(), kInvalid);
-  for (uint32_t i = 0; i < faces.size(); ++i) localOf[faces[i]] = i;
-  std::vector<Vec3> centroid(faces.size());
-  for (uint32_t i = 0; i < faces.size(); ++i) {
-    const auto v = mesh.vertices(Face(faces[i]));
-    centroid[i] = (mesh.position(v[0]) + mesh.position(v[1]) + mesh.position(v[2])) / 3.0;
-  }
-  auto neighbours = [&](uint32_t i, auto&& visit) {
-    Halfedge h = mesh.halfedge(Face(faces[i]));
-    for (int k = 0; k < 3; ++k, h = mesh.next(h)) {
-      const Halfedge o = SurfaceMesh::opposite(h);
-      if (mesh.isBoundary(o)) continue;
-      const uint32_t j = localOf[mesh.face(o).idx];
-      if (j != kInvalid) visit(j);
-    }
-  };
-  // Multi-source Dijkstra: distance and nearest seed of each face (ties: the lower seed).
-  auto grow = [&](const std::vector<uint32_t>& seeds, std::vector<double>& dist, std::vector<uint32_t>& owner) {
-    dist.assign(faces.size(), std::numeric_limits<double>::infinity());
-    owner.assign(faces.size(), kInvalid);
-    std::priority_queue<std::tuple<double, uint32_t, uint32_t>, std::vector<std::tuple<double, uint32_t, uint32_t>>,
-                        std::greater<>> queue;
-    for (uint32_t s = 0; s < seeds.size(); ++s) queue.push({0.0, s, seeds[s]});
-    while (!queue.empty()) {
-      const auto [d, s, i] = queue.top();
-      queue.pop();
-      if (owner[i] != kInvalid) continue;
-      owner[i] = s;
-      dist[i] = d;
-      neighbours(i, [&](uint32_t j) {
-        if (owner[j] == kInvalid) queue.push({d + glm::length(centroid[j] - centroid[i]), s, j});
-      });
-    }
-  };
   constexpr uint32_t kMaxPieces = 256;
-  std::vector<uint32_t> seeds{0};
-  std::vector<double> dist;
-  std::vector<uint32_t> owner;
-  grow(seeds, dist, owner);
   const uint32_t limit = std::min<uint32_t>(kMaxPieces, uint32_t(faces.size()));
-  while (seeds.size() < limit) {
-    // The next seed: the face farthest from the seeds so far (unreachable ones first).
-    uint32_t far = 0;
-    for (uint32_t i = 1; i < faces.size(); ++i)
-      if (dist[i] > dist[far]) far = i;
-    if (!(dist[far] > 0)) break;
-    seeds.push_back(far);
-    grow(seeds, dist, owner);
-    if (seeds.size() < minPieces) continue;
-    std::vector<uint32_t> trial = chartOf;
-    for (uint32_t i = 0; i < faces.size(); ++i) trial[faces[i]] = owner[i] == 0 ? c : count + owner[i] - 1;
-    const uint32_t trialCount = count + uint32_t(seeds.size()) - 1;
-    const std::vector<uint8_t> disk = diskCharts(mesh, trial, trialCount);
+  while (regions.seeds() < limit && regions.addFarthest()) {
+    if (regions.seeds() < minPieces) continue;
+    regions.assign(chartOf, c, count);
+    const uint32_t trialCount = count + regions.seeds() - 1;
+    const std::vector<uint8_t> disk = diskCharts(mesh, chartOf, trialCount, faces);
     bool ok = disk[c];
     for (uint32_t q = count; ok && q < trialCount; ++q) ok = disk[q];
     if (ok) {
-      chartOf = std::move(trial);
       count = trialCount;
       return true;
     }
   }
+  for (uint32_t f : faces) chartOf[f] = c;
   return false;
+}
+
+// A vertex where the faces `faces` (of one chart) meet in several fans around it: two faces of
+// different fans, as indices into `faces`; nullopt when there is none.
+std::optional<std::pair<uint32_t, uint32_t>> pinchedFans(const SurfaceMesh& mesh, const std::vector<uint32_t>& chartOf,
+                                                         const std::vector<uint32_t>& faces) {
+  if (faces.empty()) return std::nullopt;
+  const uint32_t c = chartOf[faces[0]];
+  std::unordered_map<uint32_t, uint32_t> localOf;
+  localOf.reserve(faces.size());
+  for (uint32_t i = 0; i < faces.size(); ++i) localOf.emplace(faces[i], i);
+  std::vector<uint32_t> vertices;
+  for (uint32_t f : faces)
+    for (Vertex v : mesh.vertices(Face(f))) vertices.push_back(v.idx);
+  std::sort(vertices.begin(), vertices.end());
+  vertices.erase(std::unique(vertices.begin(), vertices.end()), vertices.end());
+  for (uint32_t v : vertices) {
+    // The first face of each run of c's faces around v.
+    std::vector<Halfedge> ring;
+    const Halfedge start = mesh.halfedge(Vertex(v));
+    Halfedge g = start;
+    do {
+      ring.push_back(g);
+      g = mesh.nextAroundVertex(g);
+    } while (g != start);
+    auto in = [&](Halfedge h) { return !mesh.isBoundary(h) && chartOf[mesh.face(h).idx] == c; };
+    std::vector<uint32_t> firsts;
+    for (size_t i = 0; i < ring.size(); ++i)
+      if (in(ring[i]) && !in(ring[(i + ring.size() - 1) % ring.size()])) firsts.push_back(localOf.at(mesh.face(ring[i]).idx));
+    if (firsts.size() >= 2) return std::pair{firsts[0], firsts[1]};
+  }
+  return std::nullopt;
+}
+
+// Where splitIntoDisks finds no k (a region pinched at vertices, or one too long and winding for
+// kMaxPieces pieces): halves chart c, and halves again each half that is not a disk. A half
+// pinched at a vertex is grown from two faces of different fans there (the pinch parts), any
+// other from two farthest points. Always ends: every half is smaller, and a triangle is a disk.
+void bisectIntoDisks(const SurfaceMesh& mesh, std::vector<uint32_t>& chartOf, uint32_t& count, uint32_t c) {
+  std::vector<std::pair<uint32_t, std::vector<uint32_t>>> todo;
+  todo.emplace_back(c, facesOfChart(chartOf, c));
+  while (!todo.empty()) {
+    auto [q, faces] = std::move(todo.back());
+    todo.pop_back();
+    const auto pinch = pinchedFans(mesh, chartOf, faces);
+    SeedRegions halves(mesh, std::move(faces), pinch ? pinch->first : 0);
+    if (!(pinch ? halves.addSeed(pinch->second) : halves.addFarthest())) continue;
+    const uint32_t other = count++;
+    halves.assign(chartOf, q, other);
+    const std::vector<uint8_t> disk = diskCharts(mesh, chartOf, count, halves.faces());
+    if (!disk[other]) todo.emplace_back(other, halves.facesOf(1));
+    if (!disk[q]) todo.emplace_back(q, halves.facesOf(0));
+  }
 }
 
 // Per region: its area, and the aspect a of the rectangle with its isoperimetric ratio
@@ -945,7 +1052,7 @@ ChartSet segmentCharts(const SurfaceMesh& mesh, const Features& features, const 
     const std::vector<uint8_t> disk = diskCharts(mesh, out.chartOf, out.count);
     const uint32_t regions = out.count;
     for (uint32_t c = 0; c < regions; ++c)
-      if (!disk[c]) splitIntoDisks(mesh, out.chartOf, out.count, c);
+      if (!disk[c] && !splitIntoDisks(mesh, out.chartOf, out.count, c)) bisectIntoDisks(mesh, out.chartOf, out.count, c);
     splitLongCurvedCharts(mesh, out.chartOf, out.count);
   }
   out.area.assign(out.count, 0.0);
