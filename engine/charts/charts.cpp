@@ -327,35 +327,39 @@ std::vector<std::pair<uint32_t, uint32_t>> creaseExtensions(const SurfaceMesh& m
   return out;
 }
 
-// Per chart of the faces `faces` (every face when empty): 1 when its faces form a manifold disk:
-// around every vertex they make at most one fan, and V - E + F = 1 (a connected region). Charts
-// with faces outside `faces` get no meaningful entry, so the list holds whole charts.
+// The vertices of `faces`, ascending.
+std::vector<uint32_t> verticesOf(const SurfaceMesh& mesh, std::span<const uint32_t> faces) {
+  std::vector<uint32_t> vertices;
+  vertices.reserve(3 * faces.size());
+  for (uint32_t f : faces)
+    for (Vertex v : mesh.vertices(Face(f))) vertices.push_back(v.idx);
+  std::sort(vertices.begin(), vertices.end());
+  vertices.erase(std::unique(vertices.begin(), vertices.end()), vertices.end());
+  return vertices;
+}
+
+// Per chart: 1 when its faces form a manifold disk: around every vertex they make at most one
+// fan, and V - E + F = 1 (a connected region). With `faces` (and `vertices`, verticesOf(faces))
+// only those are looked at: charts with faces outside them get no meaningful entry, so the list
+// holds whole charts.
 std::vector<uint8_t> diskCharts(const SurfaceMesh& mesh, const std::vector<uint32_t>& chartOf, uint32_t count,
-                                std::span<const uint32_t> faces = {}) {
+                                std::span<const uint32_t> faces = {}, std::span<const uint32_t> vertices = {}) {
   std::vector<long> chi(count, 0);
   std::vector<uint8_t> manifold(count, 1);
-  std::vector<uint32_t> vertices;
-  auto eachFace = [&](auto&& visit) {
-    if (faces.empty())
-      for (uint32_t f = 0; f < mesh.numFaces(); ++f) visit(f);
-    else
-      for (uint32_t f : faces) visit(f);
-  };
+  const bool all = faces.empty();
   // F - E: each edge once per chart on either side.
-  eachFace([&](uint32_t f) {
-    const uint32_t c = chartOf[f];
+  for (size_t i = 0, n = all ? mesh.numFaces() : faces.size(); i < n; ++i) {
+    const uint32_t f = all ? uint32_t(i) : faces[i], c = chartOf[f];
     ++chi[c];
     Halfedge h = mesh.halfedge(Face(f));
     for (int k = 0; k < 3; ++k, h = mesh.next(h)) {
       const Halfedge o = SurfaceMesh::opposite(h);
       if (mesh.isBoundary(o) || chartOf[mesh.face(o).idx] != c || h.idx < o.idx) --chi[c];
-      vertices.push_back(mesh.fromVertex(h).idx);
     }
-  });
-  std::sort(vertices.begin(), vertices.end());
-  vertices.erase(std::unique(vertices.begin(), vertices.end()), vertices.end());
+  }
   std::vector<uint32_t> fans, ring;  // ring: chart of the face of each outgoing half-edge (kInvalid: none)
-  for (uint32_t v : vertices) {
+  for (size_t i = 0, n = all ? mesh.numVertices() : vertices.size(); i < n; ++i) {
+    const uint32_t v = all ? uint32_t(i) : vertices[i];
     // Fans: runs of one chart's faces around v, split by half-edges whose faces differ.
     ring.clear();
     const Halfedge start = mesh.halfedge(Vertex(v));
@@ -366,18 +370,18 @@ std::vector<uint8_t> diskCharts(const SurfaceMesh& mesh, const std::vector<uint3
     } while (g != start);
     fans.clear();
     const size_t r = ring.size();
-    bool all = true;
-    for (size_t i = 0; i < r; ++i) all = all && ring[i] == ring[0];
-    if (all) {
+    bool same = true;
+    for (size_t j = 0; j < r; ++j) same = same && ring[j] == ring[0];
+    if (same) {
       if (ring[0] != kInvalid) ++chi[ring[0]];
       continue;
     }
-    for (size_t i = 0; i < r; ++i)
-      if (ring[i] != kInvalid && ring[i] != ring[(i + r - 1) % r]) fans.push_back(ring[i]);
+    for (size_t j = 0; j < r; ++j)
+      if (ring[j] != kInvalid && ring[j] != ring[(j + r - 1) % r]) fans.push_back(ring[j]);
     std::sort(fans.begin(), fans.end());
-    for (size_t i = 0; i < fans.size(); ++i) {
-      if (i > 0 && fans[i] == fans[i - 1]) manifold[fans[i]] = 0;
-      else ++chi[fans[i]];
+    for (size_t j = 0; j < fans.size(); ++j) {
+      if (j > 0 && fans[j] == fans[j - 1]) manifold[fans[j]] = 0;
+      else ++chi[fans[j]];
     }
   }
   std::vector<uint8_t> disk(count);
@@ -412,6 +416,10 @@ class SeedRegions {
   }
   const std::vector<uint32_t>& faces() const { return faces_; }
   uint32_t seeds() const { return seeds_; }
+  uint32_t ownerOf(uint32_t i) const { return owner_[i]; }
+  // The seeds whose faces changed in the last addFarthest() / addSeed(): the new one and those
+  // it took faces from, ascending.
+  const std::vector<uint32_t>& changed() const { return changed_; }
   // Adds the face farthest from the seeds so far (unreachable ones first) as a seed; false when
   // every face is a seed.
   bool addFarthest() {
@@ -442,7 +450,13 @@ class SeedRegions {
  private:
   void grow(uint32_t seed) {
     const uint32_t s = seeds_++;
-    dist_[seed] = 0, owner_[seed] = s;
+    changed_.assign(1, s);
+    auto take = [&](uint32_t i) {
+      if (owner_[i] != kInvalid && owner_[i] != s) changed_.push_back(owner_[i]);
+      owner_[i] = s;
+    };
+    dist_[seed] = 0;
+    take(seed);
     std::priority_queue<std::pair<double, uint32_t>, std::vector<std::pair<double, uint32_t>>, std::greater<>> queue;
     queue.push({0.0, seed});
     while (!queue.empty()) {
@@ -452,9 +466,11 @@ class SeedRegions {
       for (uint32_t j : adjacent_[i]) {
         if (j == kInvalid) continue;
         const double dj = d + glm::length(centroid_[j] - centroid_[i]);
-        if (dj < dist_[j]) dist_[j] = dj, owner_[j] = s, queue.push({dj, j});
+        if (dj < dist_[j]) dist_[j] = dj, take(j), queue.push({dj, j});
       }
     }
+    std::sort(changed_.begin(), changed_.end());
+    changed_.erase(std::unique(changed_.begin(), changed_.end()), changed_.end());
   }
   std::vector<uint32_t> faces_;
   std::vector<Vec3> centroid_;
@@ -462,6 +478,7 @@ class SeedRegions {
   std::vector<double> dist_;
   std::vector<uint32_t> owner_;
   uint32_t seeds_ = 0;
+  std::vector<uint32_t> changed_;
 };
 
 std::vector<uint32_t> facesOfChart(const std::vector<uint32_t>& chartOf, uint32_t c) {
@@ -471,29 +488,42 @@ std::vector<uint32_t> facesOfChart(const std::vector<uint32_t>& chartOf, uint32_
   return faces;
 }
 
-// Splits chart c into the k SeedRegions of k seeds, for k = minPieces, minPieces + 1, ... until
-// every region is a disk or kMaxPieces; the regions get c and new chart numbers. Returns false
-// (chartOf unchanged) when no k works.
+// Splits chart c (its faces `faces`) into the k SeedRegions of k seeds, for k = minPieces,
+// minPieces + 1, ... until every region is a disk or kMaxPieces; the regions get c and new chart
+// numbers. Returns false (chartOf unchanged) when no k works. A region is a disk or not by its
+// own faces alone, so each k checks only the regions its new seed changed.
 bool splitIntoDisks(const SurfaceMesh& mesh, std::vector<uint32_t>& chartOf, uint32_t& count, uint32_t c,
-                    uint32_t minPieces = 2) {
-  SeedRegions regions(mesh, facesOfChart(chartOf, c));
-  const std::vector<uint32_t>& faces = regions.faces();
+                    std::vector<uint32_t> faces, uint32_t minPieces = 2) {
   if (faces.size() < 2) return false;
+  SeedRegions regions(mesh, std::move(faces));
   constexpr uint32_t kMaxPieces = 256;
-  const uint32_t limit = std::min<uint32_t>(kMaxPieces, uint32_t(faces.size()));
+  const uint32_t limit = std::min<uint32_t>(kMaxPieces, uint32_t(regions.faces().size()));
+  const auto chartOfSeed = [&](uint32_t s) { return s == 0 ? c : count + s - 1; };
+  std::vector<uint8_t> isDisk(limit, 0), isChanged(limit, 0);
+  uint32_t notDisks = 1;  // seed 0 alone: chart c, not a disk
+  std::vector<uint32_t> changedFaces;
   while (regions.seeds() < limit && regions.addFarthest()) {
-    if (regions.seeds() < minPieces) continue;
+    const uint32_t k = regions.seeds();
     regions.assign(chartOf, c, count);
-    const uint32_t trialCount = count + regions.seeds() - 1;
-    const std::vector<uint8_t> disk = diskCharts(mesh, chartOf, trialCount, faces);
-    bool ok = disk[c];
-    for (uint32_t q = count; ok && q < trialCount; ++q) ok = disk[q];
-    if (ok) {
-      count = trialCount;
+    for (uint32_t s : regions.changed()) isChanged[s] = 1;
+    changedFaces.clear();
+    for (uint32_t i = 0; i < regions.faces().size(); ++i)
+      if (isChanged[regions.ownerOf(i)]) changedFaces.push_back(regions.faces()[i]);
+    const std::vector<uint8_t> disk =
+        diskCharts(mesh, chartOf, count + k - 1, changedFaces, verticesOf(mesh, changedFaces));
+    for (uint32_t s : regions.changed()) {
+      isChanged[s] = 0;
+      const uint8_t now = disk[chartOfSeed(s)];
+      if (s + 1 < k) notDisks -= !isDisk[s];  // the new seed was not counted yet
+      notDisks += !now;
+      isDisk[s] = now;
+    }
+    if (k >= minPieces && notDisks == 0) {
+      count += k - 1;
       return true;
     }
   }
-  for (uint32_t f : faces) chartOf[f] = c;
+  for (uint32_t f : regions.faces()) chartOf[f] = c;
   return false;
 }
 
@@ -506,22 +536,19 @@ std::optional<std::pair<uint32_t, uint32_t>> pinchedFans(const SurfaceMesh& mesh
   std::unordered_map<uint32_t, uint32_t> localOf;
   localOf.reserve(faces.size());
   for (uint32_t i = 0; i < faces.size(); ++i) localOf.emplace(faces[i], i);
-  std::vector<uint32_t> vertices;
-  for (uint32_t f : faces)
-    for (Vertex v : mesh.vertices(Face(f))) vertices.push_back(v.idx);
-  std::sort(vertices.begin(), vertices.end());
-  vertices.erase(std::unique(vertices.begin(), vertices.end()), vertices.end());
-  for (uint32_t v : vertices) {
+  auto in = [&](Halfedge h) { return !mesh.isBoundary(h) && chartOf[mesh.face(h).idx] == c; };
+  std::vector<Halfedge> ring;
+  std::vector<uint32_t> firsts;
+  for (uint32_t v : verticesOf(mesh, faces)) {
     // The first face of each run of c's faces around v.
-    std::vector<Halfedge> ring;
+    ring.clear();
     const Halfedge start = mesh.halfedge(Vertex(v));
     Halfedge g = start;
     do {
       ring.push_back(g);
       g = mesh.nextAroundVertex(g);
     } while (g != start);
-    auto in = [&](Halfedge h) { return !mesh.isBoundary(h) && chartOf[mesh.face(h).idx] == c; };
-    std::vector<uint32_t> firsts;
+    firsts.clear();
     for (size_t i = 0; i < ring.size(); ++i)
       if (in(ring[i]) && !in(ring[(i + ring.size() - 1) % ring.size()])) firsts.push_back(localOf.at(mesh.face(ring[i]).idx));
     if (firsts.size() >= 2) return std::pair{firsts[0], firsts[1]};
@@ -529,22 +556,24 @@ std::optional<std::pair<uint32_t, uint32_t>> pinchedFans(const SurfaceMesh& mesh
   return std::nullopt;
 }
 
-// Where splitIntoDisks finds no k (a region pinched at vertices, or one too long and winding for
-// kMaxPieces pieces): halves chart c, and halves again each half that is not a disk. A half
-// pinched at a vertex is grown from two faces of different fans there (the pinch parts), any
-// other from two farthest points. Always ends: every half is smaller, and a triangle is a disk.
-void bisectIntoDisks(const SurfaceMesh& mesh, std::vector<uint32_t>& chartOf, uint32_t& count, uint32_t c) {
+// Makes chart c disks. A chart pinched at a vertex is halved, grown from two faces of different
+// fans there (the farthest-point pieces of such a region tend to stay pinched for every k up to
+// kMaxPieces); any other goes to splitIntoDisks, and where no k works there, is halved from two
+// farthest points. Each half that is not a disk gets the same again. Always ends: every half is
+// smaller, and a triangle is a disk.
+void makeDisks(const SurfaceMesh& mesh, std::vector<uint32_t>& chartOf, uint32_t& count, uint32_t c) {
   std::vector<std::pair<uint32_t, std::vector<uint32_t>>> todo;
   todo.emplace_back(c, facesOfChart(chartOf, c));
   while (!todo.empty()) {
     auto [q, faces] = std::move(todo.back());
     todo.pop_back();
     const auto pinch = pinchedFans(mesh, chartOf, faces);
+    if (!pinch && splitIntoDisks(mesh, chartOf, count, q, faces)) continue;
     SeedRegions halves(mesh, std::move(faces), pinch ? pinch->first : 0);
     if (!(pinch ? halves.addSeed(pinch->second) : halves.addFarthest())) continue;
     const uint32_t other = count++;
     halves.assign(chartOf, q, other);
-    const std::vector<uint8_t> disk = diskCharts(mesh, chartOf, count, halves.faces());
+    const std::vector<uint8_t> disk = diskCharts(mesh, chartOf, count, halves.faces(), verticesOf(mesh, halves.faces()));
     if (!disk[other]) todo.emplace_back(other, halves.facesOf(1));
     if (!disk[q]) todo.emplace_back(q, halves.facesOf(0));
   }
@@ -583,7 +612,7 @@ void splitLongCurvedCharts(const SurfaceMesh& mesh, std::vector<uint32_t>& chart
   const uint32_t charts = count;
   for (uint32_t c = 0; c < charts; ++c) {
     if (planar[c] || !disk[c] || !(shapes.area[c] > 0) || shapes.aspect[c] <= kMaxCurvedAspect) continue;
-    splitIntoDisks(mesh, chartOf, count, c, uint32_t(std::min(64.0, std::ceil(shapes.aspect[c] / 2))));
+    splitIntoDisks(mesh, chartOf, count, c, facesOfChart(chartOf, c), uint32_t(std::min(64.0, std::ceil(shapes.aspect[c] / 2))));
   }
 }
 
@@ -1052,7 +1081,7 @@ ChartSet segmentCharts(const SurfaceMesh& mesh, const Features& features, const 
     const std::vector<uint8_t> disk = diskCharts(mesh, out.chartOf, out.count);
     const uint32_t regions = out.count;
     for (uint32_t c = 0; c < regions; ++c)
-      if (!disk[c] && !splitIntoDisks(mesh, out.chartOf, out.count, c)) bisectIntoDisks(mesh, out.chartOf, out.count, c);
+      if (!disk[c]) makeDisks(mesh, out.chartOf, out.count, c);
     splitLongCurvedCharts(mesh, out.chartOf, out.count);
   }
   out.area.assign(out.count, 0.0);

@@ -560,6 +560,18 @@ size_t untangleGrid(const SurfaceMesh& mesh, const Features& features, const std
   };
 
   const UvLocator onUv(mesh, uv);
+  // Points farther than `tolerance` outside `box` are off the mesh: tested before locate(), whose
+  // nearest-triangle search would scan most of the mesh for them.
+  const auto inBox = [](const std::array<Vec2, 2>& box, Vec2 q, double tolerance) {
+    return q.x >= box[0].x - tolerance && q.x <= box[1].x + tolerance && q.y >= box[0].y - tolerance &&
+           q.y <= box[1].y + tolerance;
+  };
+  const auto boxOf = [](const std::vector<Vec2>& points) {
+    std::array<Vec2, 2> box{Vec2(std::numeric_limits<double>::max()), Vec2(-std::numeric_limits<double>::max())};
+    for (const Vec2& q : points) box[0] = glm::min(box[0], q), box[1] = glm::max(box[1], q);
+    return box;
+  };
+  const std::array<Vec2, 2> uvBox = boxOf(uv);
   const auto mix = [&](const UvLocator::Hit& hit, const auto& at) {
     const auto fv = mesh.vertices(hit.face);
     return hit.bary[0] * at[fv[0].idx] + hit.bary[1] * at[fv[1].idx] + hit.bary[2] * at[fv[2].idx];
@@ -569,13 +581,11 @@ size_t untangleGrid(const SurfaceMesh& mesh, const Features& features, const std
   std::vector<Vec2> plane;
   double inside = 0;  // a point located this far off is outside the mesh
   std::optional<UvLocator> onPlane;
+  std::array<Vec2, 2> planeBox{};
   if (planar) {
-    Vec2 lo(std::numeric_limits<double>::max()), hi(-std::numeric_limits<double>::max());
-    for (const Vec3& p : mesh.positions()) {
-      plane.push_back(Vec2(glm::dot(p, axes[0]), glm::dot(p, axes[1])));
-      lo = glm::min(lo, plane.back()), hi = glm::max(hi, plane.back());
-    }
-    inside = 1e-9 * glm::length(hi - lo);
+    for (const Vec3& p : mesh.positions()) plane.push_back(Vec2(glm::dot(p, axes[0]), glm::dot(p, axes[1])));
+    planeBox = boxOf(plane);
+    inside = 1e-9 * glm::length(planeBox[1] - planeBox[0]);
     onPlane.emplace(mesh, plane);
   }
 
@@ -603,6 +613,7 @@ size_t untangleGrid(const SurfaceMesh& mesh, const Features& features, const std
   const auto locateNear = [&](size_t s, const Vec3& target, Moved& out) {
     if (planar) {
       const Vec2 q(glm::dot(target, axes[0]), glm::dot(target, axes[1]));
+      if (!inBox(planeBox, q, inside)) return false;
       const UvLocator::Hit hit = onPlane->locate(q);
       if (!(glm::length(mix(hit, plane) - q) <= inside)) return false;
       out = {mix(hit, uv), placeOf(hit)};
@@ -619,6 +630,7 @@ size_t untangleGrid(const SurfaceMesh& mesh, const Features& features, const std
       const double b1 = (g22 * glm::dot(e1, r) - g12 * glm::dot(e2, r)) / det, b2 = (g11 * glm::dot(e2, r) - g12 * glm::dot(e1, r)) / det;
       const Vec2 du = b1 * (uv[fv[1].idx] - uv[fv[0].idx]) + b2 * (uv[fv[2].idx] - uv[fv[0].idx]);
       u += du;
+      if (!inBox(uvBox, u, 1e-9)) return false;
       hit = onUv.locate(u);
       if (!(glm::length(mix(hit, uv) - u) <= 1e-9)) return false;
       if (glm::length(du) < 1e-12) break;
