@@ -48,7 +48,10 @@ PY
 "$gim" eval "$src/scenes/square_torus.obj" "$tmp/torus.obj" --json --samples 5000 | grep -q '"openEdges": 0,' && ok || bad "the square torus reconstructs watertight"
 
 # Multi-chart (issue 9): the square torus's faces, annuli split into disks: watertight, every sharp edge kept.
-"$gim" bake "$src/scenes/square_torus.obj" -o "$tmp/torus_mc.gim.exr" --charts auto --budget 4225 >"$tmp/log" 2>&1 && "$gim" info "$tmp/torus_mc.gim.exr" --json | python3 -c 'import json,sys; d=json.load(sys.stdin); assert d["charts"] > 7, d["charts"]' && ok || { bad "bake --charts auto"; cat "$tmp/log"; }
+# --charts auto is the default; --resolution (an N x N image) asks for one chart.
+"$gim" bake "$src/scenes/square_torus.obj" -o "$tmp/torus_mc.gim.exr" --budget 4225 >"$tmp/log" 2>&1 && "$gim" info "$tmp/torus_mc.gim.exr" --json | python3 -c 'import json,sys; d=json.load(sys.stdin); assert d["charts"] > 7, d["charts"]' && ok || { bad "bake is --charts auto by default"; cat "$tmp/log"; }
+"$gim" info "$tmp/torus.gim.exr" --json | python3 -c 'import json,sys; d=json.load(sys.stdin); assert d["charts"] == 1, d["charts"]' && ok || bad "bake --resolution keeps one chart"
+"$gim" bake "$src/scenes/square_torus.obj" -o "$tmp/torus_1.gim.exr" --budget 4225 --charts 1 --quiet && "$gim" info "$tmp/torus_1.gim.exr" --json | python3 -c 'import json,sys; d=json.load(sys.stdin); assert d["charts"] == 1, d["charts"]' && ok || bad "bake --charts 1"
 "$gim" eval "$src/scenes/square_torus.obj" "$tmp/torus_mc.gim.exr" --json --samples 5000 | python3 -c 'import json,sys; d=json.loads(sys.stdin.read().strip().splitlines()[-1]); assert d["openEdges"] == 0 and d["nonManifoldEdges"] == 0 and d["sharpRecall"] > 0.999, d' && ok || bad "--charts auto reconstructs watertight"
 "$gim" bake "$src/scenes/square_torus.obj" -o "$tmp/x.gim.exr" --charts 3 >/dev/null 2>&1 && bad "--charts 3 accepted" || ok
 

@@ -1,4 +1,4 @@
-// gim bake: a mesh or glTF scene -> a .gim.exr scene file (one chart per repaired component).
+// gim bake: a mesh or glTF scene -> a .gim.exr scene file (charts bounded by sharp edges, or one per repaired component).
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -19,14 +19,14 @@ namespace {
 constexpr const char* kBakeUsage =
     "gim bake IN -o OUT.gim.exr [--budget S] [--resolution N] [--sharp-angle DEG] [--sharp auto|angle|normals|both] "
     "[--sharp-from-normals] [--sharp-edges FILE] [--no-snap] [--texture-scale K] [--scene K] [--stretch-iterations K] "
-    "[--cut-augmentations K] [--lod] [--levels K] [--compact] [--charts 1|auto] [--quiet]";
+    "[--cut-augmentations K] [--lod] [--levels K] [--compact] [--charts auto|1] [--quiet]";
 
 constexpr const char* kBakeHelp =
     "Bakes a mesh (.obj .off .ply) or a glTF 2.0 scene (.gltf .glb) into geometry images whose sampling\n"
     "grids are snapped to the corners and sharp edges (paper section 3). Every triangle primitive is\n"
     "repaired (welded; degenerate and duplicate faces removed; non-manifold edges and vertices split;\n"
-    "orientation made consistent) and each connected component becomes one chart, cut to a disk when it\n"
-    "is not one. A glTF mesh used by several nodes is baked once; nodes, materials and base colour\n"
+    "orientation made consistent) and each connected component becomes charts bounded by its sharp edges\n"
+    "(--charts auto), or one chart cut to a disk (--charts 1). A glTF mesh used by several nodes is baked once; nodes, materials and base colour\n"
     "(texture x COLOR_0, sampled into an attribute image per chart) are kept.\n"
     "  --budget S             grid cells of all charts together, shared by surface area and sharp-edge\n"
     "                         length (default 262144 = 512^2); each chart N x N, N = 2^k + 1, 9..1025\n"
@@ -46,9 +46,10 @@ constexpr const char* kBakeHelp =
     "  --lod                  store a level-of-detail chain per chart: levels N, (N+1)/2, ... down to 9,\n"
     "                         each snapped on its own, with per-tile error bounds (gim render --lod)\n"
     "  --levels K             the same with at most K levels (K >= 2)\n"
-    "  --charts 1|auto        1 (default): one square chart per component, the paper's method;\n"
-    "                         auto: one chart per region bounded by sharp edges, each its own\n"
-    "                         image, borders sampled alike on both sides (watertight); no LOD chain\n"
+    "  --charts auto|1        auto (default): one chart per region bounded by sharp edges, each its own\n"
+    "                         image, borders sampled alike on both sides (watertight), one chart where\n"
+    "                         the budget cannot afford them; 1: one square chart per component, the\n"
+    "                         paper's method, and the default with --resolution, --lod or --levels\n"
     "  --compact              compact geometry parts (file version 3): each sample's distinct normals\n"
     "                         only, octahedral 2 x 16 bits, positions 16 bits per axis in the chart's box\n"
     "                         where that errs less than 1e-5 of its diagonal (else float32)\n"
@@ -102,7 +103,8 @@ int runBake(int argc, char** argv) {
   if (sceneIndex < -1) throw Error(ErrorKind::InvalidArgument, "--scene must be >= 0");
   if (!charts.empty() && charts != "1" && charts != "auto")
     throw Error(ErrorKind::InvalidArgument, "--charts must be 1 or auto (got '" + charts + "')");
-  options.charts = charts == "auto" ? 0 : 1;
+  // auto unless an option asks for one square chart (an N x N image, a LOD chain).
+  options.charts = charts.empty() ? (resolutionGiven || lod ? 1 : 0) : charts == "auto" ? 0 : 1;
   if (options.charts == 0 && lod) throw Error(ErrorKind::InvalidArgument, "--charts auto keeps no LOD chain: drop --lod");
   if (levels == 1 || levels < 0) throw Error(ErrorKind::InvalidArgument, "--levels must be at least 2");
   if (lod) {
