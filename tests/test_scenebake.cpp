@@ -351,3 +351,35 @@ TEST_CASE("colour PSNR: identical surfaces are exact, a baked texture keeps its 
   white.charts[0].baseColor = {};
   CHECK(evaluateColor(original, coloredSurface(white), 20000).psnr < 12.0);
 }
+
+TEST_CASE("charts auto: a CAD part keeps its charts, with no note") {
+  // The square torus at 65^2: its charts (one per face, cut straight) measure far better than its
+  // single chart, so they stay.
+  const InputScene in = oneNodeScene({primitiveOf(scenes::squareTorus(16))});
+  SceneBakeOptions o;
+  o.charts = 0;
+  o.budget = 4096;
+  SceneBakeReport report;
+  const Scene s = bakeScene(in, o, &report);
+  CHECK(s.charts.size() > 7);
+  CHECK(s.totalSamples() <= 4225);
+  for (const std::string& n : report.notes) CHECK(n.find("one chart") == std::string::npos);
+}
+
+TEST_CASE("charts auto: a scan whose noise makes hundreds of small sharp regions keeps its single chart (skipped without ../shared/data)" *
+          doctest::skip(!std::filesystem::exists(sharedModels() / "bunny.off"))) {
+  // The bunny at 129^2: 540 charts measure 69.1 dB and recall 0.845, its single chart 70.2 dB and
+  // 0.941. The charts are baked, measured against the single chart, and dropped, with a note.
+  const InputScene in = readScene((sharedModels() / "bunny.off").string());
+  SceneBakeOptions o;
+  o.charts = 0;
+  o.budget = 16384;
+  SceneBakeReport report;
+  const Scene s = bakeScene(in, o, &report);
+  CHECK(s.charts.size() == 1);
+  REQUIRE(!s.charts.empty());
+  CHECK(s.charts[0].image.n == 129);
+  bool noted = false;
+  for (const std::string& n : report.notes) noted |= n.find("one chart (it measures") != std::string::npos;
+  CHECK(noted);
+}

@@ -8,8 +8,10 @@
 
 #include "attrib/attrib.h"
 #include "core/error.h"
+#include "eval/eval.h"
 #include "features/features.h"
 #include "lod/lod.h"
+#include "remesh/remesh.h"
 
 namespace gim {
 
@@ -69,6 +71,9 @@ std::vector<std::pair<uint32_t, uint32_t>> normalSeams(const SurfaceMesh& mesh, 
 
 // A disk needs four boundary vertices for the square's corners: split the longest boundary edge
 // at its midpoint (geometry unchanged) until it has them. Other meshes are returned as they are.
+// Surface samples of the PSNR that chooses between a component's charts and its single chart.
+constexpr size_t kChoiceSamples = 20000;
+
 SurfaceMesh withFourBoundaryVertices(const SurfaceMesh& mesh) {
   const auto loops = mesh.boundaryLoops();
   if (loops.size() != 1 || loops[0].size() >= 4) return mesh;
@@ -330,6 +335,35 @@ Scene bakeScene(const InputScene& input, const SceneBakeOptions& options, SceneB
           baked = bakeCharts(job.comp.mesh, bo, size_t(resolution[j]) * size_t(resolution[j]));
         } catch (const Error& e) {
           note(where + ": one chart (multi-chart bake failed: " + std::string(e.what()) + ")");
+        }
+      }
+      if (!baked.empty()) {
+        // The charts are kept unless the component's single chart at the same budget measures
+        // better against the component (kChoiceSamples surface samples): a higher PSNR, a sharp
+        // recall at most 0.005 lower and a flipped share at most 1e-4 higher. It does on scans
+        // whose noise makes many small sharp regions, and at budgets that only afford the charts'
+        // minimum sizes.
+        try {
+          BakeOptions one = bo;
+          one.resolution = resolution[j];
+          one.levels = 1;
+          const GeometryImage single = bake(withFourBoundaryVertices(job.comp.mesh), one);
+          EvalOptions eo;
+          eo.sharpAngleDeg = job.sharpAngleDeg;
+          eo.samplesPerMesh = kChoiceSamples;
+          const EvalResult a = evaluate(job.comp.mesh, remesh(single).mesh, eo);
+          const EvalResult b = evaluate(job.comp.mesh, remeshCharts(baked), eo);
+          if (a.psnr > b.psnr && a.sharpRecall >= b.sharpRecall - 0.005 && a.flippedShare <= b.flippedShare + 1e-4) {
+            char buf[200];
+            std::snprintf(buf, sizeof buf,
+                          ": one chart (it measures %.1f dB, recall %.3f, flipped %.1e against %.1f dB, %.3f, %.1e for "
+                          "%zu charts)",
+                          a.psnr, a.sharpRecall, a.flippedShare, b.psnr, b.sharpRecall, b.flippedShare, baked.size());
+            note(where + buf);
+            baked.clear();
+          }
+        } catch (const Error&) {
+          // No single chart to compare with: the charts stay.
         }
       }
       if (!baked.empty()) {

@@ -51,8 +51,10 @@ struct SceneBakeOptions {
   int levels = 1;
   // Charts per component: 1, the paper's single square chart; 0 (auto), one chart per region
   // bounded by sharp edges (bakeCharts, engine/charts) with watertight borders and about the
-  // same samples as the single chart would have had. A textured or coloured primitive, or a
-  // component whose multi-chart bake fails, keeps the single chart (with a note). No LOD chain.
+  // same samples as the single chart would have had. A textured or coloured primitive, a
+  // component whose multi-chart bake fails, and one whose single chart measures better against
+  // it (20000 surface samples: a higher PSNR, a sharp recall at most 0.005 lower, a flipped share
+  // at most 1e-4 higher) keep the single chart (with a note). No LOD chain.
   int charts = 1;
   // Extra sharp edges given by their end points (exact positions in the mesh's space): only for
   // an input of one chart; a pair that is not an edge of it is an error.
