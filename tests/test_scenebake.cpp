@@ -354,16 +354,23 @@ TEST_CASE("colour PSNR: identical surfaces are exact, a baked texture keeps its 
 
 TEST_CASE("charts auto: a CAD part keeps its charts, with no note") {
   // The square torus at 65^2: its charts (one per face, cut straight) measure far better than its
-  // single chart, so they stay.
-  const InputScene in = oneNodeScene({primitiveOf(scenes::squareTorus(16))});
-  SceneBakeOptions o;
-  o.charts = 0;
-  o.budget = 4096;
-  SceneBakeReport report;
-  const Scene s = bakeScene(in, o, &report);
-  CHECK(s.charts.size() > 7);
-  CHECK(s.totalSamples() <= 4225);
-  for (const std::string& n : report.notes) CHECK(n.find("one chart") == std::string::npos);
+  // single chart. The open box's 5 planar faces are exact either way (their PSNRs differ by
+  // round-off): the charts stay too.
+  struct Case {
+    SurfaceMesh mesh;
+    size_t minCharts;
+  };
+  for (const Case& c : {Case{scenes::squareTorus(16), 8}, Case{scenes::openBox(8), 5}}) {
+    const InputScene in = oneNodeScene({primitiveOf(c.mesh)});
+    SceneBakeOptions o;
+    o.charts = 0;
+    o.budget = 4096;
+    SceneBakeReport report;
+    const Scene s = bakeScene(in, o, &report);
+    CHECK(s.charts.size() >= c.minCharts);
+    CHECK(s.totalSamples() <= 4225);
+    for (const std::string& n : report.notes) CHECK(n.find("one chart") == std::string::npos);
+  }
 }
 
 TEST_CASE("charts auto: a scan whose noise makes hundreds of small sharp regions keeps its single chart (skipped without ../shared/data)" *

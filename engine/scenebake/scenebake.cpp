@@ -73,6 +73,7 @@ std::vector<std::pair<uint32_t, uint32_t>> normalSeams(const SurfaceMesh& mesh, 
 // at its midpoint (geometry unchanged) until it has them. Other meshes are returned as they are.
 // Surface samples of the PSNR that chooses between a component's charts and its single chart.
 constexpr size_t kChoiceSamples = 20000;
+constexpr double kChoiceMarginDb = 0.1, kChoiceRecallSlack = 0.005, kChoiceFlippedSlack = 1e-4;
 
 SurfaceMesh withFourBoundaryVertices(const SurfaceMesh& mesh) {
   const auto loops = mesh.boundaryLoops();
@@ -339,8 +340,10 @@ Scene bakeScene(const InputScene& input, const SceneBakeOptions& options, SceneB
       }
       if (!baked.empty()) {
         // The charts are kept unless the component's single chart at the same budget measures
-        // better against the component (kChoiceSamples surface samples): a higher PSNR, a sharp
-        // recall at most 0.005 lower and a flipped share at most 1e-4 higher. It does on scans
+        // better against the component (kChoiceSamples surface samples): a PSNR higher by more
+        // than kChoiceMarginDb (exact bakes of planar parts differ by round-off only), a sharp
+        // recall at most kChoiceRecallSlack lower and a flipped share at most kChoiceFlippedSlack
+        // higher. It does on scans
         // whose noise makes many small sharp regions, and at budgets that only afford the charts'
         // minimum sizes.
         try {
@@ -353,7 +356,8 @@ Scene bakeScene(const InputScene& input, const SceneBakeOptions& options, SceneB
           eo.samplesPerMesh = kChoiceSamples;
           const EvalResult a = evaluate(job.comp.mesh, remesh(single).mesh, eo);
           const EvalResult b = evaluate(job.comp.mesh, remeshCharts(baked), eo);
-          if (a.psnr > b.psnr && a.sharpRecall >= b.sharpRecall - 0.005 && a.flippedShare <= b.flippedShare + 1e-4) {
+          if (a.psnr > b.psnr + kChoiceMarginDb && a.sharpRecall >= b.sharpRecall - kChoiceRecallSlack &&
+              a.flippedShare <= b.flippedShare + kChoiceFlippedSlack) {
             char buf[200];
             std::snprintf(buf, sizeof buf,
                           ": one chart (it measures %.1f dB, recall %.3f, flipped %.1e against %.1f dB, %.3f, %.1e for "
