@@ -12,7 +12,9 @@ function(gim_test name)
   target_link_libraries(test_${name} PRIVATE gim_test_main ${T_DEPS})
   target_compile_definitions(test_${name} PRIVATE GIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                                   GIM_BINARY_DIR="${PROJECT_BINARY_DIR}")
-  doctest_discover_tests(test_${name} TEST_PREFIX "${name}: ")
+  # A test case whose doctest::skip holds runs nothing: ctest reports it as skipped, not passed.
+  doctest_discover_tests(test_${name} TEST_PREFIX "${name}: "
+                         PROPERTIES SKIP_REGULAR_EXPRESSION "test cases: +0 [|]")
 endfunction()
 
 gim_test(mesh     DEPS gim_mesh)

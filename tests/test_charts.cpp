@@ -136,7 +136,7 @@ TEST_CASE("the wedge: 5 face charts, 9 border paths, an exact watertight reconst
   CHECK(r.samples <= 1089);  // every chart a disk: never over the budget
 }
 
-TEST_CASE("the tetrahedron: 4 charts, 6 paths; spacings follow the lengths") {
+TEST_CASE("the tetrahedron: 4 charts, 6 paths, spacings follow the lengths") {
   const SurfaceMesh mesh = scenes::tetrahedron();
   ChartSet set = segmentCharts(mesh, detectFeatures(mesh));
   CHECK(set.count == 4);
@@ -584,8 +584,9 @@ TEST_CASE("cutCharts: a crease that fades out inside a face is continued to the 
   CHECK(cutCharts(shorter, 30.0, 256, 0.05).borders.empty());
 }
 
-TEST_CASE("segmentCharts: regions that pinch at a vertex end as disks; the parts bake watertight (skipped without ../shared/data)" *
-          doctest::skip(!std::filesystem::exists(sharedModels() / "rocker_arm_2500.off"))) {
+TEST_CASE("segmentCharts: regions that pinch at a vertex end as disks, the parts bake watertight (skipped without ../shared/data)" *
+          doctest::skip(!std::filesystem::exists(sharedModels() / "rocker_arm_2500.off") ||
+                        !std::filesystem::exists(sharedModels() / "sharp_sphere.off"))) {
   // On these scans and CAD parts the farthest-point pieces of some regions stay pinched at a
   // vertex for every k up to 256 (before: the chart stayed one, and its extraction failed on the
   // non-manifold vertex). The bisection then splits each pinch apart.

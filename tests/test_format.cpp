@@ -231,11 +231,7 @@ TEST_CASE("the same image gives byte-identical files, also a second later") {
   CHECK(a == slurp(dir.file("c.gim.exr")));
 }
 
-TEST_CASE("oiiotool --info reads the file") {
-  if (!fs::exists("/usr/bin/oiiotool")) {
-    MESSAGE("skipped: /usr/bin/oiiotool is not installed (package openimageio-tools)");
-    return;
-  }
+TEST_CASE("oiiotool --info reads the file (skipped without /usr/bin/oiiotool)" * doctest::skip(!std::filesystem::exists("/usr/bin/oiiotool"))) {
   TempDir dir;
   const std::string path = dir.file("a.gim.exr");
   writeGeometryImage(path, syntheticImage(4));
@@ -762,11 +758,7 @@ TEST_CASE("the same scene gives byte-identical files, also a second later and af
   CHECK(slurp(dir.file("d.gim.exr")) == slurp(dir.file("e.gim.exr")));
 }
 
-TEST_CASE("oiiotool --info -v -a lists every part and the scene attribute") {
-  if (!fs::exists("/usr/bin/oiiotool")) {
-    MESSAGE("skipped: /usr/bin/oiiotool is not installed (package openimageio-tools)");
-    return;
-  }
+TEST_CASE("oiiotool --info -v -a lists every part and the scene attribute (skipped without /usr/bin/oiiotool)" * doctest::skip(!std::filesystem::exists("/usr/bin/oiiotool"))) {
   TempDir dir;
   const std::string path = dir.file("scene.gim.exr");
   writeSceneFile(path, sampleScene());
@@ -1570,7 +1562,7 @@ TEST_CASE("compact files round-trip within the packing's bounds, with the same o
   CHECK(in->spec().get_string_attribute("oiio:subimagename") == "chart0.table");
 }
 
-TEST_CASE("compact writing is deterministic and idempotent; the default layout is unchanged") {
+TEST_CASE("compact writing is deterministic and idempotent, the default layout is unchanged") {
   TempDir dir;
   const std::string a = writeCompact(dir, "a.gim.exr"), b = writeCompact(dir, "b.gim.exr");
   CHECK(slurp(a) == slurp(b));

@@ -17,6 +17,7 @@
 #include "core/error.h"
 #include "features/features.h"
 #include "io/io.h"
+#include "shared_data.h"
 
 using namespace gim;
 namespace fs = std::filesystem;
@@ -193,7 +194,7 @@ TEST_CASE("obj: quads, every index style and negative indices give the exact cub
   CHECK(info.normalSeamEdges.empty());
 }
 
-TEST_CASE("obj: a cube split per face welds to 8 vertices; its normal seams are the 12 cube edges") {
+TEST_CASE("obj: a cube split per face welds to 8 vertices, its normal seams are the 12 cube edges") {
   TempDir tmp;
   // 24 vertices (4 per face) with one normal per face, like an exported flat-shaded cube. One
   // copy of the origin is written as "0 -0 -0": -0 must weld with +0.
@@ -543,12 +544,9 @@ TEST_CASE("writers: bad meshes and unwritable paths fail cleanly") {
   CHECK(entries == 0);
 }
 
-TEST_CASE("shared data: glTF samples, fandisk, and a non-manifold STL conversion") {
-  const fs::path data = fs::path(GIM_SOURCE_DIR) / ".." / "shared" / "data";
-  if (!fs::exists(data)) {
-    MESSAGE("shared/data not found; skipped");
-    return;
-  }
+TEST_CASE("shared data: glTF samples, fandisk, and a non-manifold STL conversion (skipped without ../shared/data)" *
+          doctest::skip(!std::filesystem::exists(sharedData()))) {
+  const fs::path data = sharedData();
   for (const char* name : {"gltf/BoxTextured/BoxTextured.gltf", "gltf/BoxInterleaved/BoxInterleaved.glb"}) {
     CAPTURE(name);
     ReadInfo info;

@@ -116,7 +116,7 @@ TEST_CASE("budget: sharp length counts, one row of samples per sharp line") {
   CHECK(n[1] > n[0]);
 }
 
-TEST_CASE("components of one primitive become charts of one mesh; materials per primitive") {
+TEST_CASE("components of one primitive become charts of one mesh, materials per primitive") {
   InputPrimitive a = primitiveOf(scenes::tetrahedron());
   append(a, primitiveOf(scenes::tetrahedron(), glm::dvec3(3, 0, 0)));
   a.material = 1;
@@ -150,7 +150,7 @@ TEST_CASE("components of one primitive become charts of one mesh; materials per 
   CHECK(cells <= o.budget);
 }
 
-TEST_CASE("a mesh used by three nodes is baked once; a mirrored node is kept as it is") {
+TEST_CASE("a mesh used by three nodes is baked once, a mirrored node is kept as it is") {
   InputScene in = oneNodeScene({primitiveOf(scenes::squareTorus(16))});
   in.nodes[0].name = "parent";
   in.nodes[0].mesh = -1;

@@ -681,7 +681,7 @@ TEST_CASE("mesh texture: repeat, mirrored repeat and clamp to edge outside [0, 1
   CHECK(gpu().validationMessages() == 0);
 }
 
-TEST_CASE("upload once, render twice: identical images; released handles are refused") {
+TEST_CASE("upload once, render twice: identical images, released handles are refused") {
   const vk::ChartHandle chart = gpu().uploadChart(tentImage());
   RenderMesh quad;
   quad.positions = {glm::vec3(0, 0, 0), glm::vec3(1, 0, 0), glm::vec3(1, 1, 0), glm::vec3(0, 1, 0)};
@@ -1195,7 +1195,7 @@ TEST_CASE("LOD: the GPU's selection is selectLodLevels(), its stream lodStream()
   CHECK(gpu().validationMessages() == 0);
 }
 
-TEST_CASE("LOD: instances select on their own; frame statistics count what was drawn") {
+TEST_CASE("LOD: instances select on their own, frame statistics count what was drawn") {
   const Chart chart = sphereChart(33, 3);
   const LodTopology topology = lodTopology(chart.image, chart.lod);
   const vk::ChartHandle handle = gpu().uploadChart(chart.image, nullptr, &chart.lod);

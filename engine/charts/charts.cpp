@@ -416,8 +416,10 @@ class SeedRegions {
   }
   const std::vector<uint32_t>& faces() const { return faces_; }
   uint32_t seeds() const { return seeds_; }
-  uint32_t ownerOf(uint32_t i) const { return owner_[i]; }
-  // The seeds whose faces changed in the last addFarthest() / addSeed(): the new one and those
+  // The seed whose region faces()[i] is in; faces no seed reaches (another component of the
+  // faces) count as seed 0's until a seed of their own reaches them.
+  uint32_t regionOf(uint32_t i) const { return owner_[i] == kInvalid ? 0 : owner_[i]; }
+  // The seeds whose regions changed in the last addFarthest() / addSeed(): the new one and those
   // it took faces from, ascending.
   const std::vector<uint32_t>& changed() const { return changed_; }
   // Adds the face farthest from the seeds so far (unreachable ones first) as a seed; false when
@@ -438,12 +440,12 @@ class SeedRegions {
   }
   // Seed 0's faces get chart c, seed s > 0's chart first + s - 1.
   void assign(std::vector<uint32_t>& chartOf, uint32_t c, uint32_t first) const {
-    for (uint32_t i = 0; i < faces_.size(); ++i) chartOf[faces_[i]] = owner_[i] == 0 ? c : first + owner_[i] - 1;
+    for (uint32_t i = 0; i < faces_.size(); ++i) chartOf[faces_[i]] = regionOf(i) == 0 ? c : first + regionOf(i) - 1;
   }
   std::vector<uint32_t> facesOf(uint32_t s) const {
     std::vector<uint32_t> out;
     for (uint32_t i = 0; i < faces_.size(); ++i)
-      if (owner_[i] == s) out.push_back(faces_[i]);
+      if (regionOf(i) == s) out.push_back(faces_[i]);
     return out;
   }
 
@@ -452,7 +454,7 @@ class SeedRegions {
     const uint32_t s = seeds_++;
     changed_.assign(1, s);
     auto take = [&](uint32_t i) {
-      if (owner_[i] != kInvalid && owner_[i] != s) changed_.push_back(owner_[i]);
+      if (regionOf(i) != s) changed_.push_back(regionOf(i));
       owner_[i] = s;
     };
     dist_[seed] = 0;
@@ -500,7 +502,7 @@ bool splitIntoDisks(const SurfaceMesh& mesh, std::vector<uint32_t>& chartOf, uin
   const uint32_t limit = std::min<uint32_t>(kMaxPieces, uint32_t(regions.faces().size()));
   const auto chartOfSeed = [&](uint32_t s) { return s == 0 ? c : count + s - 1; };
   std::vector<uint8_t> isDisk(limit, 0), isChanged(limit, 0);
-  uint32_t notDisks = 1;  // seed 0 alone: chart c, not a disk
+  uint32_t notDisks = 1;  // seed 0 alone (chart c) counts as unchecked until the first trial checks it
   std::vector<uint32_t> changedFaces;
   while (regions.seeds() < limit && regions.addFarthest()) {
     const uint32_t k = regions.seeds();
@@ -508,7 +510,7 @@ bool splitIntoDisks(const SurfaceMesh& mesh, std::vector<uint32_t>& chartOf, uin
     for (uint32_t s : regions.changed()) isChanged[s] = 1;
     changedFaces.clear();
     for (uint32_t i = 0; i < regions.faces().size(); ++i)
-      if (isChanged[regions.ownerOf(i)]) changedFaces.push_back(regions.faces()[i]);
+      if (isChanged[regions.regionOf(i)]) changedFaces.push_back(regions.faces()[i]);
     const std::vector<uint8_t> disk =
         diskCharts(mesh, chartOf, count + k - 1, changedFaces, verticesOf(mesh, changedFaces));
     for (uint32_t s : regions.changed()) {
@@ -558,24 +560,33 @@ std::optional<std::pair<uint32_t, uint32_t>> pinchedFans(const SurfaceMesh& mesh
 
 // Makes chart c disks. A chart pinched at a vertex is halved, grown from two faces of different
 // fans there (the farthest-point pieces of such a region tend to stay pinched for every k up to
-// kMaxPieces); any other goes to splitIntoDisks, and where no k works there, is halved from two
-// farthest points. Each half that is not a disk gets the same again. Always ends: every half is
-// smaller, and a triangle is a disk.
+// kMaxPieces); any other goes to splitIntoDisks, and where no k works there, is halved, grown from
+// its first face and the face farthest from it (by index where every distance is 0). Each half
+// that is not a disk gets the same again. Always ends: every half is smaller, and a triangle is a
+// disk.
 void makeDisks(const SurfaceMesh& mesh, std::vector<uint32_t>& chartOf, uint32_t& count, uint32_t c) {
   std::vector<std::pair<uint32_t, std::vector<uint32_t>>> todo;
   todo.emplace_back(c, facesOfChart(chartOf, c));
   while (!todo.empty()) {
     auto [q, faces] = std::move(todo.back());
     todo.pop_back();
+    if (faces.size() < 2) continue;  // a triangle is a disk
     const auto pinch = pinchedFans(mesh, chartOf, faces);
     if (!pinch && splitIntoDisks(mesh, chartOf, count, q, faces)) continue;
-    SeedRegions halves(mesh, std::move(faces), pinch ? pinch->first : 0);
-    if (!(pinch ? halves.addSeed(pinch->second) : halves.addFarthest())) continue;
+    SeedRegions halves(mesh, faces, pinch ? pinch->first : 0);
     const uint32_t other = count++;
-    halves.assign(chartOf, q, other);
-    const std::vector<uint8_t> disk = diskCharts(mesh, chartOf, count, halves.faces(), verticesOf(mesh, halves.faces()));
-    if (!disk[other]) todo.emplace_back(other, halves.facesOf(1));
-    if (!disk[q]) todo.emplace_back(q, halves.facesOf(0));
+    std::array<std::vector<uint32_t>, 2> half;
+    if ((pinch && halves.addSeed(pinch->second)) || halves.addFarthest()) {
+      halves.assign(chartOf, q, other);
+      half = {halves.facesOf(0), halves.facesOf(1)};
+    } else {  // every centroid distance 0 (degenerate faces): halved by index
+      half[0].assign(faces.begin(), faces.begin() + std::ptrdiff_t(faces.size() / 2));
+      half[1].assign(faces.begin() + std::ptrdiff_t(faces.size() / 2), faces.end());
+      for (uint32_t f : half[1]) chartOf[f] = other;
+    }
+    const std::vector<uint8_t> disk = diskCharts(mesh, chartOf, count, faces, verticesOf(mesh, faces));
+    if (!disk[other]) todo.emplace_back(other, std::move(half[1]));
+    if (!disk[q]) todo.emplace_back(q, std::move(half[0]));
   }
 }
 

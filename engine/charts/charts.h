@@ -93,11 +93,12 @@ struct ChartSet {
 // border edges other than 2 (border edges: between two charts, or on the boundary), corners of
 // `features`, and on a closed loop without either its lowest vertex. Deterministic.
 // Throws gim::Error(InvalidArgument) for features of another mesh.
-// `splitToDisks`: a region that is not a manifold disk (a face with holes, an annulus, a region
-// touching itself at a vertex) is split into k regions of the faces nearest to k farthest-point
-// seeds (centroid distances across its edges), k = 2, 3, ... until each is a disk (at most 256);
-// such a split border is not a crease. A region no k splits stays whole and is cut open by its
-// bake. Then a curved disk chart longer than 8 times its width (aspect a from the isoperimetric
+// `splitToDisks`: every chart ends a disk. A region touching itself at a vertex is halved there
+// (grown from two faces of different fans); any other that is not a manifold disk (a face with
+// holes, an annulus) is split into k regions of the faces nearest to k farthest-point seeds
+// (centroid distances across its edges), k = 2, 3, ... until each is a disk (at most 256), and
+// where no k works, halved; each half that is not a disk is split the same way again. Such a split
+// border is not a crease. Then a curved disk chart longer than 8 times its width (aspect a from the isoperimetric
 // ratio Q = perimeter^2 / (16 area) = (a + 1)^2 / (4 a) of an a x 1 rectangle: a fillet strip,
 // walls blended around a part) is split the same way into at least ceil(a / 2) pieces (at most
 // 64): a square image would sample it with cells that many times longer than wide, and fold. `extraNodes` (empty, or one flag per vertex) adds nodes on the border: where a chart's

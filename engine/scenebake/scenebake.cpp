@@ -69,12 +69,14 @@ std::vector<std::pair<uint32_t, uint32_t>> normalSeams(const SurfaceMesh& mesh, 
   return seams;
 }
 
-// A disk needs four boundary vertices for the square's corners: split the longest boundary edge
-// at its midpoint (geometry unchanged) until it has them. Other meshes are returned as they are.
 // Surface samples of the PSNR that chooses between a component's charts and its single chart.
 constexpr size_t kChoiceSamples = 20000;
 constexpr double kChoiceMarginDb = 0.1, kChoiceRecallSlack = 0.005, kChoiceFlippedSlack = 1e-4;
+// PSNR above this is exact up to float round-off (rms below 3e-8 of the diagonal).
+constexpr double kExactDb = 150.0;
 
+// A disk needs four boundary vertices for the square's corners: split the longest boundary edge
+// at its midpoint (geometry unchanged) until it has them. Other meshes are returned as they are.
 SurfaceMesh withFourBoundaryVertices(const SurfaceMesh& mesh) {
   const auto loops = mesh.boundaryLoops();
   if (loops.size() != 1 || loops[0].size() >= 4) return mesh;
@@ -341,7 +343,7 @@ Scene bakeScene(const InputScene& input, const SceneBakeOptions& options, SceneB
       if (!baked.empty()) {
         // The charts are kept unless the component's single chart at the same budget measures
         // better against the component (kChoiceSamples surface samples): a PSNR higher by more
-        // than kChoiceMarginDb (exact bakes of planar parts differ by round-off only), a sharp
+        // than kChoiceMarginDb (exact bakes of planar parts, above kExactDb, tie), a sharp
         // recall at most kChoiceRecallSlack lower and a flipped share at most kChoiceFlippedSlack
         // higher. It does on scans
         // whose noise makes many small sharp regions, and at budgets that only afford the charts'
@@ -352,11 +354,14 @@ Scene bakeScene(const InputScene& input, const SceneBakeOptions& options, SceneB
           one.levels = 1;
           const GeometryImage single = bake(withFourBoundaryVertices(job.comp.mesh), one);
           EvalOptions eo;
-          eo.sharpAngleDeg = job.sharpAngleDeg;
+          // The dihedral rule even where the sharp edges come from the input's normals (their
+          // job angle is then 180: neither side would have sharp edges to recall).
+          eo.sharpAngleDeg = options.sharpAngleDeg;
           eo.samplesPerMesh = kChoiceSamples;
           const EvalResult a = evaluate(job.comp.mesh, remesh(single).mesh, eo);
           const EvalResult b = evaluate(job.comp.mesh, remeshCharts(baked), eo);
-          if (a.psnr > b.psnr + kChoiceMarginDb && a.sharpRecall >= b.sharpRecall - kChoiceRecallSlack &&
+          // Both above kExactDb are exact (float round-off apart): a tie.
+          if (std::min(a.psnr, kExactDb) > std::min(b.psnr, kExactDb) + kChoiceMarginDb && a.sharpRecall >= b.sharpRecall - kChoiceRecallSlack &&
               a.flippedShare <= b.flippedShare + kChoiceFlippedSlack) {
             char buf[200];
             std::snprintf(buf, sizeof buf,
@@ -366,8 +371,8 @@ Scene bakeScene(const InputScene& input, const SceneBakeOptions& options, SceneB
             note(where + buf);
             baked.clear();
           }
-        } catch (const Error&) {
-          // No single chart to compare with: the charts stay.
+        } catch (const Error& e) {
+          note(where + ": " + std::to_string(baked.size()) + " charts kept unmeasured (" + std::string(e.what()) + ")");
         }
       }
       if (!baked.empty()) {
