@@ -255,12 +255,9 @@ std::vector<std::pair<uint32_t, uint32_t>> creaseExtensions(const SurfaceMesh& m
       const Vertex u = mesh.fromVertex(in);
       if (valence0[u.idx] != 2) break;
       Halfedge next;
-      const Halfedge s0 = mesh.halfedge(u);
-      Halfedge g = s0;
-      do {
+      for (const Halfedge g : mesh.outgoing(u)) {
         if (barrier[SurfaceMesh::edge(g).idx] && SurfaceMesh::edge(g) != SurfaceMesh::edge(in)) next = SurfaceMesh::opposite(g);
-        g = mesh.nextAroundVertex(g);
-      } while (g != s0);
+      }
       if (!next.valid()) break;
       in = next;
     }
@@ -272,12 +269,9 @@ std::vector<std::pair<uint32_t, uint32_t>> creaseExtensions(const SurfaceMesh& m
     if (valence[v] != 1 || mesh.isBoundary(Vertex(v))) continue;
     // The chain's last edge, into v.
     Halfedge in;
-    const Halfedge start = mesh.halfedge(Vertex(v));
-    Halfedge g = start;
-    do {
+    for (const Halfedge g : mesh.outgoing(Vertex(v))) {
       if (barrier[SurfaceMesh::edge(g).idx]) in = SurfaceMesh::opposite(g);
-      g = mesh.nextAroundVertex(g);
-    } while (g != start);
+    }
     if (!in.valid()) continue;
     const double chain = chainLength(in);
     if (chain < minLength) continue;
@@ -290,9 +284,7 @@ std::vector<std::pair<uint32_t, uint32_t>> creaseExtensions(const SurfaceMesh& m
     for (uint32_t cur = v; edges.size() < mesh.numEdges();) {
       Halfedge best;
       double bestCos = 0.5;
-      const Halfedge s0 = mesh.halfedge(Vertex(cur));
-      Halfedge h = s0;
-      do {
+      for (const Halfedge h : mesh.outgoing(Vertex(cur))) {
         const Edge e = SurfaceMesh::edge(h);
         const uint32_t w = mesh.toVertex(h).idx;
         const Vec3 d = mesh.position(Vertex(w)) - mesh.position(Vertex(cur));
@@ -300,8 +292,7 @@ std::vector<std::pair<uint32_t, uint32_t>> creaseExtensions(const SurfaceMesh& m
           const double c = glm::dot(d, dir) / glm::length(d);
           if (c > bestCos) bestCos = c, best = h;
         }
-        h = mesh.nextAroundVertex(h);
-      } while (h != s0);
+      }
       if (!best.valid()) break;
       const uint32_t w = mesh.toVertex(best).idx;
       edges.push_back(SurfaceMesh::edge(best));
@@ -338,15 +329,29 @@ std::vector<uint32_t> verticesOf(const SurfaceMesh& mesh, std::span<const uint32
   return vertices;
 }
 
+// The fans around v: runs of one chart's faces, counter-clockwise. `starts` receives the
+// outgoing half-edge of each run's first face; it stays empty when every face around v is one
+// chart's and v is inner (one fan that closes on itself). `ring` is scratch.
+void fanStarts(const SurfaceMesh& mesh, const std::vector<uint32_t>& chartOf, Vertex v, std::vector<uint32_t>& ring,
+               std::vector<Halfedge>& starts) {
+  ring.clear();  // the chart of the face of each outgoing half-edge (kInvalid: none)
+  for (const Halfedge g : mesh.outgoing(v)) ring.push_back(mesh.isBoundary(g) ? kInvalid : chartOf[mesh.face(g).idx]);
+  starts.clear();
+  Halfedge g = mesh.halfedge(v);
+  for (size_t j = 0, r = ring.size(); j < r; ++j, g = mesh.nextAroundVertex(g))
+    if (ring[j] != kInvalid && ring[j] != ring[(j + r - 1) % r]) starts.push_back(g);
+}
+
 // Per chart: 1 when its faces form a manifold disk: around every vertex they make at most one
-// fan, and V - E + F = 1 (a connected region). With `faces` (and `vertices`, verticesOf(faces))
-// only those are looked at: charts with faces outside them get no meaningful entry, so the list
-// holds whole charts.
+// fan, and V - E + F = 1 (a connected region). With `faces` only those (and their vertices) are
+// looked at: charts with faces outside them get no meaningful entry, so the list holds whole
+// charts.
 std::vector<uint8_t> diskCharts(const SurfaceMesh& mesh, const std::vector<uint32_t>& chartOf, uint32_t count,
-                                std::span<const uint32_t> faces = {}, std::span<const uint32_t> vertices = {}) {
+                                std::span<const uint32_t> faces = {}) {
   std::vector<long> chi(count, 0);
   std::vector<uint8_t> manifold(count, 1);
   const bool all = faces.empty();
+  const std::vector<uint32_t> vertices = all ? std::vector<uint32_t>{} : verticesOf(mesh, faces);
   // F - E: each edge once per chart on either side.
   for (size_t i = 0, n = all ? mesh.numFaces() : faces.size(); i < n; ++i) {
     const uint32_t f = all ? uint32_t(i) : faces[i], c = chartOf[f];
@@ -357,27 +362,17 @@ std::vector<uint8_t> diskCharts(const SurfaceMesh& mesh, const std::vector<uint3
       if (mesh.isBoundary(o) || chartOf[mesh.face(o).idx] != c || h.idx < o.idx) --chi[c];
     }
   }
-  std::vector<uint32_t> fans, ring;  // ring: chart of the face of each outgoing half-edge (kInvalid: none)
+  std::vector<uint32_t> fans, ring;
+  std::vector<Halfedge> starts;
   for (size_t i = 0, n = all ? mesh.numVertices() : vertices.size(); i < n; ++i) {
-    const uint32_t v = all ? uint32_t(i) : vertices[i];
-    // Fans: runs of one chart's faces around v, split by half-edges whose faces differ.
-    ring.clear();
-    const Halfedge start = mesh.halfedge(Vertex(v));
-    Halfedge g = start;
-    do {
-      ring.push_back(mesh.isBoundary(g) ? kInvalid : chartOf[mesh.face(g).idx]);
-      g = mesh.nextAroundVertex(g);
-    } while (g != start);
-    fans.clear();
-    const size_t r = ring.size();
-    bool same = true;
-    for (size_t j = 0; j < r; ++j) same = same && ring[j] == ring[0];
-    if (same) {
+    const Vertex v(all ? uint32_t(i) : vertices[i]);
+    fanStarts(mesh, chartOf, v, ring, starts);
+    if (starts.empty()) {  // one chart's faces all around an inner vertex
       if (ring[0] != kInvalid) ++chi[ring[0]];
       continue;
     }
-    for (size_t j = 0; j < r; ++j)
-      if (ring[j] != kInvalid && ring[j] != ring[(j + r - 1) % r]) fans.push_back(ring[j]);
+    fans.clear();
+    for (const Halfedge g : starts) fans.push_back(chartOf[mesh.face(g).idx]);
     std::sort(fans.begin(), fans.end());
     for (size_t j = 0; j < fans.size(); ++j) {
       if (j > 0 && fans[j] == fans[j - 1]) manifold[fans[j]] = 0;
@@ -512,7 +507,7 @@ bool splitIntoDisks(const SurfaceMesh& mesh, std::vector<uint32_t>& chartOf, uin
     for (uint32_t i = 0; i < regions.faces().size(); ++i)
       if (isChanged[regions.regionOf(i)]) changedFaces.push_back(regions.faces()[i]);
     const std::vector<uint8_t> disk =
-        diskCharts(mesh, chartOf, count + k - 1, changedFaces, verticesOf(mesh, changedFaces));
+        diskCharts(mesh, chartOf, count + k - 1, changedFaces);
     for (uint32_t s : regions.changed()) {
       isChanged[s] = 0;
       const uint8_t now = disk[chartOfSeed(s)];
@@ -538,21 +533,13 @@ std::optional<std::pair<uint32_t, uint32_t>> pinchedFans(const SurfaceMesh& mesh
   std::unordered_map<uint32_t, uint32_t> localOf;
   localOf.reserve(faces.size());
   for (uint32_t i = 0; i < faces.size(); ++i) localOf.emplace(faces[i], i);
-  auto in = [&](Halfedge h) { return !mesh.isBoundary(h) && chartOf[mesh.face(h).idx] == c; };
-  std::vector<Halfedge> ring;
-  std::vector<uint32_t> firsts;
+  std::vector<uint32_t> ring, firsts;
+  std::vector<Halfedge> starts;
   for (uint32_t v : verticesOf(mesh, faces)) {
-    // The first face of each run of c's faces around v.
-    ring.clear();
-    const Halfedge start = mesh.halfedge(Vertex(v));
-    Halfedge g = start;
-    do {
-      ring.push_back(g);
-      g = mesh.nextAroundVertex(g);
-    } while (g != start);
-    firsts.clear();
-    for (size_t i = 0; i < ring.size(); ++i)
-      if (in(ring[i]) && !in(ring[(i + ring.size() - 1) % ring.size()])) firsts.push_back(localOf.at(mesh.face(ring[i]).idx));
+    fanStarts(mesh, chartOf, Vertex(v), ring, starts);
+    firsts.clear();  // the first face of each of c's fans
+    for (const Halfedge g : starts)
+      if (chartOf[mesh.face(g).idx] == c) firsts.push_back(localOf.at(mesh.face(g).idx));
     if (firsts.size() >= 2) return std::pair{firsts[0], firsts[1]};
   }
   return std::nullopt;
@@ -584,7 +571,7 @@ void makeDisks(const SurfaceMesh& mesh, std::vector<uint32_t>& chartOf, uint32_t
       half[1].assign(faces.begin() + std::ptrdiff_t(faces.size() / 2), faces.end());
       for (uint32_t f : half[1]) chartOf[f] = other;
     }
-    const std::vector<uint8_t> disk = diskCharts(mesh, chartOf, count, faces, verticesOf(mesh, faces));
+    const std::vector<uint8_t> disk = diskCharts(mesh, chartOf, count, faces);
     if (!disk[other]) todo.emplace_back(other, std::move(half[1]));
     if (!disk[q]) todo.emplace_back(q, std::move(half[0]));
   }
@@ -735,9 +722,7 @@ PlanarCuts cutCharts(const SurfaceMesh& input, double sharpAngleDeg, size_t maxC
       // Sum of the face angles at v per region; v must be on that region's border.
       std::vector<std::pair<uint32_t, double>> sums;
       std::vector<uint32_t> onBorder;
-      const Halfedge start = mesh.halfedge(Vertex(v));
-      Halfedge g = start;
-      do {
+      for (const Halfedge g : mesh.outgoing(Vertex(v))) {
         if (!mesh.isBoundary(g)) {
           const uint32_t c = chartOf[mesh.face(g).idx];
           const double a = cornerAngle(mesh.position(Vertex(v)), mesh.position(mesh.toVertex(g)),
@@ -749,8 +734,7 @@ PlanarCuts cutCharts(const SurfaceMesh& input, double sharpAngleDeg, size_t maxC
           if (barrier[SurfaceMesh::edge(g).idx] || mesh.isBoundary(o) || chartOf[mesh.face(o).idx] != c)
             onBorder.push_back(c);
         }
-        g = mesh.nextAroundVertex(g);
-      } while (g != start);
+      }
       for (auto [c, a] : sums) {
         if (!planar[c] || std::find(onBorder.begin(), onBorder.end(), c) == onBorder.end()) continue;
         const double over = a - std::numbers::pi;
@@ -770,9 +754,7 @@ PlanarCuts cutCharts(const SurfaceMesh& input, double sharpAngleDeg, size_t maxC
       if (v == kInvalid) continue;
       Vec3 dir(0);
       double longest = 0;
-      const Halfedge start = mesh.halfedge(Vertex(v));
-      Halfedge g = start;
-      do {
+      for (const Halfedge g : mesh.outgoing(Vertex(v))) {
         // A border edge of region c at v: one of its sides is c, the other is not (or is a barrier).
         const Halfedge o = SurfaceMesh::opposite(g);
         const bool left = !mesh.isBoundary(g) && chartOf[mesh.face(g).idx] == c;
@@ -781,8 +763,7 @@ PlanarCuts cutCharts(const SurfaceMesh& input, double sharpAngleDeg, size_t maxC
           const Vec3 d = mesh.position(Vertex(v)) - mesh.position(mesh.toVertex(g));
           if (glm::length(d) > longest) longest = glm::length(d), dir = d / glm::length(d);
         }
-        g = mesh.nextAroundVertex(g);
-      } while (g != start);
+      }
       const Vec3 n = glm::cross(dir, normal[c]);
       if (!(glm::length(n) > 0.5)) {
         tried[v] = 1;
@@ -1127,14 +1108,11 @@ ChartSet segmentCharts(const SurfaceMesh& mesh, const Features& features, const 
       if (out.node[w.idx]) break;
       // The other border edge at w, taken with the left chart's face on its left.
       Halfedge nextH;
-      const Halfedge start = mesh.halfedge(w);
-      Halfedge g = start;
-      do {
+      for (const Halfedge g : mesh.outgoing(w)) {
         const Edge e = SurfaceMesh::edge(g);
         if (border[e.idx] && e != SurfaceMesh::edge(h) && !mesh.isBoundary(g) && out.chartOf[mesh.face(g).idx] == p.left)
           nextH = g;
-        g = mesh.nextAroundVertex(g);
-      } while (g != start);
+      }
       if (!nextH.valid() || visited[SurfaceMesh::edge(nextH).idx])
         throw Error(ErrorKind::Topology, "segmentCharts: the border of chart " + std::to_string(p.left) +
                                              " does not continue at vertex " + std::to_string(w.idx));
@@ -1157,13 +1135,10 @@ ChartSet segmentCharts(const SurfaceMesh& mesh, const Features& features, const 
   };
   // From every node, each unvisited border edge, in the direction with a face on the left.
   auto walkFrom = [&](uint32_t v) {
-    const Halfedge start = mesh.halfedge(Vertex(v));
     std::vector<Halfedge> outgoing;
-    Halfedge g = start;
-    do {
+    for (const Halfedge g : mesh.outgoing(Vertex(v))) {
       outgoing.push_back(g);
-      g = mesh.nextAroundVertex(g);
-    } while (g != start);
+    }
     for (Halfedge h : outgoing) {
       const Edge e = SurfaceMesh::edge(h);
       if (!border[e.idx] || visited[e.idx]) continue;
@@ -1185,12 +1160,9 @@ ChartSet segmentCharts(const SurfaceMesh& mesh, const Features& features, const 
       if (seen[v]) continue;
       seen[v] = 1;
       lowest = std::min(lowest, v);
-      const Halfedge start = mesh.halfedge(Vertex(v));
-      Halfedge g = start;
-      do {
+      for (const Halfedge g : mesh.outgoing(Vertex(v))) {
         if (border[SurfaceMesh::edge(g).idx] && !visited[SurfaceMesh::edge(g).idx]) todo.push_back(mesh.toVertex(g).idx);
-        g = mesh.nextAroundVertex(g);
-      } while (g != start);
+      }
     }
     out.node[lowest] = 1;
     walkFrom(lowest);
@@ -1372,12 +1344,9 @@ ChartMesh extractChart(const SurfaceMesh& mesh, const ChartSet& charts, uint32_t
   for (uint32_t lv = 0; lv < out.vertexOf.size(); ++lv) {
     const Vertex v(out.vertexOf[lv]);
     std::vector<Halfedge> ring;  // outgoing half-edges around v
-    const Halfedge start = mesh.halfedge(v);
-    Halfedge g = start;
-    do {
+    for (const Halfedge g : mesh.outgoing(v)) {
       ring.push_back(g);
-      g = mesh.nextAroundVertex(g);
-    } while (g != start);
+    }
     const size_t r = ring.size();
     std::vector<uint8_t> in(r, 0);
     for (size_t i = 0; i < r; ++i) in[i] = !mesh.isBoundary(ring[i]) && charts.chartOf[mesh.face(ring[i]).idx] == chart;

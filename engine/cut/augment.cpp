@@ -48,9 +48,7 @@ bool augmentCut(const SurfaceMesh& mesh, const Features& features, CutGraph& cut
       target = v;
       break;
     }
-    const Halfedge start = mesh.halfedge(Vertex(v));
-    Halfedge h = start;
-    do {
+    for (const Halfedge h : mesh.outgoing(Vertex(v))) {
       const uint32_t w = mesh.toVertex(h).idx;
       const double nd = d + weight[SurfaceMesh::edge(h).idx];
       if (nd < dist[w]) {
@@ -58,8 +56,7 @@ bool augmentCut(const SurfaceMesh& mesh, const Features& features, CutGraph& cut
         via[w] = h.idx;
         queue.push({nd, w});
       }
-      h = mesh.nextAroundVertex(h);
-    } while (h != start);
+    }
   }
   if (target == kInvalid) return false;
 

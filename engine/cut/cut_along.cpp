@@ -20,12 +20,13 @@ size_t assignWedges(const SurfaceMesh& mesh, const std::vector<uint8_t>& cut, st
   if (wedgeVertex) wedgeVertex->clear();
   uint32_t count = 0;
   for (uint32_t v = 0; v < mesh.numVertices(); ++v) {
-    const Halfedge first = mesh.halfedge(Vertex(v));
-    Halfedge start = first;
-    do {
-      if (cut[SurfaceMesh::edge(start).idx]) break;
-      start = mesh.nextAroundVertex(start);
-    } while (start != first);
+    // Start at a cut spoke where there is one (else at halfedge(v)).
+    Halfedge start = mesh.halfedge(Vertex(v));
+    for (const Halfedge g : mesh.outgoing(Vertex(v)))
+      if (cut[SurfaceMesh::edge(g).idx]) {
+        start = g;
+        break;
+      }
     // The face of an outgoing half-edge lies counter-clockwise after it: a cut spoke opens a wedge.
     uint32_t current = kInvalid;
     Halfedge h = start;

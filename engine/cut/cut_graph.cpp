@@ -60,9 +60,7 @@ public:
       queue.pop();
       if (d > dist_[v]) continue;
       if (isTarget(v)) return Vertex(v);
-      const Halfedge start = mesh_.halfedge(Vertex(v));
-      Halfedge h = start;
-      do {
+      for (const Halfedge h : mesh_.outgoing(Vertex(v))) {
         ++work_;
         const uint32_t e = SurfaceMesh::edge(h).idx, w = mesh_.toVertex(h).idx;
         if (walkable(h)) {
@@ -74,8 +72,7 @@ public:
             queue.push({nd, w});
           }
         }
-        h = mesh_.nextAroundVertex(h);
-      } while (h != start);
+      }
     }
     return Vertex();
   }
@@ -218,14 +215,11 @@ void genusZeroCut(const SurfaceMesh& mesh, const Features& features, const std::
   std::vector<Halfedge> path = finder.pathTo(b);
   if (path.size() == 1) {
     Halfedge best;
-    const Halfedge start = mesh.halfedge(b);
-    Halfedge h = start;
-    do {
+    for (const Halfedge h : mesh.outgoing(b)) {
       if (mesh.toVertex(h) != a &&
           (!best.valid() || weight[SurfaceMesh::edge(h).idx] < weight[SurfaceMesh::edge(best).idx]))
         best = h;
-      h = mesh.nextAroundVertex(h);
-    } while (h != start);
+    }
     path.push_back(best);
   }
   for (Halfedge h : path) onCut[SurfaceMesh::edge(h).idx] = 1;
@@ -255,12 +249,9 @@ Trace tracePaths(const SurfaceMesh& mesh, const std::vector<uint8_t>& onCut, con
   };
   // The first cut edge around v (counter-clockwise from halfedge(v)) not walked yet.
   auto nextUnvisited = [&](Vertex v) {
-    const Halfedge start = mesh.halfedge(v);
-    Halfedge g = start;
-    do {
+    for (const Halfedge g : mesh.outgoing(v)) {
       if (isCutEdge(onCut, g) && !visited[SurfaceMesh::edge(g).idx]) return g;
-      g = mesh.nextAroundVertex(g);
-    } while (g != start);
+    }
     return Halfedge();
   };
   auto walk = [&](Halfedge h) {
@@ -277,12 +268,9 @@ Trace tracePaths(const SurfaceMesh& mesh, const std::vector<uint8_t>& onCut, con
     trace.paths.push_back(std::move(path));
   };
   auto walkFrom = [&](Vertex n) {
-    const Halfedge start = mesh.halfedge(n);
-    Halfedge h = start;
-    do {
+    for (const Halfedge h : mesh.outgoing(n)) {
       if (startsWalk(h)) walk(h);
-      h = mesh.nextAroundVertex(h);
-    } while (h != start);
+    }
   };
   for (size_t i = 0; i < trace.nodes.size(); ++i) walkFrom(trace.nodes[i]);
   for (uint32_t e = 0; e < mesh.numEdges(); ++e) {

@@ -21,14 +21,8 @@ namespace {
 // Outgoing sharp half-edges of v, ordered by edge index so that chains start deterministically.
 std::vector<Halfedge> sharpOutgoing(const SurfaceMesh& mesh, const Features& f, Vertex v) {
   std::vector<Halfedge> out;
-  Halfedge start = mesh.halfedge(v);
-  if (!start.valid()) return out;
-  Halfedge h = start;
-  size_t guard = 0;
-  do {
+  for (const Halfedge h : mesh.outgoing(v))
     if (f.isSharp(SurfaceMesh::edge(h))) out.push_back(h);
-    h = mesh.nextAroundVertex(h);
-  } while (h != start && ++guard <= mesh.numHalfedges());
   std::sort(out.begin(), out.end(), [](Halfedge a, Halfedge b) { return a.idx < b.idx; });
   return out;
 }

@@ -37,12 +37,9 @@ std::array<Vec3, 2> planeBasis(const Vec3& n) {
 double SurfaceMesh::angleSum(Vertex v) const {
   const Vec3 p = position(v);
   double sum = 0;
-  const Halfedge start = halfedge(v);
-  Halfedge h = start;
-  do {
+  for (const Halfedge h : outgoing(v)) {
     if (!isBoundary(h)) sum += cornerAngle(p, position(toVertex(h)), position(fromVertex(prev(h))));
-    h = nextAroundVertex(h);
-  } while (h != start);
+  }
   return sum;
 }
 
@@ -197,23 +194,15 @@ std::array<Vertex, 3> SurfaceMesh::vertices(Face f) const {
 }
 
 Halfedge SurfaceMesh::findHalfedge(Vertex a, Vertex b) const {
-  const Halfedge start = halfedge(a);
-  Halfedge h = start;
-  do {
+  for (const Halfedge h : outgoing(a)) {
     if (toVertex(h) == b) return h;
-    h = nextAroundVertex(h);
-  } while (h != start);
+  }
   return Halfedge();
 }
 
 size_t SurfaceMesh::valence(Vertex v) const {
-  const Halfedge start = halfedge(v);
-  Halfedge h = start;
   size_t n = 0;
-  do {
-    ++n;
-    h = nextAroundVertex(h);
-  } while (h != start);
+  for ([[maybe_unused]] const Halfedge h : outgoing(v)) ++n;
   return n;
 }
 
@@ -230,17 +219,14 @@ double SurfaceMesh::faceArea(Face f) const {
 }
 
 Vec3 SurfaceMesh::vertexNormal(Vertex v) const {
-  const Halfedge start = halfedge(v);
-  Halfedge h = start;
   Vec3 sum(0);
-  do {
+  for (const Halfedge h : outgoing(v)) {
     if (!isBoundary(h)) {
       const Face f = face(h);
       const Vec3& p = position(v);
       sum += cornerAngle(p, position(toVertex(h)), position(fromVertex(prev(h)))) * faceNormal(f);
     }
-    h = nextAroundVertex(h);
-  } while (h != start);
+  }
   const double len = glm::length(sum);
   return len > 0 ? sum / len : Vec3(0, 0, 1);
 }

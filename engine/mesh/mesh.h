@@ -13,6 +13,7 @@
 // spokes in counter-clockwise order, the faces of those half-edges in order, and comes back.
 #include <array>
 #include <cstdint>
+#include <iterator>
 #include <span>
 #include <string>
 #include <vector>
@@ -86,6 +87,38 @@ public:
   Halfedge nextAroundVertex(Halfedge h) const { return opposite(prev(h)); }
   // Clockwise rotation around fromVertex(h).
   Halfedge prevAroundVertex(Halfedge h) const { return next(opposite(h)); }
+
+  // The outgoing half-edges of a vertex, counter-clockwise from halfedge(v) (for a boundary
+  // vertex its boundary half-edge first), each once: for (Halfedge h : mesh.outgoing(v)).
+  class OutgoingRange {
+  public:
+    class iterator {
+    public:
+      Halfedge operator*() const { return h_; }
+      iterator& operator++() {
+        h_ = mesh_->nextAroundVertex(h_);
+        done_ = h_ == start_;
+        return *this;
+      }
+      bool operator==(std::default_sentinel_t) const { return done_; }
+
+    private:
+      friend class OutgoingRange;
+      iterator(const SurfaceMesh* mesh, Halfedge start) : mesh_(mesh), h_(start), start_(start), done_(!start.valid()) {}
+      const SurfaceMesh* mesh_;
+      Halfedge h_, start_;
+      bool done_;
+    };
+    iterator begin() const { return iterator(mesh_, start_); }
+    std::default_sentinel_t end() const { return {}; }
+
+  private:
+    friend class SurfaceMesh;
+    OutgoingRange(const SurfaceMesh* mesh, Halfedge start) : mesh_(mesh), start_(start) {}
+    const SurfaceMesh* mesh_;
+    Halfedge start_;
+  };
+  OutgoingRange outgoing(Vertex v) const { return OutgoingRange(this, halfedge(v)); }
 
   bool isBoundary(Halfedge h) const { return face_[h.idx] == kInvalid; }
   bool isBoundary(Edge e) const { return isBoundary(halfedge(e, 0)) || isBoundary(halfedge(e, 1)); }

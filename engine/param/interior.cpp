@@ -225,10 +225,10 @@ public:
     std::vector<Eigen::Triplet<double>> pattern;
     for (uint32_t r = 0; r < interior_.size(); ++r) {
       pattern.emplace_back(r, r, 1.0);
-      forEachOutgoing(interior_[r], [&](Halfedge h) {
+      for (const Halfedge h : mesh_.outgoing(interior_[r])) {
         const uint32_t c = unknown_[mesh.toVertex(h).idx];
         if (c != kInvalid) pattern.emplace_back(r, c, 1.0);
-      });
+      }
     }
     matrix_.resize(n, n);
     matrix_.setFromTriplets(pattern.begin(), pattern.end());
@@ -239,10 +239,10 @@ public:
     const double* values = matrix_.valuePtr();
     for (uint32_t r = 0; r < interior_.size(); ++r) {
       diagSlot_[r] = &matrix_.coeffRef(r, r) - values;
-      forEachOutgoing(interior_[r], [&](Halfedge h) {
+      for (const Halfedge h : mesh_.outgoing(interior_[r])) {
         const uint32_t c = unknown_[mesh.toVertex(h).idx];
         if (c != kInvalid) offSlot_[h.idx] = &matrix_.coeffRef(r, c) - values;
-      });
+      }
     }
     rhs_.resize(n, 2);
     rowScale_.resize(n);
@@ -266,7 +266,7 @@ public:
       double diag = 0, symDiag = 0;
       const double si = scale[interior_[r].idx];
       Vec2 b(0.0);
-      forEachOutgoing(interior_[r], [&](Halfedge h) {
+      for (const Halfedge h : mesh_.outgoing(interior_[r])) {
         const double w = weight[h.idx];
         const Vertex j = mesh_.toVertex(h);
         diag += w;
@@ -279,7 +279,7 @@ public:
           b += w * uv[j.idx];
           symDiag += w / si;
         }
-      });
+      }
       values[diagSlot_[r]] = diag;
       sym[diagSlot_[r]] = symDiag;
       rowScale_[r] = si;
@@ -317,16 +317,6 @@ public:
                                            std::to_string(interior_[r].idx));
       uv[interior_[r].idx] = Vec2(x(r, 0), x(r, 1));
     }
-  }
-
-  template <class F>
-  void forEachOutgoing(Vertex v, F&& f) const {
-    const Halfedge start = mesh_.halfedge(v);
-    Halfedge h = start;
-    do {
-      f(h);
-      h = mesh_.nextAroundVertex(h);
-    } while (h != start);
   }
 
 private:

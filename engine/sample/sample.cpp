@@ -114,13 +114,10 @@ void fillUnused(const Ring& r, Octants& o) {
 
 // The other sharp edge at a chain vertex of sharp valence 2.
 Halfedge otherSharp(const Context& c, Vertex w, Edge from) {
-  const Halfedge start = c.mesh.halfedge(w);
-  Halfedge h = start;
-  do {
+  for (const Halfedge h : c.mesh.outgoing(w)) {
     const Edge e = SurfaceMesh::edge(h);
     if (e != from && c.features.isSharp(e)) return h;
-    h = c.mesh.nextAroundVertex(h);
-  } while (h != start);
+  }
   return Halfedge();
 }
 
@@ -243,13 +240,8 @@ Vec3 wedgeNormal(const Context& c, const std::vector<Halfedge>& out, size_t begi
 // Corner sample (Fig. 6 left). Returns false when it has to fall back to the vertex normal.
 bool cornerNormals(const Context& c, const Ring& r, Vertex v, Octants& o, uint8_t& mask) {
   std::vector<Halfedge> out;
-  const Halfedge h0 = c.mesh.halfedge(v);
-  Halfedge h = h0;
-  do {
-    out.push_back(h);
-    h = c.mesh.nextAroundVertex(h);
-  } while (h != h0);
-  const bool boundary = c.mesh.isBoundary(h0);
+  for (const Halfedge h : c.mesh.outgoing(v)) out.push_back(h);
+  const bool boundary = c.mesh.isBoundary(v);
 
   std::vector<size_t> sharp;  // positions in `out`, counter-clockwise
   std::vector<int> dirs;

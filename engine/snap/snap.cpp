@@ -197,13 +197,10 @@ private:
       return;
     }
     uint32_t edge = kInvalid;
-    const Halfedge start = mesh_.halfedge(Vertex(w));
-    Halfedge h = start;
-    do {
+    for (const Halfedge h : mesh_.outgoing(Vertex(w))) {
       const uint32_t e = SurfaceMesh::edge(h).idx;
       if (features_.sharp[e] && e < edge) edge = e;
-      h = mesh_.nextAroundVertex(h);
-    } while (h != start);
+    }
     if (edge == kInvalid) return;
     g_.kind[m] = SnapKind::Edge;
     g_.feature[m] = edge;
@@ -517,12 +514,9 @@ size_t untangleGrid(const SurfaceMesh& mesh, const Features& features, const std
       // The outgoing half-edges counter-clockwise; the face of ring[i] and that of ring[i + 1]
       // share ring[i + 1]'s edge. Start at a sharp or boundary one, so no wedge wraps around.
       ring.clear();
-      const Halfedge start = mesh.halfedge(Vertex(v));
-      Halfedge h = start;
-      do {
+      for (const Halfedge h : mesh.outgoing(Vertex(v))) {
         ring.push_back(h);
-        h = mesh.nextAroundVertex(h);
-      } while (h != start);
+      }
       const auto split = [&](Halfedge g) { return features.isSharp(SurfaceMesh::edge(g)) || !mesh.face(g).valid(); };
       const size_t first = size_t(std::find_if(ring.begin(), ring.end(), split) - ring.begin()) % ring.size();
       for (size_t i = 0; i < ring.size(); ++i) {
