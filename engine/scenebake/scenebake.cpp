@@ -5,6 +5,7 @@
 #include <cmath>
 #include <array>
 #include <map>
+#include <optional>
 
 #include "attrib/attrib.h"
 #include "core/error.h"
@@ -327,15 +328,20 @@ Scene bakeScene(const InputScene& input, const SceneBakeOptions& options, SceneB
     const std::string where = prim.label + (jobs.size() > 1 ? " component " + std::to_string(job.component) : "");
     const InputMaterial* material =
         prim.material >= 0 && size_t(prim.material) < input.materials.size() ? &input.materials[size_t(prim.material)] : nullptr;
+    // Auto's single chart, where it won the choice (and so needs no second bake).
+    std::optional<GeometryImage> keptSingle;
+    BakeReport singleReport;
     if (options.charts == 0) {
       const bool attributes = (material && material->baseColorTexture.texture >= 0 && !prim.texcoords.empty()) ||
                               !prim.colors.empty();
       std::vector<ChartBake> baked;
+      double chartsSeconds = 0;
       if (attributes) {
         note(where + ": one chart (multi-chart bakes keep no base colour yet)");
       } else {
         try {
           baked = bakeCharts(job.comp.mesh, bo, size_t(resolution[j]) * size_t(resolution[j]));
+          chartsSeconds = seconds(t0);
         } catch (const Error& e) {
           note(where + ": one chart (multi-chart bake failed: " + std::string(e.what()) + ")");
         }
@@ -352,7 +358,9 @@ Scene bakeScene(const InputScene& input, const SceneBakeOptions& options, SceneB
           BakeOptions one = bo;
           one.resolution = resolution[j];
           one.levels = 1;
-          const GeometryImage single = bake(withFourBoundaryVertices(job.comp.mesh), one);
+          const auto t1 = std::chrono::steady_clock::now();
+          GeometryImage single = bake(withFourBoundaryVertices(job.comp.mesh), one, &singleReport);
+          const double singleSeconds = seconds(t1);
           EvalOptions eo;
           // The dihedral rule even where the sharp edges come from the input's normals (their
           // job angle is then 180: neither side would have sharp edges to recall).
@@ -370,13 +378,18 @@ Scene bakeScene(const InputScene& input, const SceneBakeOptions& options, SceneB
                           a.psnr, a.sharpRecall, a.flippedShare, b.psnr, b.sharpRecall, b.flippedShare, baked.size());
             note(where + buf);
             baked.clear();
+            // The fallback below would bake the same chart again; without levels it is this one.
+            if (options.levels == 1) {
+              keptSingle = std::move(single);
+              cr.seconds = singleSeconds;
+            }
           }
         } catch (const Error& e) {
           note(where + ": " + std::to_string(baked.size()) + " charts kept unmeasured (" + std::string(e.what()) + ")");
         }
       }
       if (!baked.empty()) {
-        const double perChart = seconds(t0) / double(baked.size());
+        const double perChart = chartsSeconds / double(baked.size());
         for (size_t c = 0; c < baked.size(); ++c) {
           ChartReport r = cr;
           r.faces = baked[c].faceOf.size();
@@ -394,7 +407,8 @@ Scene bakeScene(const InputScene& input, const SceneBakeOptions& options, SceneB
         }
         if (progress) {
           char buf[160];
-          std::snprintf(buf, sizeof buf, "%zu charts: %zu faces, %.3f s", baked.size(), cr.faces, seconds(t0));
+          std::snprintf(buf, sizeof buf, "%zu charts: %zu faces, %.3f s (%.3f s with the choice)", baked.size(), cr.faces,
+                        chartsSeconds, seconds(t0));
           progress(where + ": " + buf);
         }
         continue;
@@ -405,6 +419,12 @@ Scene bakeScene(const InputScene& input, const SceneBakeOptions& options, SceneB
     LodChain lod;
     bool ok = false;
     std::string lastError;
+    if (keptSingle) {
+      image = std::move(*keptSingle);
+      cr.bake = singleReport;
+      cr.resolution = resolution[j];
+      ok = true;
+    }
     // A cut mesh may need more border samples than a small grid has: retry once at double size.
     for (int n = resolution[j]; !ok && n <= std::max(resolution[j], options.maxResolution); n = 2 * n - 1) {
       bo.resolution = n;
@@ -468,7 +488,7 @@ Scene bakeScene(const InputScene& input, const SceneBakeOptions& options, SceneB
     defaultUsed |= !material;
     scene.meshes[chart.mesh].charts.push_back(uint32_t(scene.charts.size()));
     scene.charts.push_back(std::move(chart));
-    cr.seconds = seconds(t0);
+    if (!keptSingle) cr.seconds = seconds(t0);
     if (progress) {
       char buf[160];
       std::snprintf(buf, sizeof buf, "chart %zu/%zu: %zu faces, %dx%d%s, %.3f s", j + 1, jobs.size(), cr.faces,

@@ -68,6 +68,8 @@ struct ChartReport {
   size_t normalSeams = 0;        // edges made sharp because the input split its normals there
   bool textured = false;         // has a base-colour attribute image
   BakeReport bake;
+  // The chart's bake: a multi-chart component's bake split evenly over its charts, without the
+  // choice against the single chart; a single chart that won that choice, its own bake.
   double seconds = 0;
 };
 
