@@ -145,7 +145,7 @@ TEST_CASE("the tetrahedron: 4 charts, 6 paths, spacings follow the lengths") {
   // Edges of length 1 (10 spacings) and sqrt 2 (14); each face's total raised to a multiple of 4.
   checkPerimeters(set);
   for (const ChartPath& p : set.paths) CHECK(p.spacings >= uint32_t(std::round(p.length / 0.1)));
-  const std::vector<int> n = chartSizes(set, 0.1);
+  const std::vector<int> n = chartSizes(set);
   const std::vector<uint32_t> perimeter = chartPerimeters(set);
   for (uint32_t c = 0; c < set.count; ++c) CHECK(uint32_t(4 * (n[c] - 1)) == perimeter[c]);
   CHECK_THROWS_AS(assignChartSpacings(set, 0.0), Error);
@@ -236,6 +236,7 @@ TEST_CASE("the square torus and the pipe-hole: charts with holes are cut open, b
   for (uint32_t c = 0; c < whole.count; ++c) disks += whole.disk[c];
   CHECK(disks == 4);
   CHECK(whole.paths.size() == 14);  // 12 cube edges, 2 rims (loops from their lowest vertex)
+  CHECK_THROWS_AS(chartSizes(whole), Error);  // an annulus has no square image of its own
   // Split into disks: each annulus into pieces, every chart a disk.
   const ChartSet split = segmentCharts(torus, features);
   CHECK(split.count > 7);

@@ -317,16 +317,12 @@ RenderMesh remeshCharts(const std::vector<ChartBake>& charts) {
   return all;
 }
 
-std::vector<int> chartSizes(const ChartSet& charts, double spacing, const std::vector<double>& scales) {
+std::vector<int> chartSizes(const ChartSet& charts) {
   const std::vector<uint32_t> perimeter = chartPerimeters(charts);
   std::vector<int> n(charts.count);
   for (uint32_t c = 0; c < charts.count; ++c) {
-    if (charts.disk[c]) {
-      n[c] = int(perimeter[c] / 4) + 1;
-    } else {
-      const double side = std::ceil(std::sqrt(charts.area[c]) / (spacing * (scales.empty() ? 1.0 : scales[c])));
-      n[c] = int(std::max(side, double((perimeter[c] + 2 + 3) / 4))) + 1;
-    }
+    if (!charts.disk[c]) throw Error(ErrorKind::Topology, "chartSizes: chart " + std::to_string(c) + " is not a disk");
+    n[c] = int(perimeter[c] / 4) + 1;
   }
   return n;
 }
@@ -367,23 +363,7 @@ ChartPlan planCharts(const SurfaceMesh& input, const BakeOptions& options, size_
   fo.userEdges = plan.userEdges;
   const Features features = detectFeatures(mesh, fo);
   ChartSet& charts = plan.charts;
-  charts = segmentCharts(mesh, features, {}, true, planar.borders);
-  // Where a chart's cut (the one bakeCut makes: the same chart mesh and features) meets the
-  // chart's boundary, the border gets a node.
-  {
-    std::vector<uint8_t> cutNodes(mesh.numVertices(), 0);
-    bool any = false;
-    for (uint32_t c = 0; c < charts.count; ++c) {
-      if (charts.disk[c]) continue;
-      const ChartMesh chart = extractChart(mesh, charts, c);
-      FeatureOptions cf;
-      cf.sharpAngleDeg = options.sharpAngleDeg;
-      const CutGraph graph = computeCut(chart.mesh, detectFeatures(chart.mesh, cf));
-      for (Vertex v : graph.nodes)
-        if (chart.mesh.isBoundary(v)) cutNodes[chart.vertexOf[v.idx]] = 1, any = true;
-    }
-    if (any) charts = segmentCharts(mesh, features, cutNodes, true, planar.borders);
-  }
+  charts = segmentCharts(mesh, features, {}, true, planar.borders);  // every chart a disk
   double area = 0;
   for (double a : charts.area) area += a;
   if (!(area > 0)) throw Error(ErrorKind::EmptyMesh, "multi-chart bake: the mesh has no area");
@@ -396,7 +376,7 @@ ChartPlan planCharts(const SurfaceMesh& input, const BakeOptions& options, size_
   double chordTolerance = kChordTolerance * glm::length(box[1] - box[0]);
   auto totalFor = [&](double spacing) {
     assignChartSpacings(charts, spacing, scales, chordTolerance);
-    plan.sizes = chartSizes(charts, spacing, scales);
+    plan.sizes = chartSizes(charts);
     double total = 0;
     for (int n : plan.sizes) total += double(n) * double(n);
     return total;
@@ -476,23 +456,16 @@ std::vector<ChartBake> bakeCharts(const SurfaceMesh& input, const BakeOptions& o
     for (auto [a, b] : userEdges)
       if (a < local.size() && b < local.size() && local[a] != kInvalid && local[b] != kInvalid)
         bo.userEdges.push_back({local[a], local[b]});
-    if (charts.disk[c]) flipPlanarChart(chart, bo.userEdges);
+    flipPlanarChart(chart, bo.userEdges);
     ChartBake& cb = out[c];
-    // A chart cut open may need more spacings for its cut than its area gave: grow it.
-    for (int n = sizes[c];; n += std::max(2, n / 8)) {
-      bo.resolution = n;
-      checkResolution(n);
-      try {
-        const std::function<void(const StageTime&)> quiet;
-        Stopwatch watch(cb.report, quiet);
-        cb.image = bakeCut(chart.mesh, bo, cb.report, watch, &cb.param, nullptr, &chart.border);
-        break;
-      } catch (const Error& e) {
-        if (e.kind() != ErrorKind::InvalidArgument || charts.disk[c] || n > 4 * sizes[c] + 16)
-          throw Error(e.kind(), "chart " + std::to_string(c) + " (" + std::to_string(chart.faceOf.size()) +
-                                    " faces): " + e.what());
-        cb.report = BakeReport{};
-      }
+    bo.resolution = sizes[c];
+    checkResolution(sizes[c]);
+    try {
+      const std::function<void(const StageTime&)> quiet;
+      Stopwatch watch(cb.report, quiet);
+      cb.image = bakeCut(chart.mesh, bo, cb.report, watch, &cb.param, nullptr, &chart.border);
+    } catch (const Error& e) {
+      throw Error(e.kind(), "chart " + std::to_string(c) + " (" + std::to_string(chart.faceOf.size()) + " faces): " + e.what());
     }
     cb.image.sharpAngleDeg = options.sharpAngleDeg;
     cb.image.snapped = options.snap;

@@ -92,9 +92,8 @@ struct ChartBake {
 // border path is sampled at the same points by the two charts beside it, so their
 // reconstructions meet without cracks or T-junctions. Planar disk charts are flipped to Delaunay
 // (flipPlanarChart) and every chart is parameterized with curvature density
-// (ParamOptions::curvatureDensity). A chart that is not a disk is cut open as bake() does (its
-// own seams), and grown while its cut does not fit (the one case where the total can exceed
-// `samples`). The charts come from cutCharts with its curved-region steps; where the budget
+// (ParamOptions::curvatureDensity). Every chart is a disk (segmentCharts), so its border is the
+// image's border and the total never exceeds `samples`. The charts come from cutCharts with its curved-region steps; where the budget
 // cannot afford the charts they make (the spacing comes out more than 1.5 times the ideal
 // sqrt(area / samples) and more than 1.5 times the planar-only plan's), from the planar steps
 // only (fandisk at 33^2: 55 charts at 7.2 times the ideal spacing, 46 dB; planar-only 41 charts,
@@ -106,9 +105,9 @@ std::vector<ChartBake> bakeCharts(const SurfaceMesh& mesh, const BakeOptions& op
                                   ChartSet* charts = nullptr);
 // Every chart's reconstruction (remesh()) in one mesh, in chart order, indices offset.
 RenderMesh remeshCharts(const std::vector<ChartBake>& charts);
-// n per chart for `spacing`: a disk's n - 1 is its perimeter / 4; another chart's is the larger
-// of sqrt(area) / spacing and what leaves its cut at least 2 spacings.
-std::vector<int> chartSizes(const ChartSet& charts, double spacing, const std::vector<double>& scales = {});
+// n per chart: n - 1 is its perimeter / 4 (assignChartSpacings makes it a multiple of 4).
+// Throws gim::Error(Topology) for a chart that is not a disk.
+std::vector<int> chartSizes(const ChartSet& charts);
 
 GeometryImage bake(const SurfaceMesh& mesh, const BakeOptions& options, BakeReport* report = nullptr,
                    const std::function<void(const StageTime&)>& progress = {}, Parameterization* param = nullptr,
