@@ -61,6 +61,10 @@ TEST_CASE("square: counts, boundary loop, rotation order") {
   h = m.nextAroundVertex(h);
   CHECK(h == m.halfedge(Vertex(0)));
   CHECK(m.valence(Vertex(0)) == 3);
+  // outgoing(v) is the same rotation, each half-edge once.
+  std::vector<uint32_t> ring;
+  for (const Halfedge g : m.outgoing(Vertex(0))) ring.push_back(m.toVertex(g).idx);
+  CHECK(ring == std::vector<uint32_t>{3, 1, 2});
   const auto v = m.vertices(Face(1));
   CHECK(v[0] == Vertex(0));
   CHECK(v[1] == Vertex(2));

@@ -373,6 +373,35 @@ TEST_CASE("charts auto: a CAD part keeps its charts, with no note") {
   }
 }
 
+TEST_CASE("charts auto: the figure 4 patch goes back to its exact single chart, the same as a one-chart bake") {
+  // Its single chart is exact at 33^2 (the apex and the creases land on samples); its charts are
+  // not. The chart kept is the comparison's own bake: the same image and report as charts = 1.
+  const InputScene in = oneNodeScene({primitiveOf(scenes::figure4Patch(4))});
+  SceneBakeOptions o;
+  o.charts = 0;
+  o.budget = 1024;
+  SceneBakeReport autoReport, oneReport;
+  const Scene a = bakeScene(in, o, &autoReport);
+  o.charts = 1;
+  const Scene one = bakeScene(in, o, &oneReport);
+  REQUIRE(a.charts.size() == 1);
+  REQUIRE(one.charts.size() == 1);
+  const GeometryImage &x = a.charts[0].image, &y = one.charts[0].image;
+  CHECK(x.n == 33);
+  CHECK(x.n == y.n);
+  CHECK(x.position == y.position);
+  CHECK(x.normal == y.normal);
+  CHECK(x.flags == y.flags);
+  REQUIRE(autoReport.charts.size() == 1);
+  CHECK(autoReport.charts[0].resolution == 33);
+  CHECK(autoReport.charts[0].bake.corners == oneReport.charts[0].bake.corners);
+  CHECK(autoReport.charts[0].bake.sharpEdges == oneReport.charts[0].bake.sharpEdges);
+  CHECK(autoReport.charts[0].seconds > 0);
+  bool noted = false;
+  for (const std::string& n : autoReport.notes) noted |= n.find("one chart (it measures") != std::string::npos;
+  CHECK(noted);
+}
+
 TEST_CASE("charts auto: a scan whose noise makes hundreds of small sharp regions keeps its single chart (skipped without ../shared/data)" *
           doctest::skip(!std::filesystem::exists(sharedModels() / "bunny.off"))) {
   // The bunny at 129^2: 540 charts measure 69.1 dB and recall 0.845, its single chart 70.2 dB and
