@@ -10,6 +10,7 @@
 #include <OpenImageIO/imageio.h>
 
 #include "core/error.h"
+#include "core/printable.h"
 #include "format/exr_headers.h"
 #include "format/parts.h"
 #include "format/scene_json.h"
@@ -168,22 +169,6 @@ struct Budget {
   }
 };
 
-// A header's type string as it may appear in a one-line message (control bytes escaped).
-std::string printableType(const std::string& type) {
-  std::string out;
-  for (const char c : type) {
-    if (c >= 0x20 && c < 0x7f) {
-      out.push_back(c);
-    } else {
-      static const char* kHex = "0123456789abcdef";
-      out += "\\x";
-      out.push_back(kHex[(unsigned char)c >> 4]);
-      out.push_back(kHex[(unsigned char)c & 15]);
-    }
-  }
-  return "\"" + out + "\"";
-}
-
 // "<path>: part 3 (chart 2): ", "... (chart 2 base colour): ", "... (chart 2 level 1): ",
 // "... (chart 2 LOD tiles): ".
 std::string partWhere(const std::string& path, size_t part, PartKind kind, uint32_t chart, int level = 0) {
@@ -217,7 +202,7 @@ void checkRawHeaders(const std::string& path, const std::vector<format::ExrPartH
     }
     if (!h.layoutProblem.empty()) formatError(where, h.layoutProblem + " (damaged or foreign header)");
     if (h.tiled || (!h.type.empty() && h.type != "scanlineimage"))
-      formatError(where, "a " + (h.type.empty() ? std::string("tiled") : printableType(h.type)) +
+      formatError(where, "a " + (h.type.empty() ? std::string("tiled") : "\"" + printable(h.type) + "\"") +
                              " part (gim files hold scanline images only)");
     if (h.width < 1 || h.height < 1)
       formatError(where, "empty or missing data window (" + std::to_string(h.width) + " x " + std::to_string(h.height) + ")");
