@@ -234,8 +234,7 @@ GeometryImage bake(const SurfaceMesh& input, const BakeOptions& options, BakeRep
   if (options.levels < 0)
     throw Error(ErrorKind::InvalidArgument, "levels " + std::to_string(options.levels) + " is negative");
   if (lod) {
-    const int m = options.resolution - 1;
-    if (options.resolution < kLodMinSize || (m & (m - 1)) != 0)
+    if (!isLodSize(options.resolution))
       throw Error(ErrorKind::InvalidArgument, "a LOD chain needs resolution 2^k + 1 >= " + std::to_string(kLodMinSize) +
                                                   " (got " + std::to_string(options.resolution) + ")");
     *lod = LodChain{};

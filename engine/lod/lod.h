@@ -40,6 +40,8 @@ namespace gim {
 inline constexpr int kLodTiles = 8;
 // The coarsest level a chain goes down to by default.
 inline constexpr int kLodMinSize = 9;
+// Whether an n x n image can hold a chain: n = 2^k + 1 >= kLodMinSize.
+constexpr bool isLodSize(int n) { return n >= kLodMinSize && ((n - 1) & (n - 2)) == 0; }
 
 // Sizes n0, (n0 - 1) / 2 + 1, ... while at least minSize, at most maxLevels of them (0: no
 // limit). Only n0 itself when n0 - 1 is not a power of two or n0 < minSize.

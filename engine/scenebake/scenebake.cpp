@@ -429,7 +429,7 @@ Scene bakeScene(const InputScene& input, const SceneBakeOptions& options, SceneB
     for (int n = resolution[j]; !ok && n <= std::max(resolution[j], options.maxResolution); n = 2 * n - 1) {
       bo.resolution = n;
       bo.levels = options.levels;
-      if (bo.levels != 1 && (n < kLodMinSize || ((n - 1) & (n - 2)) != 0)) {
+      if (bo.levels != 1 && !isLodSize(n)) {
         note(where + ": no LOD chain at " + std::to_string(n) + "x" + std::to_string(n) + " (needs 2^k + 1 >= " +
              std::to_string(kLodMinSize) + ")");
         bo.levels = 1;

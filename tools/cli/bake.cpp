@@ -10,6 +10,7 @@
 #include "format/format.h"
 #include "io/input_scene.h"
 #include "io/io.h"
+#include "lod/lod.h"
 #include "scenebake/scenebake.h"
 
 namespace gim::cli {
@@ -111,8 +112,7 @@ int runBake(int argc, char** argv) {
   if (levels == 1 || levels < 0) throw Error(ErrorKind::InvalidArgument, "--levels must be at least 2");
   if (lod) {
     options.levels = levels;  // 0: every level down to 9
-    const int m = options.resolution - 1;
-    if (resolutionGiven && (options.resolution < 9 || (m & (m - 1)) != 0))
+    if (resolutionGiven && !isLodSize(options.resolution))
       throw Error(ErrorKind::InvalidArgument, "--lod needs --resolution 2^k + 1 >= 9 (got " +
                                                   std::to_string(options.resolution) + ")");
   }
