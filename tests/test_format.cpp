@@ -20,18 +20,12 @@
 #include "core/error.h"
 #include "format/format.h"
 #include "gim_conventions.h"
+#include "splitmix.h"
 
 using namespace gim;
 namespace fs = std::filesystem;
 
 namespace {
-
-uint64_t splitmix(uint64_t& state) {
-  uint64_t z = (state += 0x9e3779b97f4a7c15ull);
-  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-  z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-  return z ^ (z >> 31);
-}
 
 float unit(uint64_t& state) { return float(splitmix(state) >> 40) * (1.0f / 16777216.0f); }
 

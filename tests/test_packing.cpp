@@ -8,17 +8,12 @@
 #include <glm/glm.hpp>
 
 #include "gim_packing.h"
+#include "splitmix.h"
 
 using namespace gim::pack;
 
 namespace {
 
-uint64_t splitmix(uint64_t& state) {
-  uint64_t z = (state += 0x9e3779b97f4a7c15ull);
-  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-  z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-  return z ^ (z >> 31);
-}
 double unit(uint64_t& s) { return double(splitmix(s) >> 11) * (1.0 / 9007199254740992.0); }
 
 double angleDeg(const glm::vec3& a, const glm::dvec3& b) {

@@ -27,6 +27,7 @@
 #include "core/error.h"
 #include "gim_conventions.h"
 #include "io/io.h"
+#include "eval/lod_bounds.h"
 #include "lod/lod.h"
 #include "remesh/remesh.h"
 #include "scenes/scenes.h"
@@ -1032,25 +1033,14 @@ Chart sphereChart(int n0, int levels) {
   chart.image = sphereLevel(n0, 0);
   chart.lod.tiles = kLodTiles;
   for (int l = 1; l < levels; ++l) chart.lod.levels.push_back(sphereLevel(n0, l));
-  const int T = chart.lod.tiles;
-  for (int l = 0; l < levels; ++l) {
-    const GeometryImage& img = lodLevel(chart.image, chart.lod, size_t(l));
-    const int q = (img.n - 1) / T;
-    for (int j = 0; j < T; ++j)
-      for (int i = 0; i < T; ++i) {
-        glm::vec3 lo(INFINITY), hi(-INFINITY);
-        for (int y = j * q; y <= (j + 1) * q; ++y)
-          for (int x = i * q; x <= (i + 1) * q; ++x) {
-            lo = glm::min(lo, img.position[size_t(y) * size_t(img.n) + size_t(x)]);
-            hi = glm::max(hi, img.position[size_t(y) * size_t(img.n) + size_t(x)]);
-          }
-        LodTile t;
-        t.center = 0.5f * (lo + hi);
-        t.radius = 0.5f * glm::length(hi - lo);
-        t.error = 0.01f * float((1 << l) - 1);
-        t.normalErrorDeg = 2.0f * float(l);
-        chart.lod.bounds.push_back(t);
-      }
+  // The bake's spheres; errors made up to grow with the level, so that the selection's choices
+  // can be predicted.
+  chart.lod.bounds = lodTileBounds(chart.image, chart.lod);
+  const size_t perLevel = size_t(kLodTiles) * size_t(kLodTiles);
+  for (size_t t = 0; t < chart.lod.bounds.size(); ++t) {
+    const int l = int(t / perLevel);
+    chart.lod.bounds[t].error = 0.01f * float((1 << l) - 1);
+    chart.lod.bounds[t].normalErrorDeg = 2.0f * float(l);
   }
   REQUIRE(lodProblem(chart.image, chart.lod) == "");
   return chart;
