@@ -474,6 +474,40 @@ TEST_CASE("planar cuts: a plate with a grid of round holes is cut along its rows
   CHECK(r.eval.psnr > 58);            // 56.9 with them
 }
 
+TEST_CASE("a plate with 8- and 12-sided holes: charts bordered by sharper edges where the facets' charts do not fit") {
+  // Every edge of a hole's wall is sharp (45 and 30 degrees): 591 and 520 charts, needing 11941
+  // and 9627 samples at 4225. Bordered at 50 degrees instead, each wall is one tube (cut open
+  // into two disks) whose facet edges are snapped inside it; its rims get nodes where they meet.
+  // The single chart of either plate folds over a fifth of its area (flipped share 0.21).
+  for (int segments : {8, 12}) {
+    CAPTURE(segments);
+    const SurfaceMesh plate = scenes::perforatedPlate(6, 4, segments);
+    ChartSet set;
+    BakeOptions o;
+    const std::vector<ChartBake> charts = bakeCharts(plate, o, 4225, &set);
+    size_t samples = 0, dropped = 0;
+    for (const ChartBake& c : charts) samples += c.image.pixels(), dropped += c.report.snap.cornersDropped;
+    CHECK(samples <= 4225);
+    CHECK(dropped == 0);
+    checkPerimeters(set);
+    size_t inner = 0;
+    for (uint32_t c = 0; c < set.count; ++c) CHECK(set.disk[c]);
+    for (const ChartPath& p : set.paths) inner += p.right == kInvalid;
+    CHECK(inner == 0);  // closed: every border has two charts
+    EvalOptions eo;
+    eo.samplesPerMesh = 20000;
+    const EvalResult e = evaluate(plate, remeshCharts(charts), eo);
+    MESSAGE(set.count << " charts, PSNR " << e.psnr << ", recall " << e.sharpRecall << ", flipped " << e.flippedShare);
+    CHECK(e.openEdges == 0);
+    CHECK(e.nonManifoldEdges == 0);
+    CHECK(e.flippedShare <= 1e-4);
+    CHECK(e.psnr > 60);          // 43.6 and 41.4 dB for the single chart
+    // 0.946 and 0.821: the walls' facet edges, snapped inside their tubes, are not all recalled
+    // (the 12-gon's lie at the threshold itself, 30 degrees: round-off decides which are sharp).
+    CHECK(e.sharpRecall > 0.8);
+  }
+}
+
 TEST_CASE("segmentCharts: a long curved strip is split along its length, a short one is not") {
   // A quarter cylinder of radius 1: 20 long (aspect about 12.7) and 3 long (aspect 1.9).
   for (double length : {20.0, 3.0}) {

@@ -332,6 +332,8 @@ constexpr size_t kMaxPlanarCuts = 256;
 constexpr double kChordTolerance = 0.003;
 // bakeCharts keeps the planar-only plan where the full one's spacing is more than this times its.
 constexpr double kStarved = 1.5;
+// Where no plan fits the budget, charts are bordered by edges sharper than these (degrees) in turn.
+constexpr double kSegmentAngles[] = {50.0, 70.0, 100.0};
 
 namespace {
 
@@ -346,23 +348,52 @@ struct ChartPlan {
   bool chordFloor = false;  // the border paths keep kChordTolerance (assignChartSpacings)
 };
 
-ChartPlan planCharts(const SurfaceMesh& input, const BakeOptions& options, size_t samples, double inputArea, bool curved) {
+// `segmentAngleDeg` (at least options.sharpAngleDeg): the dihedral angle over which an edge
+// borders charts. Where it is larger, the sharp edges below it stay inside their charts (snapped
+// there as in a single chart, and creases for the normals), and where one meets a chart border
+// the border gets a node, so that it lands on a sample of both charts.
+ChartPlan planCharts(const SurfaceMesh& input, const BakeOptions& options, size_t samples, double inputArea, bool curved,
+                     double segmentAngleDeg) {
   ChartPlan plan;
   // Planar faces cut straight at their reflex corners and holes (and with `curved` the curved
   // regions too), then no edge longer than twice the grid spacing the budget gives.
   plan.userEdges = options.userEdges;
   const double spacing0 = std::sqrt(inputArea / double(samples));
-  PlanarCuts planar = cutCharts(input, options.sharpAngleDeg, kMaxPlanarCuts, spacing0, &plan.userEdges, curved);
+  PlanarCuts planar = cutCharts(input, segmentAngleDeg, kMaxPlanarCuts, spacing0, &plan.userEdges, curved);
   plan.mesh = inputArea > 0 ? refineLongEdges(planar.mesh, 2 * spacing0, std::max(planar.mesh.numFaces(), 8 * samples),
                                               {&plan.userEdges, &planar.borders})
                             : std::move(planar.mesh);
   const SurfaceMesh& mesh = plan.mesh;
   FeatureOptions fo;
-  fo.sharpAngleDeg = options.sharpAngleDeg;
+  fo.sharpAngleDeg = segmentAngleDeg;
   fo.userEdges = plan.userEdges;
-  const Features features = detectFeatures(mesh, fo);
+  const Features borders = detectFeatures(mesh, fo);
   ChartSet& charts = plan.charts;
-  charts = segmentCharts(mesh, features, {}, true, planar.borders);  // every chart a disk
+  charts = segmentCharts(mesh, borders, {}, true, planar.borders);  // every chart a disk
+  if (segmentAngleDeg > options.sharpAngleDeg) {
+    fo.sharpAngleDeg = options.sharpAngleDeg;
+    const Features sharp = detectFeatures(mesh, fo);
+    // A border vertex with a sharp edge inside a chart is a node.
+    std::vector<uint8_t> nodes(mesh.numVertices(), 0);
+    bool any = false;
+    for (uint32_t e = 0; e < mesh.numEdges(); ++e) {
+      if (!sharp.sharp[e] || borders.sharp[e]) continue;
+      const Halfedge h = mesh.halfedge(Edge(e), 0);
+      if (charts.chartOf[mesh.face(h).idx] != charts.chartOf[mesh.face(SurfaceMesh::opposite(h)).idx]) continue;
+      for (const Vertex v : {mesh.fromVertex(h), mesh.toVertex(h)}) {
+        if (nodes[v.idx]) continue;
+        for (const Halfedge g : mesh.outgoing(v)) {
+          const Halfedge o = SurfaceMesh::opposite(g);
+          if (mesh.isBoundary(g) || mesh.isBoundary(o) || charts.chartOf[mesh.face(g).idx] != charts.chartOf[mesh.face(o).idx]) {
+            nodes[v.idx] = 1, any = true;
+            break;
+          }
+        }
+      }
+    }
+    if (any) charts = segmentCharts(mesh, borders, nodes, true, planar.borders);
+    charts.crease = sharp.sharp;  // every sharp edge is a crease for the normals and the curvature
+  }
   double area = 0;
   for (double a : charts.area) area += a;
   if (!(area > 0)) throw Error(ErrorKind::EmptyMesh, "multi-chart bake: the mesh has no area");
@@ -419,14 +450,16 @@ std::vector<ChartBake> bakeCharts(const SurfaceMesh& input, const BakeOptions& o
   // comes out more than kStarved times the planar-only plan's: the charts' minimum sizes take
   // the samples), the planar-only plan is baked.
   ChartPlan plan;
+  const double angle = options.sharpAngleDeg;
+  std::string planError;  // why the plan of the sharp edges' charts does not fit
   try {
-    plan = planCharts(input, options, samples, inputArea, true);
+    plan = planCharts(input, options, samples, inputArea, true, angle);
   } catch (const Error& e) {
     if (e.kind() != ErrorKind::InvalidArgument) throw;
   }
   if (plan.spacing == 0 || plan.spacing > kStarved * std::sqrt(inputArea / double(samples))) {
     try {
-      ChartPlan planar = planCharts(input, options, samples, inputArea, false);
+      ChartPlan planar = planCharts(input, options, samples, inputArea, false, angle);
       // A plan whose border chords keep the tolerance beats one that could not afford it, however
       // coarse its spacing: planar charts need samples only on their borders (block at 65^2: the
       // curved plan keeps it at 10 times the ideal spacing, 61.9 dB against 59.7 for the
@@ -435,9 +468,24 @@ std::vector<ChartBake> bakeCharts(const SurfaceMesh& input, const BakeOptions& o
           (planar.chordFloor == plan.chordFloor && plan.spacing > kStarved * planar.spacing))
         plan = std::move(planar);
     } catch (const Error& e) {
-      if (plan.spacing == 0) throw;
+      if (e.kind() != ErrorKind::InvalidArgument) throw;
+      planError = e.what();
     }
   }
+  // Still more charts than the budget affords (a part whose holes are a few facets each, every
+  // facet's edge sharp: the perforated plate with 8-sided holes at 65^2 made 591 charts needing
+  // 11941 samples): charts are bordered only by sharper edges, kSegmentAngles in turn, and the
+  // others are snapped inside them.
+  for (const double wider : kSegmentAngles) {
+    if (plan.spacing > 0) break;
+    if (wider <= angle) continue;
+    try {
+      plan = planCharts(input, options, samples, inputArea, false, wider);
+    } catch (const Error& e) {
+      if (e.kind() != ErrorKind::InvalidArgument) throw;
+    }
+  }
+  if (plan.spacing == 0) throw Error(ErrorKind::InvalidArgument, planError);
   const SurfaceMesh& mesh = plan.mesh;
   ChartSet& charts = plan.charts;
   const std::vector<std::pair<uint32_t, uint32_t>>& userEdges = plan.userEdges;

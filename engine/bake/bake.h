@@ -97,7 +97,11 @@ struct ChartBake {
 // cannot afford the charts they make (the spacing comes out more than 1.5 times the ideal
 // sqrt(area / samples) and more than 1.5 times the planar-only plan's), from the planar steps
 // only (fandisk at 33^2: 55 charts at 7.2 times the ideal spacing, 46 dB; planar-only 41 charts,
-// 60 dB). options.resolution and options.levels are not used (no chain). `charts`, when set,
+// 60 dB). Where neither plan fits the budget, charts are bordered only by edges sharper than 50,
+// 70 or 100 degrees, the first that fits (planar steps only): the sharp edges below that stay
+// inside their charts and are snapped there, with a node where one meets a chart border (a plate
+// whose 8-sided holes made 591 charts needing 11941 samples bakes 118 charts at 65^2).
+// options.resolution and options.levels are not used (no chain). `charts`, when set,
 // receives the segmentation. Throws gim::Error like bake(), naming the chart that failed, and
 // (InvalidArgument) when the charts need more than `samples` at any spacing (each at least 3 x 3,
 // each border path at least one spacing): the caller then keeps one chart.

@@ -738,7 +738,7 @@ PlanarCuts cutCharts(const SurfaceMesh& input, double sharpAngleDeg, size_t maxC
       for (auto [c, a] : sums) {
         if (!planar[c] || std::find(onBorder.begin(), onBorder.end(), c) == onBorder.end()) continue;
         const double over = a - std::numbers::pi;
-        const double need = 30.0 * std::numbers::pi / 180.0;
+        const double need = std::max(30.0, sharpAngleDeg) * std::numbers::pi / 180.0;
         if (over > need && over > best[c].first + 1e-12 && !tried[v]) best[c] = {over, v};
       }
     }

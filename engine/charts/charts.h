@@ -37,7 +37,8 @@ SurfaceMesh refineLongEdges(const SurfaceMesh& mesh, double maxLength, size_t ma
 // CAD face blended into its neighbours by fillets becomes a chart of its own, sampled on its
 // plane, beside the fillet's. Then, one plane a round, at most `maxCuts`, a planar region (all
 // faces within 0.1 degree of one plane) is split by a plane through:
-//  - its border vertex with the largest interior angle over 180 + 30 degrees, along its longer
+//  - its border vertex with the largest interior angle over 180 + max(30, sharpAngleDeg) degrees
+//    (a border that turns by less is no corner: a polygonal round hole's), along its longer
 //    border edge and the region's normal (a square hole's corner, an L-shaped face: a reflex
 //    corner mapped onto a straight side of the square folds the grid beside it);
 //  - else, for a region with holes, the centre of its longest hole, across the region's principal
