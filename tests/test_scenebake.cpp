@@ -402,6 +402,23 @@ TEST_CASE("charts auto: the figure 4 patch goes back to its exact single chart, 
   CHECK(noted);
 }
 
+TEST_CASE("charts auto: the single chart wins on two counts of three, the PSNR lost (skipped without ../shared/data)" *
+          doctest::skip(!std::filesystem::exists(sharedModels() / "rocker_arm_2500.off"))) {
+  // The rocker arm at 65^2: one chart 59.6 dB, recall 0.832, flipped 3.0e-4 against 60.0 dB,
+  // 0.823 and 1.35e-3 for 113 charts. The charts win the PSNR by 0.36 dB, the single chart the
+  // recall and the flipped share: it is kept (until the majority rule, it had to win all three).
+  const InputScene in = readScene((sharedModels() / "rocker_arm_2500.off").string());
+  SceneBakeOptions o;
+  o.charts = 0;
+  o.budget = 4096;
+  SceneBakeReport report;
+  const Scene s = bakeScene(in, o, &report);
+  CHECK(s.charts.size() == 1);
+  bool noted = false;
+  for (const std::string& n : report.notes) noted |= n.find("one chart (it measures") != std::string::npos;
+  CHECK(noted);
+}
+
 TEST_CASE("charts auto: a scan whose noise makes hundreds of small sharp regions keeps its single chart (skipped without ../shared/data)" *
           doctest::skip(!std::filesystem::exists(sharedModels() / "bunny.off"))) {
   // The bunny at 129^2: 540 charts measure 69.1 dB and recall 0.845, its single chart 70.2 dB and

@@ -347,13 +347,13 @@ Scene bakeScene(const InputScene& input, const SceneBakeOptions& options, SceneB
         }
       }
       if (!baked.empty()) {
-        // The charts are kept unless the component's single chart at the same budget measures
-        // better against the component (kChoiceSamples surface samples): a PSNR higher by more
-        // than kChoiceMarginDb (exact bakes of planar parts, above kExactDb, tie), a sharp
-        // recall at most kChoiceRecallSlack lower and a flipped share at most kChoiceFlippedSlack
-        // higher. It does on scans
-        // whose noise makes many small sharp regions, and at budgets that only afford the charts'
-        // minimum sizes.
+        // The charts and the component's single chart at the same budget are measured against
+        // the component (kChoiceSamples surface samples) on three counts: PSNR (by more than
+        // kChoiceMarginDb; exact bakes of planar parts, above kExactDb, tie), sharp recall (by
+        // more than kChoiceRecallSlack) and flipped share (by more than kChoiceFlippedSlack).
+        // The single chart is kept where it is better on more counts than the charts are: on
+        // scans whose noise makes many small sharp regions, and at budgets that only afford the
+        // charts' minimum sizes.
         try {
           BakeOptions one = bo;
           one.resolution = resolution[j];
@@ -368,9 +368,15 @@ Scene bakeScene(const InputScene& input, const SceneBakeOptions& options, SceneB
           eo.samplesPerMesh = kChoiceSamples;
           const EvalResult a = evaluate(job.comp.mesh, remesh(single).mesh, eo);
           const EvalResult b = evaluate(job.comp.mesh, remeshCharts(baked), eo);
+          // +1 where the single chart is better by more than `slack`, -1 where the charts are.
+          const auto count = [](double singleBetterBy, double slack) {
+            return singleBetterBy > slack ? 1 : singleBetterBy < -slack ? -1 : 0;
+          };
           // Both above kExactDb are exact (float round-off apart): a tie.
-          if (std::min(a.psnr, kExactDb) > std::min(b.psnr, kExactDb) + kChoiceMarginDb && a.sharpRecall >= b.sharpRecall - kChoiceRecallSlack &&
-              a.flippedShare <= b.flippedShare + kChoiceFlippedSlack) {
+          const int singleWins = count(std::min(a.psnr, kExactDb) - std::min(b.psnr, kExactDb), kChoiceMarginDb) +
+                                 count(a.sharpRecall - b.sharpRecall, kChoiceRecallSlack) +
+                                 count(b.flippedShare - a.flippedShare, kChoiceFlippedSlack);
+          if (singleWins > 0) {
             char buf[200];
             std::snprintf(buf, sizeof buf,
                           ": one chart (it measures %.1f dB, recall %.3f, flipped %.1e against %.1f dB, %.3f, %.1e for "

@@ -53,8 +53,9 @@ struct SceneBakeOptions {
   // bounded by sharp edges (bakeCharts, engine/charts) with watertight borders and about the
   // same samples as the single chart would have had. A textured or coloured primitive, a
   // component whose multi-chart bake fails, and one whose single chart measures better against
-  // it (20000 surface samples: a PSNR higher by 0.1 dB, both above 150 dB a tie; a sharp recall at most 0.005 lower, a flipped share
-  // at most 1e-4 higher) keep the single chart (with a note). No LOD chain.
+  // it on more of three counts than its charts (20000 surface samples: PSNR by 0.1 dB, both above
+  // 150 dB a tie; sharp recall by 0.005; flipped share by 1e-4) keep the single chart (with a
+  // note). No LOD chain.
   int charts = 1;
   // Extra sharp edges given by their end points (exact positions in the mesh's space): only for
   // an input of one chart; a pair that is not an edge of it is an error.
