@@ -216,7 +216,7 @@ TEST_CASE("border paths: with a chord tolerance, a path gets a chord per 40 degr
     CHECK(p.spacings >= std::min(uint32_t(p.vertices.size() - 1), uint32_t(std::ceil(p.turning / (40 * std::numbers::pi / 180) - 1e-9))));
 }
 
-TEST_CASE("the square torus and the pipe-hole: charts with holes are cut open, borders still watertight") {
+TEST_CASE("the square torus and the pipe-hole: charts with holes are split into disks, borders still watertight") {
   for (const SurfaceMesh& mesh : {scenes::squareTorus(16), scenes::pipeHole(16)}) {
     ChartSet set;
     const Outcome r = bakeAndEvaluate(mesh, 4225, &set);
@@ -501,10 +501,10 @@ TEST_CASE("a plate with 8- and 12-sided holes: charts bordered by sharper edges 
     CHECK(e.openEdges == 0);
     CHECK(e.nonManifoldEdges == 0);
     CHECK(e.flippedShare <= 1e-4);
-    CHECK(e.psnr > 60);          // 43.6 and 41.4 dB for the single chart
-    // 0.946 and 0.821: the walls' facet edges, snapped inside their tubes, are not all recalled
+    CHECK(e.psnr > 60);  // 63.4 and 64.6; 43.6 and 41.4 dB for the single chart
+    // 0.942 and 0.815: the walls' facet edges, snapped inside their tubes, are not all recalled
     // (the 12-gon's lie at the threshold itself, 30 degrees: round-off decides which are sharp).
-    CHECK(e.sharpRecall > 0.8);
+    CHECK(e.sharpRecall > (segments == 8 ? 0.9 : 0.7));
   }
 }
 

@@ -18,6 +18,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
+#include "core/printable.h"
 #include "format/format.h"
 #include "gim_conventions.h"
 #include "splitmix.h"
@@ -1656,4 +1657,12 @@ TEST_CASE("damaged compact parts are refused naming the file, the part and the c
   // Raw headers: a table part claiming a huge data window is refused before anything is read.
   spit(bad, withDataWindow(slurp(good), 1, 16384, 16384));
   checkSceneError(bad, ErrorKind::Format, "part 1 (chart 0 table): ");
+}
+
+TEST_CASE("printable: UTF-8 kept, control bytes (C0, DEL, C1) and broken sequences escaped") {
+  CHECK(gim::printable("chart \xc3\xa9t\xc3\xa9") == "chart \xc3\xa9t\xc3\xa9");  // "été" stays
+  CHECK(gim::printable("a\nb\x7f") == "a\\x0ab\\x7f");
+  CHECK(gim::printable("\xc2\x9b[2J") == "\\xc2\\x9b[2J");  // CSI, U+009B
+  CHECK(gim::printable("\xc3") == "\\xc3");                   // cut short
+  CHECK(gim::printable("\xff\xfe") == "\\xff\\xfe");
 }

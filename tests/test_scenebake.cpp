@@ -376,6 +376,7 @@ TEST_CASE("charts auto: a CAD part keeps its charts, with no note") {
 TEST_CASE("charts auto: the figure 4 patch goes back to its exact single chart, the same as a one-chart bake") {
   // Its single chart is exact at 33^2 (the apex and the creases land on samples); its charts are
   // not. The chart kept is the comparison's own bake: the same image and report as charts = 1.
+  // (An equivalence check: baking it again would pass too, only slower.)
   const InputScene in = oneNodeScene({primitiveOf(scenes::figure4Patch(4))});
   SceneBakeOptions o;
   o.charts = 0;

@@ -350,8 +350,9 @@ struct ChartPlan {
 
 // `segmentAngleDeg` (at least options.sharpAngleDeg): the dihedral angle over which an edge
 // borders charts. Where it is larger, the sharp edges below it stay inside their charts (snapped
-// there as in a single chart, and creases for the normals), and where one meets a chart border
-// the border gets a node, so that it lands on a sample of both charts.
+// there as in a single chart, with their octant normals; ChartSet::crease stays the borders'),
+// and where one meets a chart border the border gets a node, so that it lands on a sample of
+// both charts.
 ChartPlan planCharts(const SurfaceMesh& input, const BakeOptions& options, size_t samples, double inputArea, bool curved,
                      double segmentAngleDeg) {
   ChartPlan plan;
@@ -377,7 +378,7 @@ ChartPlan planCharts(const SurfaceMesh& input, const BakeOptions& options, size_
     std::vector<uint8_t> nodes(mesh.numVertices(), 0);
     bool any = false;
     for (uint32_t e = 0; e < mesh.numEdges(); ++e) {
-      if (!sharp.sharp[e] || borders.sharp[e]) continue;
+      if (!sharp.sharp[e] || mesh.isBoundary(Edge(e))) continue;
       const Halfedge h = mesh.halfedge(Edge(e), 0);
       if (charts.chartOf[mesh.face(h).idx] != charts.chartOf[mesh.face(SurfaceMesh::opposite(h)).idx]) continue;
       for (const Vertex v : {mesh.fromVertex(h), mesh.toVertex(h)}) {
@@ -392,7 +393,6 @@ ChartPlan planCharts(const SurfaceMesh& input, const BakeOptions& options, size_
       }
     }
     if (any) charts = segmentCharts(mesh, borders, nodes, true, planar.borders);
-    charts.crease = sharp.sharp;  // every sharp edge is a crease for the normals and the curvature
   }
   double area = 0;
   for (double a : charts.area) area += a;
@@ -468,7 +468,7 @@ std::vector<ChartBake> bakeCharts(const SurfaceMesh& input, const BakeOptions& o
           (planar.chordFloor == plan.chordFloor && plan.spacing > kStarved * planar.spacing))
         plan = std::move(planar);
     } catch (const Error& e) {
-      if (e.kind() != ErrorKind::InvalidArgument) throw;
+      if (plan.spacing == 0 && e.kind() != ErrorKind::InvalidArgument) throw;
       planError = e.what();
     }
   }
@@ -476,16 +476,17 @@ std::vector<ChartBake> bakeCharts(const SurfaceMesh& input, const BakeOptions& o
   // facet's edge sharp: the perforated plate with 8-sided holes at 65^2 made 591 charts needing
   // 11941 samples): charts are bordered only by sharper edges, kSegmentAngles in turn, and the
   // others are snapped inside them.
+  std::string widerError;
   for (const double wider : kSegmentAngles) {
     if (plan.spacing > 0) break;
     if (wider <= angle) continue;
     try {
       plan = planCharts(input, options, samples, inputArea, false, wider);
     } catch (const Error& e) {
-      if (e.kind() != ErrorKind::InvalidArgument) throw;
+      widerError = "; bordered by edges over " + std::to_string(int(wider)) + " degrees: " + e.what();
     }
   }
-  if (plan.spacing == 0) throw Error(ErrorKind::InvalidArgument, planError);
+  if (plan.spacing == 0) throw Error(ErrorKind::InvalidArgument, planError + widerError);
   const SurfaceMesh& mesh = plan.mesh;
   ChartSet& charts = plan.charts;
   const std::vector<std::pair<uint32_t, uint32_t>>& userEdges = plan.userEdges;

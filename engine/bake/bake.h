@@ -80,7 +80,7 @@ struct ChartSet;
 // One chart of a multi-chart bake.
 struct ChartBake {
   GeometryImage image;
-  Parameterization param;         // on the chart's disk (the chart's own mesh, cut open)
+  Parameterization param;         // on the chart's own mesh (a disk)
   BakeReport report;
   std::vector<uint32_t> faceOf;   // chart mesh face -> input face
 };
@@ -100,7 +100,8 @@ struct ChartBake {
 // 60 dB). Where neither plan fits the budget, charts are bordered only by edges sharper than 50,
 // 70 or 100 degrees, the first that fits (planar steps only): the sharp edges below that stay
 // inside their charts and are snapped there, with a node where one meets a chart border (a plate
-// whose 8-sided holes made 591 charts needing 11941 samples bakes 118 charts at 65^2).
+// whose 8-sided holes made 591 charts needing 11941 samples bakes 118 charts at 65^2). The
+// error then names the sharp edges' plan and the widest one tried.
 // options.resolution and options.levels are not used (no chain). `charts`, when set,
 // receives the segmentation. Throws gim::Error like bake(), naming the chart that failed, and
 // (InvalidArgument) when the charts need more than `samples` at any spacing (each at least 3 x 3,

@@ -6,10 +6,10 @@
 // grid spacings that both charts beside it lay out on their square, so the two sample it at the
 // same points and the reconstruction is watertight without T-junctions.
 //
-// Each chart is baked as a square n x n image (engine/bake bakeCharts): the chart's own mesh is
-// cut to a disk if it is not one, and its border paths keep the spacings given here. A disk
-// chart's perimeter 4(n - 1) is the sum of its paths' spacings, so that sum is a multiple of 4;
-// a chart that needs cutting only needs it even (its cut's pairs take the rest, two at a time).
+// Each chart is a disk (segmentCharts) baked as a square n x n image (engine/bake bakeCharts)
+// whose border paths keep the spacings given here: the chart's perimeter 4(n - 1) is the sum of
+// its paths' spacings, so that sum is a multiple of 4. (assignChartSpacings also takes charts
+// that are not disks, for which an even sum does: a cut would take the rest in pairs.)
 #include <cstdint>
 #include <utility>
 #include <vector>
@@ -102,8 +102,9 @@ struct ChartSet {
 // border is not a crease. Then a curved disk chart longer than 8 times its width (aspect a from the isoperimetric
 // ratio Q = perimeter^2 / (16 area) = (a + 1)^2 / (4 a) of an a x 1 rectangle: a fillet strip,
 // walls blended around a part) is split the same way into at least ceil(a / 2) pieces (at most
-// 64): a square image would sample it with cells that many times longer than wide, and fold. `extraNodes` (empty, or one flag per vertex) adds nodes on the border: where a chart's
-// own cut meets its boundary, so that every cut node lands on a sample.
+// 64): a square image would sample it with cells that many times longer than wide, and fold. `extraNodes` (empty, or one flag per vertex) adds nodes on the border: where a sharp
+// edge inside a chart meets it (bakeCharts' plans with fewer borders), so that it lands on a
+// sample of both charts.
 // `borders` (vertex pairs that are edges of the mesh) separate charts like sharp edges do.
 ChartSet segmentCharts(const SurfaceMesh& mesh, const Features& features, const std::vector<uint8_t>& extraNodes = {},
                        bool splitToDisks = true, const std::vector<std::pair<uint32_t, uint32_t>>& borders = {});

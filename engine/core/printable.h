@@ -5,8 +5,9 @@
 
 namespace gim {
 
-// `s` safe for a terminal line: control characters and bytes >= 0x7f that do not form valid
-// UTF-8 are written as \xNN (a file name with a newline stays one line).
+// `s` safe for a terminal line: control characters (C0, DEL and C1, U+0080..U+009F) and bytes
+// >= 0x7f that do not form valid UTF-8 are written as \xNN (a file name with a newline stays one
+// line).
 inline std::string printable(const std::string& s) {
   std::string out;
   for (size_t i = 0; i < s.size(); ++i) {
@@ -14,7 +15,8 @@ inline std::string printable(const std::string& s) {
     size_t len = c < 0x80 ? 1 : (c >> 5) == 6 ? 2 : (c >> 4) == 14 ? 3 : (c >> 3) == 30 ? 4 : 0;
     bool valid = len > 0 && i + len <= s.size();
     for (size_t k = 1; valid && k < len; ++k) valid = (static_cast<unsigned char>(s[i + k]) >> 6) == 2;
-    if (valid && (c >= 0x20 && c != 0x7f)) {
+    const bool c1 = valid && len == 2 && c == 0xc2 && static_cast<unsigned char>(s[i + 1]) < 0xa0;
+    if (valid && c >= 0x20 && c != 0x7f && !c1) {
       out.append(s, i, len);
       i += len - 1;
     } else {

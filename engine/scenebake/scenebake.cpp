@@ -73,6 +73,8 @@ std::vector<std::pair<uint32_t, uint32_t>> normalSeams(const SurfaceMesh& mesh, 
 // Surface samples of the PSNR that chooses between a component's charts and its single chart.
 constexpr size_t kChoiceSamples = 20000;
 constexpr double kChoiceMarginDb = 0.1, kChoiceRecallSlack = 0.005, kChoiceFlippedSlack = 1e-4;
+// The single chart is not kept where it loses any count by more than these, whatever it wins.
+constexpr double kVetoDb = 3.0, kVetoRecall = 0.05, kVetoFlipped = 2e-3;
 // PSNR above this is exact up to float round-off (rms below 3e-8 of the diagonal).
 constexpr double kExactDb = 150.0;
 
@@ -351,9 +353,9 @@ Scene bakeScene(const InputScene& input, const SceneBakeOptions& options, SceneB
         // the component (kChoiceSamples surface samples) on three counts: PSNR (by more than
         // kChoiceMarginDb; exact bakes of planar parts, above kExactDb, tie), sharp recall (by
         // more than kChoiceRecallSlack) and flipped share (by more than kChoiceFlippedSlack).
-        // The single chart is kept where it is better on more counts than the charts are: on
-        // scans whose noise makes many small sharp regions, and at budgets that only afford the
-        // charts' minimum sizes.
+        // The single chart is kept where it is better on more counts than the charts are and
+        // loses none by more than kVeto*: on scans whose noise makes many small sharp regions,
+        // and at budgets that only afford the charts' minimum sizes.
         try {
           BakeOptions one = bo;
           one.resolution = resolution[j];
@@ -376,7 +378,9 @@ Scene bakeScene(const InputScene& input, const SceneBakeOptions& options, SceneB
           const int singleWins = count(std::min(a.psnr, kExactDb) - std::min(b.psnr, kExactDb), kChoiceMarginDb) +
                                  count(a.sharpRecall - b.sharpRecall, kChoiceRecallSlack) +
                                  count(b.flippedShare - a.flippedShare, kChoiceFlippedSlack);
-          if (singleWins > 0) {
+          const bool vetoed = std::min(b.psnr, kExactDb) - std::min(a.psnr, kExactDb) > kVetoDb ||
+                              b.sharpRecall - a.sharpRecall > kVetoRecall || a.flippedShare - b.flippedShare > kVetoFlipped;
+          if (singleWins > 0 && !vetoed) {
             char buf[200];
             std::snprintf(buf, sizeof buf,
                           ": one chart (it measures %.1f dB, recall %.3f, flipped %.1e against %.1f dB, %.3f, %.1e for "

@@ -54,8 +54,8 @@ struct SceneBakeOptions {
   // same samples as the single chart would have had. A textured or coloured primitive, a
   // component whose multi-chart bake fails, and one whose single chart measures better against
   // it on more of three counts than its charts (20000 surface samples: PSNR by 0.1 dB, both above
-  // 150 dB a tie; sharp recall by 0.005; flipped share by 1e-4) keep the single chart (with a
-  // note). No LOD chain.
+  // 150 dB a tie; sharp recall by 0.005; flipped share by 1e-4) and loses none by more than
+  // 3 dB, 0.05 or 2e-3, keep the single chart (with a note). No LOD chain.
   int charts = 1;
   // Extra sharp edges given by their end points (exact positions in the mesh's space): only for
   // an input of one chart; a pair that is not an edge of it is an error.
@@ -70,7 +70,8 @@ struct ChartReport {
   bool textured = false;         // has a base-colour attribute image
   BakeReport bake;
   // The chart's bake: a multi-chart component's bake split evenly over its charts, without the
-  // choice against the single chart; a single chart that won that choice, its own bake.
+  // choice against the single chart; a single chart that won that choice, its own bake; a single
+  // chart kept because the multi-chart bake failed, the failed bake too.
   double seconds = 0;
 };
 
