@@ -374,23 +374,17 @@ ChartPlan planCharts(const SurfaceMesh& input, const BakeOptions& options, size_
   if (segmentAngleDeg > options.sharpAngleDeg) {
     fo.sharpAngleDeg = options.sharpAngleDeg;
     const Features sharp = detectFeatures(mesh, fo);
-    // A border vertex with a sharp edge inside a chart is a node.
-    std::vector<uint8_t> nodes(mesh.numVertices(), 0);
+    // A border vertex (on a border path) with a sharp edge inside a chart is a node.
+    std::vector<uint8_t> onBorder(mesh.numVertices(), 0), nodes(mesh.numVertices(), 0);
+    for (const ChartPath& p : charts.paths)
+      for (uint32_t v : p.vertices) onBorder[v] = 1;
     bool any = false;
     for (uint32_t e = 0; e < mesh.numEdges(); ++e) {
       if (!sharp.sharp[e] || mesh.isBoundary(Edge(e))) continue;
       const Halfedge h = mesh.halfedge(Edge(e), 0);
       if (charts.chartOf[mesh.face(h).idx] != charts.chartOf[mesh.face(SurfaceMesh::opposite(h)).idx]) continue;
-      for (const Vertex v : {mesh.fromVertex(h), mesh.toVertex(h)}) {
-        if (nodes[v.idx]) continue;
-        for (const Halfedge g : mesh.outgoing(v)) {
-          const Halfedge o = SurfaceMesh::opposite(g);
-          if (mesh.isBoundary(g) || mesh.isBoundary(o) || charts.chartOf[mesh.face(g).idx] != charts.chartOf[mesh.face(o).idx]) {
-            nodes[v.idx] = 1, any = true;
-            break;
-          }
-        }
-      }
+      for (const Vertex v : {mesh.fromVertex(h), mesh.toVertex(h)})
+        if (onBorder[v.idx]) nodes[v.idx] = 1, any = true;
     }
     if (any) charts = segmentCharts(mesh, borders, nodes, true, planar.borders);
   }
