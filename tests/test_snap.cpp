@@ -409,6 +409,46 @@ TEST_CASE("pass 4: a flat chart whose regular grid folds is untangled on its pla
   CHECK_THROWS_AS(untangleGrid(mesh, detectFeatures(patch), uv, again), Error);
 }
 
+TEST_CASE("pass 4: a flat chart's folded grid is placed by Tutte's embedding, every quad convex") {
+  // The swirled square at 17 x 17: the regular grid folds in many places. On a plane with a
+  // convex border the free samples go to the barycentric (Tutte) embedding of the grid: each the
+  // mean of its 4 neighbours, and then no quad folds or is even concave.
+  const SurfaceMesh mesh = scenes::flatGrid(96);
+  const std::vector<Vec2> uv = swirlUv(mesh);
+  const Features features = detectFeatures(mesh);
+  SnapOptions paper;
+  paper.untangle = false;
+  const int n = 17;
+  const SampleGrid before = alignGrid(mesh, features, uv, n, paper), after = alignGrid(mesh, features, uv, n);
+  REQUIRE(foldedOnSquare(mesh, uv, before) >= 8);
+  CHECK(foldedOnSquare(mesh, uv, after) == 0);
+  const UvLocator locator(mesh, uv);
+  std::vector<Vec2> at(after.uv.size());
+  for (size_t s = 0; s < at.size(); ++s) at[s] = onSquare(mesh, locator, after.uv[s]);
+  double worst = 0;
+  size_t concave = 0;
+  for (int y = 0; y < n; ++y)
+    for (int x = 0; x < n; ++x) {
+      if (x > 0 && y > 0 && x + 1 < n && y + 1 < n) {
+        const Vec2 mean = (at[after.index(x - 1, y)] + at[after.index(x + 1, y)] + at[after.index(x, y - 1)] +
+                           at[after.index(x, y + 1)]) / 4.0;
+        worst = std::max(worst, glm::length(at[after.index(x, y)] - mean));
+      }
+      if (x + 1 == n || y + 1 == n) continue;
+      const Vec2 q[4] = {at[after.index(x, y)], at[after.index(x + 1, y)], at[after.index(x + 1, y + 1)], at[after.index(x, y + 1)]};
+      for (int k = 0; k < 4; ++k) {
+        const Vec2 a = q[(k + 1) % 4] - q[k], b = q[(k + 2) % 4] - q[(k + 1) % 4];
+        concave += a.x * b.y - a.y * b.x <= 0;
+      }
+    }
+  CHECK(worst < 1e-9);
+  CHECK(concave == 0);
+  // The border stays where the paper's passes put it.
+  for (int k = 0; k < n; ++k)
+    for (const size_t s : {after.index(k, 0), after.index(k, n - 1), after.index(0, k), after.index(n - 1, k)})
+      CHECK(after.uv[s] == before.uv[s]);
+}
+
 TEST_CASE("pass 4: a curved chart whose grid folds is untangled on its surface") {
   // The swirled square rolled onto a cylinder (an isometry: radius 2/3, 1.5 radians across), so
   // folds on the surface are folds on the square.
@@ -561,14 +601,20 @@ TEST_CASE("a dense zig-zag chain keeps every quad convex") {
 }
 
 TEST_CASE("image corners never move, boundary samples take only what is on their side") {
-  // Corner near the image corner (0, 0): dropped. Corner at (0.03, 0.5): its closest sample (0, 4)
-  // is on the side u = 0, which the corner is not on: dropped. Corner at (0.5, 0.52) (mesh vertex
-  // 12): snaps normally.
+  // Corner near the image corner (0, 0): the image corner may not take it, so the closest of the
+  // four around it that may, (1, 1), would; but moved there its quad with (0, 0) would not be
+  // convex: refused. Corner at (0.03, 0.5): its closest sample (0, 4) is on the side u = 0,
+  // which the corner is not on, so (1, 4) takes it. Corner at (0.5, 0.52) (mesh vertex 12):
+  // snaps normally.
   UserCorners u({{6, Vec2(0.02, 0.03)}, {11, Vec2(0.03, 0.5)}, {13, Vec2(0.5, 0.52)}});
   REQUIRE(u.features.corners.size() == 3);
   SampleGrid g = alignGrid(u.mesh, u.features, u.uv, 9);
-  CHECK(g.stats.cornersDropped == 2);
-  CHECK(g.stats.cornersSnapped == 1);
+  CHECK(g.stats.cornersDropped == 0);
+  CHECK(g.stats.cornersSnapped == 2);
+  CHECK(g.stats.refusedFold == 1);
+  CHECK(g.uv[g.index(1, 1)] == Vec2(0.125, 0.125));
+  CHECK(g.uv[g.index(1, 4)] == Vec2(0.03, 0.5));
+  CHECK(g.kind[g.index(1, 4)] == SnapKind::Corner);
   CHECK(g.uv[g.index(4, 4)] == Vec2(0.5, 0.52));
   CHECK(g.kind[g.index(0, 0)] == SnapKind::None);
   CHECK(g.kind[g.index(0, 4)] != SnapKind::Corner);

@@ -8,7 +8,11 @@
 #include <string>
 #include <tuple>
 
+#include <Eigen/SparseCholesky>
+#include <Eigen/SparseCore>
+
 #include "core/error.h"
+#include "gim_conventions.h"
 #include "param/param.h"
 
 namespace gim {
@@ -269,8 +273,12 @@ void Aligner::corners() {
         if (best == kInvalid || d < bestDist || (d == bestDist && s < best)) best = s, bestDist = d;
       }
     }
-    if (tiled_ && (isImageCorner(best) || !canTake(best, q))) {
-      // On a tile lattice: the closest of the four that may take it.
+    // A corner exactly on a sample that may not move (an image corner, a chart border's node) is
+    // sampled as it is. Else, where the closest sample may not take it (an image corner, a
+    // border sample off whose side it lies: a corner just inside the border), the closest of the
+    // four that may.
+    const bool exact = fixed_[best] && glm::distance(q, g_.uv[best]) <= kOnSide;
+    if (!exact && (isImageCorner(best) || !canTake(best, q))) {
       best = kInvalid;
       for (int y = y0; y <= std::min(y0 + 1, n_ - 1); ++y)
         for (int x = x0; x <= std::min(x0 + 1, n_ - 1); ++x) {
@@ -283,10 +291,6 @@ void Aligner::corners() {
         ++g_.stats.cornersDropped;
         continue;
       }
-    }
-    if (isImageCorner(best) || !canTake(best, q)) {
-      ++g_.stats.cornersDropped;
-      continue;
     }
     claims.push_back({best, {bestDist, v.idx}});
   }
@@ -301,11 +305,12 @@ void Aligner::corners() {
       continue;
     }
     uint32_t s = claims[i].first, v = claims[i].second.vertex;
-    if (fixed_[s]) {  // moved as the mate of an earlier corner sample
+    const bool exact = fixed_[s] && g_.kind[s] == SnapKind::None && glm::distance(uv_[v], g_.uv[s]) <= kOnSide;
+    if (fixed_[s] && !exact) {  // moved as the mate of an earlier corner sample
       ++g_.stats.cornersDropped;
       continue;
     }
-    if (!tryMove(s, ontoSide(s, uv_[v]), 1)) continue;
+    if (!exact && !tryMove(s, ontoSide(s, uv_[v]), 1)) continue;
     g_.kind[s] = SnapKind::Corner;
     g_.feature[s] = v;
     g_.pass[s] = 1;
@@ -660,6 +665,65 @@ size_t untangleGrid(const SurfaceMesh& mesh, const Features& features, const std
     return x > 0 && y > 0 && x < n - 1 && y < n - 1 && grid.kind[grid.index(x, y)] == SnapKind::None;
   };
   size_t moves = 0;
+  const auto totalFolds = [&] {
+    Score score;
+    for (int y = 0; y + 1 < n; ++y)
+      for (int x = 0; x + 1 < n; ++x) quad(x, y, score);
+    return score.folds;
+  };
+  // A planar mesh without creases inside: where the grid folds, its free samples are placed
+  // first by Tutte's barycentric embedding on the plane (each the mean of its 4 neighbours, the
+  // others fixed), which folds no quad when the fixed border is convex; kept when every sample
+  // lands on the mesh and fewer quads fold.
+  if (planar && creases.empty()) {
+    const int before = totalFolds();
+    if (before > 0) {
+      std::vector<int> unknown(grid.uv.size(), -1);
+      int count = 0;
+      for (int y = 1; y + 1 < n; ++y)
+        for (int x = 1; x + 1 < n; ++x)
+          if (free(x, y)) unknown[grid.index(x, y)] = count++;
+      Eigen::SparseMatrix<double> A(count, count);
+      Eigen::MatrixXd b = Eigen::MatrixXd::Zero(count, 2);
+      std::vector<Eigen::Triplet<double>> entries;
+      for (int y = 1; y + 1 < n; ++y)
+        for (int x = 1; x + 1 < n; ++x) {
+          const int i = unknown[grid.index(x, y)];
+          if (i < 0) continue;
+          entries.emplace_back(i, i, 4.0);
+          for (int k = 0; k < 8; k += 2) {
+            const size_t t = grid.index(x + conv::kDirDx[k], y + conv::kDirDy[k]);
+            if (unknown[t] >= 0) {
+              entries.emplace_back(i, unknown[t], -1.0);
+            } else {
+              b(i, 0) += glm::dot(at[t].p, axes[0]);
+              b(i, 1) += glm::dot(at[t].p, axes[1]);
+            }
+          }
+        }
+      A.setFromTriplets(entries.begin(), entries.end());
+      Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver(A);
+      if (count > 0 && solver.info() == Eigen::Success) {
+        const Eigen::MatrixXd q = solver.solve(b);
+        std::vector<Place> kept = at;
+        std::vector<Vec2> uvKept = grid.uv;
+        bool landed = solver.info() == Eigen::Success;
+        for (size_t s = 0; s < grid.uv.size() && landed; ++s) {
+          const int i = unknown[s];
+          if (i < 0) continue;
+          Moved dest;
+          landed = locateNear(s, q(i, 0) * axes[0] + q(i, 1) * axes[1], dest);
+          if (landed) at[s] = dest.place, grid.uv[s] = dest.uv;
+        }
+        if (landed && totalFolds() < before) {
+          moves += size_t(count);
+        } else {
+          at = std::move(kept);
+          grid.uv = std::move(uvKept);
+        }
+      }
+    }
+  }
   int reach = 0;
   std::vector<uint8_t> candidate(grid.uv.size());
   for (int round = 0; round < 64; ++round) {

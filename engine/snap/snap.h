@@ -15,8 +15,11 @@
 //  - A sharp edge collinear with a grid edge meets it at the two ends of their overlap.
 //  - The four image corners never move. Other samples on the square's border move along their
 //    side only: they take a corner or an intersection only if it lies on their side (within
-//    1e-12; it is then placed exactly on the side), else it is not theirs (a corner whose closest
-//    sample is an image corner or off-side is dropped). For a disk this is where a sharp segment
+//    1e-12; it is then placed exactly on the side), else it is not theirs. A corner whose closest
+//    sample may not take it goes to the closest of the four around it that may (a corner just
+//    inside the border: its closest border sample lies on the side, the next inner one takes it),
+//    and is dropped where none may; one exactly on a sample that may not move (an image corner,
+//    a chart border's node) is sampled there as it is. For a disk this is where a sharp segment
 //    reaches the border.
 //  - Seams (a disk cut from a closed mesh or one of higher genus, `seam` given): a border sample
 //    and its mate move together, the mate by the same distance along its own side in the
