@@ -136,6 +136,83 @@ TEST_CASE("the wedge: 5 face charts, 9 border paths, an exact watertight reconst
   CHECK(r.samples <= 1089);  // every chart a disk: never over the budget
 }
 
+TEST_CASE("mergeCharts: a sliver merges into its neighbour, its crease inside with nodes at both ends") {
+  // A strip of 4 cells along x (at 0, 0.05, 0.5, 0.75, 1), the first one tilted by 45 degrees:
+  // charts {cell 0}, {cell 1}, {cells 2, 3}. Only the sliver (area 0.05 sqrt 2) is a candidate;
+  // it shares one path (the crease) with chart 1 only.
+  const double xs[] = {0.0, 0.05, 0.5, 0.75, 1.0};
+  const SurfaceMesh mesh = fromGrid(4, 1, [&](double u, double v) {
+    const int i = int(std::lround(u * 4));
+    return Vec3(xs[i], v, i == 0 ? 0.05 : 0.0);
+  }, "<strip>");
+  const Features features = detectFeatures(mesh);
+  REQUIRE(features.numSharpEdges == 1);
+  ChartSet set = chartSetOf(mesh, features, {0, 0, 1, 1, 2, 2, 2, 2}, 3);
+  REQUIRE(set.count == 3);
+  CHECK(set.crease == features.sharp);
+  const auto spaced = [&](ChartSet& s) {
+    assignChartSpacings(s, 0.25);
+    return false;
+  };
+  const size_t merges = mergeCharts(mesh, features, set, spaced, [](const ChartSet& s, uint32_t c) { return s.area[c] < 0.1; });
+  CHECK(merges == 1);
+  CHECK(set.count == 2);
+  CHECK(set.chartOf == std::vector<uint32_t>{0, 0, 0, 0, 1, 1, 1, 1});
+  for (uint32_t c = 0; c < set.count; ++c) CHECK(set.disk[c]);
+  // The crease is inside chart 0 now: no border, and its two ends (on the boundary) are nodes.
+  const Halfedge crease = mesh.findHalfedge(Vertex(1), Vertex(6));
+  REQUIRE(crease.valid());
+  CHECK(features.sharp[SurfaceMesh::edge(crease).idx] == 1);
+  CHECK(set.crease[SurfaceMesh::edge(crease).idx] == 0);
+  CHECK(set.node[1] == 1);
+  CHECK(set.node[6] == 1);
+  CHECK(innerCreaseNodes(mesh, features.sharp, set.chartOf) == [&] {
+    std::vector<uint8_t> nodes(mesh.numVertices(), 0);
+    nodes[1] = nodes[6] = 1;
+    return nodes;
+  }());
+  // Bad arguments.
+  CHECK_THROWS_AS(chartSetOf(mesh, features, {0, 0, 1}, 2), Error);
+  CHECK_THROWS_AS(chartSetOf(mesh, features, {0, 0, 1, 1, 2, 2, 2, 2}, 2), Error);
+  CHECK_THROWS_AS(innerCreaseNodes(mesh, {1, 0}, set.chartOf), Error);
+}
+
+TEST_CASE("mergeCharts: merging stops where the last two charts would close up into an annulus") {
+  // A square ring of 12 cells around a 2 x 2 hole, in four L-shaped quarters of 3 cells.
+  std::vector<Vec3> points;
+  for (int j = 0; j <= 4; ++j)
+    for (int i = 0; i <= 4; ++i) points.push_back(Vec3(i, j, 0));
+  std::vector<Triangle> tris;
+  std::vector<uint32_t> labels;
+  for (int j = 0; j < 4; ++j)
+    for (int i = 0; i < 4; ++i) {
+      if (i >= 1 && i <= 2 && j >= 1 && j <= 2) continue;
+      const auto at = [](int x, int y) { return uint32_t(y * 5 + x); };
+      tris.push_back({at(i, j), at(i + 1, j), at(i + 1, j + 1)});
+      tris.push_back({at(i, j), at(i + 1, j + 1), at(i, j + 1)});
+      const uint32_t quarter = i < 2 ? (j < 2 ? 0u : 3u) : (j < 2 ? 1u : 2u);
+      labels.insert(labels.end(), {quarter, quarter});
+    }
+  const SurfaceMesh mesh = SurfaceMesh::build(points, tris, "<ring>");
+  const Features features = detectFeatures(mesh);
+  ChartSet set = chartSetOf(mesh, features, labels, 4);
+  REQUIRE(set.count == 4);
+  const size_t merges = mergeCharts(mesh, features, set, [](ChartSet& s) {
+    assignChartSpacings(s, 1.0);
+    return false;
+  });
+  CHECK(merges == 2);
+  CHECK(set.count == 2);
+  for (uint32_t c = 0; c < set.count; ++c) CHECK(set.disk[c]);
+  // Merged until it fits: one merge, when 3 charts fit.
+  ChartSet again = chartSetOf(mesh, features, labels, 4);
+  CHECK(mergeCharts(mesh, features, again, [](ChartSet& s) {
+    assignChartSpacings(s, 1.0);
+    return s.count <= 3;
+  }) == 1);
+  CHECK(again.count == 3);
+}
+
 TEST_CASE("the tetrahedron: 4 charts, 6 paths, spacings follow the lengths") {
   const SurfaceMesh mesh = scenes::tetrahedron();
   ChartSet set = segmentCharts(mesh, detectFeatures(mesh));
@@ -636,5 +713,39 @@ TEST_CASE("segmentCharts: regions that pinch at a vertex end as disks, the parts
     CHECK(r.eval.nonManifoldEdges == 0);
     CHECK(r.eval.sharpRecall >= 0.8);
     MESSAGE(std::string(name) << ": " << set.count << " charts, " << r.samples << " samples, PSNR " << r.eval.psnr << " dB");
+  }
+}
+
+TEST_CASE("CAD parts: slivers merge into their neighbours, and where no plan fits the charts merge (skipped without ../shared/data)" *
+          doctest::skip(!std::filesystem::exists(sharedModels() / "block.off"))) {
+  // block.off at 33^2: its 114 face charts need at least 2605 samples, bordered by sharper edges
+  // 4245; merged two at a time they fit, watertight (before: the single chart, 47.6 dB, flipped
+  // share 1.3e-2). At 129^2 the slivers between its creases (under a quarter of a grid cell) are
+  // merged into their neighbours: 73.2 -> 77.9 dB, flipped 2.5e-4 -> 5e-5.
+  const SurfaceMesh mesh = readMesh((sharedModels() / "block.off").string());
+  for (const size_t samples : {size_t(1089), size_t(16641)}) {
+    CAPTURE(samples);
+    ChartSet set;
+    const Outcome r = bakeAndEvaluate(mesh, samples, &set);
+    CHECK(r.samples <= samples);
+    for (uint32_t c = 0; c < set.count; ++c) CHECK(set.disk[c]);
+    CHECK(r.eval.openEdges == 0);
+    CHECK(r.eval.nonManifoldEdges == 0);
+    CHECK(r.flippedParam == 0);
+    if (samples == 1089) {
+      // Merged charts hold corners inside, snapped there: at this budget one lands in a cell with
+      // another corner and is dropped.
+      CHECK(r.droppedCorners <= 1);
+      CHECK(set.count < 114);
+      CHECK(r.eval.psnr > 48);
+      CHECK(r.eval.flippedShare < 5e-3);
+    } else {
+      CHECK(r.droppedCorners == 0);
+      CHECK(r.eval.psnr > 76);
+      CHECK(r.eval.flippedShare <= 1e-4);
+      CHECK(r.eval.sharpRecall > 0.999);
+    }
+    MESSAGE(samples << ": " << set.count << " charts, " << r.samples << " samples, PSNR " << r.eval.psnr << " dB, flipped "
+                    << r.eval.flippedShare << ", recall " << r.eval.sharpRecall);
   }
 }

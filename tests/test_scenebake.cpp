@@ -404,19 +404,20 @@ TEST_CASE("charts auto: the figure 4 patch goes back to its exact single chart, 
 }
 
 TEST_CASE("charts auto: the single chart wins on two counts of three, the PSNR lost (skipped without ../shared/data)" *
-          doctest::skip(!std::filesystem::exists(sharedModels() / "rocker_arm_2500.off"))) {
-  // The rocker arm at 65^2: one chart 59.6 dB, recall 0.832, flipped 3.0e-4 against 60.0 dB,
-  // 0.823 and 1.35e-3 for 113 charts. The charts win the PSNR by 0.36 dB, the single chart the
-  // recall and the flipped share: it is kept (until the majority rule, it had to win all three).
-  const InputScene in = readScene((sharedModels() / "rocker_arm_2500.off").string());
+          doctest::skip(!std::filesystem::exists(sharedModels() / "sharp_sphere.off"))) {
+  // The sharp sphere at 33^2: one chart 45.6 dB, recall 0.855, flipped 3.3e-3 against 46.6 dB,
+  // 0.722 and 9.0e-3 for 45 charts (merged down from 415 that need 7602 samples). The charts win
+  // the PSNR by 1 dB, the single chart the recall and the flipped share: it is kept (until the
+  // majority rule, it had to win all three).
+  const InputScene in = readScene((sharedModels() / "sharp_sphere.off").string());
   SceneBakeOptions o;
   o.charts = 0;
-  o.budget = 4096;
+  o.budget = 1024;
   SceneBakeReport report;
   const Scene s = bakeScene(in, o, &report);
   CHECK(s.charts.size() == 1);
   bool noted = false;
-  for (const std::string& n : report.notes) noted |= n.find("one chart (it measures") != std::string::npos;
+  for (const std::string& n : report.notes) noted |= n.find("one chart (it measures 45.6 dB") != std::string::npos;
   CHECK(noted);
 }
 

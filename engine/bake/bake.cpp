@@ -332,6 +332,8 @@ constexpr size_t kMaxPlanarCuts = 256;
 constexpr double kChordTolerance = 0.003;
 // bakeCharts keeps the planar-only plan where the full one's spacing is more than this times its.
 constexpr double kStarved = 1.5;
+// Charts with less area than this times the square of the uniform spacing are merged into a neighbour.
+constexpr double kTinyChart = 0.25;
 // Where no plan fits the budget, charts are bordered by edges sharper than these (degrees) in turn.
 constexpr double kSegmentAngles[] = {50.0, 70.0, 100.0};
 
@@ -354,7 +356,7 @@ struct ChartPlan {
 // and where one meets a chart border the border gets a node, so that it lands on a sample of
 // both charts.
 ChartPlan planCharts(const SurfaceMesh& input, const BakeOptions& options, size_t samples, double inputArea, bool curved,
-                     double segmentAngleDeg) {
+                     double segmentAngleDeg, bool merge = false) {
   ChartPlan plan;
   // Planar faces cut straight at their reflex corners and holes (and with `curved` the curved
   // regions too), then no edge longer than twice the grid spacing the budget gives.
@@ -371,26 +373,44 @@ ChartPlan planCharts(const SurfaceMesh& input, const BakeOptions& options, size_
   const Features borders = detectFeatures(mesh, fo);
   ChartSet& charts = plan.charts;
   charts = segmentCharts(mesh, borders, {}, true, planar.borders);  // every chart a disk
+  std::vector<uint8_t> inner;  // the sharp edges the charts' bakes snap, where borders are sharper
   if (segmentAngleDeg > options.sharpAngleDeg) {
     fo.sharpAngleDeg = options.sharpAngleDeg;
-    const Features sharp = detectFeatures(mesh, fo);
-    // A border vertex (on a border path) with a sharp edge inside a chart is a node.
-    std::vector<uint8_t> onBorder(mesh.numVertices(), 0), nodes(mesh.numVertices(), 0);
-    for (const ChartPath& p : charts.paths)
-      for (uint32_t v : p.vertices) onBorder[v] = 1;
-    bool any = false;
-    for (uint32_t e = 0; e < mesh.numEdges(); ++e) {
-      if (!sharp.sharp[e] || mesh.isBoundary(Edge(e))) continue;
-      const Halfedge h = mesh.halfedge(Edge(e), 0);
-      if (charts.chartOf[mesh.face(h).idx] != charts.chartOf[mesh.face(SurfaceMesh::opposite(h)).idx]) continue;
-      for (const Vertex v : {mesh.fromVertex(h), mesh.toVertex(h)})
-        if (onBorder[v.idx]) nodes[v.idx] = 1, any = true;
-    }
-    if (any) charts = segmentCharts(mesh, borders, nodes, true, planar.borders);
+    inner = detectFeatures(mesh, fo).sharp;
+    // A border vertex with a sharp edge inside a chart is a node.
+    const std::vector<uint8_t> nodes = innerCreaseNodes(mesh, inner, charts.chartOf);
+    if (std::find(nodes.begin(), nodes.end(), 1) != nodes.end())
+      charts = segmentCharts(mesh, borders, nodes, true, planar.borders);
   }
   double area = 0;
   for (double a : charts.area) area += a;
   if (!(area > 0)) throw Error(ErrorKind::EmptyMesh, "multi-chart bake: the mesh has no area");
+  // Charts far smaller than a grid cell (slivers between creases: their smallest image of 3 x 3
+  // samples would crowd their neighbours' sides) are merged into a neighbour.
+  {
+    const double tiny = kTinyChart * spacing0 * spacing0;
+    const auto isTiny = [&](const ChartSet& set, uint32_t c) { return set.area[c] < tiny; };
+    if (std::any_of(charts.area.begin(), charts.area.end(), [&](double a) { return a < tiny; }))
+      mergeCharts(
+          mesh, borders, charts,
+          [&](ChartSet& set) {
+            assignChartSpacings(set, spacing0, chartSpacingScales(mesh, set));
+            for (uint32_t c = 0; c < set.count; ++c)
+              if (isTiny(set, c)) return false;
+            return true;
+          },
+          isTiny, inner);
+  }
+  if (merge) {
+    // Charts merged until the budget affords them at kStarved times the uniform spacing.
+    const double target = kStarved * std::sqrt(area / double(samples));
+    mergeCharts(mesh, borders, charts, [&](ChartSet& set) {
+      assignChartSpacings(set, target, chartSpacingScales(mesh, set));
+      double total = 0;
+      for (int n : chartSizes(set)) total += double(n) * double(n);
+      return total <= double(samples);
+    }, {}, inner);
+  }
   // The largest total of samples that does not exceed `samples`: the spacing from the area, then
   // bracketed and bisected (the total falls as the spacing grows, up to the rounding of paths).
   const std::vector<double> scales = chartSpacingScales(mesh, charts);
@@ -478,6 +498,14 @@ std::vector<ChartBake> bakeCharts(const SurfaceMesh& input, const BakeOptions& o
       plan = planCharts(input, options, samples, inputArea, false, wider);
     } catch (const Error& e) {
       widerError = "; bordered by edges over " + std::to_string(int(wider)) + " degrees: " + e.what();
+    }
+  }
+  // Still none: the sharp edges' charts merged two at a time until the budget affords them.
+  if (plan.spacing == 0) {
+    try {
+      plan = planCharts(input, options, samples, inputArea, false, angle, true);
+    } catch (const Error& e) {
+      widerError += std::string("; merged: ") + e.what();
     }
   }
   if (plan.spacing == 0) throw Error(ErrorKind::InvalidArgument, planError + widerError);

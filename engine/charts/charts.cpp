@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <functional>
 #include <map>
 #include <numbers>
 #include <optional>
@@ -1066,7 +1067,6 @@ ChartSet segmentCharts(const SurfaceMesh& mesh, const Features& features, const 
     throw Error(ErrorKind::InvalidArgument, "segmentCharts: " + std::to_string(extraNodes.size()) + " node flags for " +
                                                 std::to_string(mesh.numVertices()) + " vertices");
   ChartSet out;
-  const size_t F = mesh.numFaces(), V = mesh.numVertices();
   const std::vector<uint8_t> barrier = barrierEdges(mesh, features, borders);
   out.chartOf = floodRegions(mesh, barrier, out.count);
   if (splitToDisks) {
@@ -1076,6 +1076,24 @@ ChartSet segmentCharts(const SurfaceMesh& mesh, const Features& features, const 
       if (!disk[c]) makeDisks(mesh, out.chartOf, out.count, c);
     splitLongCurvedCharts(mesh, out.chartOf, out.count);
   }
+  return chartSetOf(mesh, features, std::move(out.chartOf), out.count, extraNodes);
+}
+
+ChartSet chartSetOf(const SurfaceMesh& mesh, const Features& features, std::vector<uint32_t> chartOf, uint32_t count,
+                    const std::vector<uint8_t>& extraNodes) {
+  checkFeaturesMatch(mesh, features, "chartSetOf");
+  if (chartOf.size() != mesh.numFaces())
+    throw Error(ErrorKind::InvalidArgument, "chartSetOf: " + std::to_string(chartOf.size()) + " chart labels for " +
+                                                std::to_string(mesh.numFaces()) + " faces");
+  if (!extraNodes.empty() && extraNodes.size() != mesh.numVertices())
+    throw Error(ErrorKind::InvalidArgument, "chartSetOf: " + std::to_string(extraNodes.size()) + " node flags for " +
+                                                std::to_string(mesh.numVertices()) + " vertices");
+  for (uint32_t c : chartOf)
+    if (c >= count) throw Error(ErrorKind::InvalidArgument, "chartSetOf: chart label " + std::to_string(c) + " is not below " + std::to_string(count));
+  ChartSet out;
+  out.chartOf = std::move(chartOf);
+  out.count = count;
+  const size_t F = mesh.numFaces(), V = mesh.numVertices();
   out.area.assign(out.count, 0.0);
   for (uint32_t f = 0; f < F; ++f) out.area[out.chartOf[f]] += mesh.faceArea(Face(f));
 
@@ -1177,6 +1195,105 @@ ChartSet segmentCharts(const SurfaceMesh& mesh, const Features& features, const 
   out.disk = diskCharts(mesh, out.chartOf, out.count);
   out.crease = features.sharp;
   return out;
+}
+
+std::vector<uint8_t> innerCreaseNodes(const SurfaceMesh& mesh, const std::vector<uint8_t>& sharp,
+                                      const std::vector<uint32_t>& chartOf) {
+  if (sharp.size() != mesh.numEdges() || chartOf.size() != mesh.numFaces())
+    throw Error(ErrorKind::InvalidArgument, "innerCreaseNodes: the sharp edges or charts are not of this mesh");
+  std::vector<uint8_t> onBorder(mesh.numVertices(), 0), nodes(mesh.numVertices(), 0);
+  for (uint32_t e = 0; e < mesh.numEdges(); ++e) {
+    if (!isBorder(mesh, chartOf, Edge(e))) continue;
+    const Halfedge h = mesh.halfedge(Edge(e), 0);
+    onBorder[mesh.fromVertex(h).idx] = onBorder[mesh.toVertex(h).idx] = 1;
+  }
+  for (uint32_t e = 0; e < mesh.numEdges(); ++e) {
+    if (!sharp[e] || isBorder(mesh, chartOf, Edge(e))) continue;
+    const Halfedge h = mesh.halfedge(Edge(e), 0);
+    for (const Vertex v : {mesh.fromVertex(h), mesh.toVertex(h)})
+      if (onBorder[v.idx]) nodes[v.idx] = 1;
+  }
+  return nodes;
+}
+
+size_t mergeCharts(const SurfaceMesh& mesh, const Features& features, ChartSet& charts,
+                   const std::function<bool(ChartSet&)>& fits, const std::function<bool(const ChartSet&, uint32_t)>& candidate,
+                   const std::vector<uint8_t>& inner) {
+  checkFeaturesMatch(mesh, features, "mergeCharts");
+  if (charts.chartOf.size() != mesh.numFaces() || (!inner.empty() && inner.size() != mesh.numEdges()))
+    throw Error(ErrorKind::InvalidArgument, "mergeCharts: the charts or sharp edges are not of this mesh");
+  size_t merges = 0;
+  while (!fits(charts)) {
+    const uint32_t K = charts.count;
+    const std::vector<uint32_t> perimeter = chartPerimeters(charts);
+    // Shared border between two charts: spacings, then 3-D length.
+    std::map<std::pair<uint32_t, uint32_t>, std::pair<uint32_t, double>> shared;
+    for (const ChartPath& p : charts.paths) {
+      if (p.right == kInvalid || p.right == p.left) continue;
+      auto& s = shared[{std::min(p.left, p.right), std::max(p.left, p.right)}];
+      s.first += p.spacings;
+      s.second += p.length;
+    }
+    std::vector<std::vector<std::pair<uint32_t, std::pair<uint32_t, double>>>> neighbours(K);
+    for (const auto& [key, s] : shared) {
+      neighbours[key.first].push_back({key.second, s});
+      neighbours[key.second].push_back({key.first, s});
+    }
+    // Samples per unit area, most first: the charts whose smallest image costs the most for
+    // what they hold.
+    std::vector<uint32_t> order(K);
+    std::vector<double> density(K);
+    for (uint32_t c = 0; c < K; ++c) {
+      const double n = double(perimeter[c]) / 4.0 + 1.0;
+      density[c] = n * n / std::max(charts.area[c], 1e-300);
+      order[c] = c;
+    }
+    std::stable_sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) { return density[a] > density[b]; });
+    std::vector<std::vector<uint32_t>> facesOf(K);
+    for (uint32_t f = 0; f < charts.chartOf.size(); ++f) facesOf[charts.chartOf[f]].push_back(f);
+    // A round merges disjoint pairs (each independent of the others), at most 1/16 of the charts
+    // so that it stops close to where `fits` starts to hold.
+    const size_t most = std::max<size_t>(1, K / 16);
+    std::vector<uint32_t>& chartOf = charts.chartOf;
+    std::vector<uint8_t> touched(K, 0);
+    std::vector<uint32_t> faces;
+    size_t round = 0;
+    for (uint32_t c : order) {
+      if (round == most) break;
+      if (touched[c] || (candidate && !candidate(charts, c))) continue;
+      auto& near = neighbours[c];
+      std::stable_sort(near.begin(), near.end(), [](const auto& a, const auto& b) {
+        return a.second.first != b.second.first ? a.second.first > b.second.first : a.second.second > b.second.second;
+      });
+      for (const auto& [d, s] : near) {
+        if (touched[d]) continue;
+        // The union of c and d, labelled c, must be a disk.
+        faces = facesOf[c];
+        faces.insert(faces.end(), facesOf[d].begin(), facesOf[d].end());
+        for (uint32_t f : facesOf[d]) chartOf[f] = c;
+        if (diskCharts(mesh, chartOf, K, faces)[c]) {
+          touched[c] = touched[d] = 1;
+          ++round;
+          break;
+        }
+        for (uint32_t f : facesOf[d]) chartOf[f] = d;
+      }
+    }
+    if (round == 0) break;
+    merges += round;
+    // Renumbered by first face, as floodRegions numbers regions.
+    std::vector<uint32_t> label(K, kInvalid), relabelled = chartOf;
+    uint32_t count = 0;
+    for (uint32_t& l : relabelled) {
+      if (label[l] == kInvalid) label[l] = count++;
+      l = label[l];
+    }
+    const std::vector<uint8_t> nodes = innerCreaseNodes(mesh, inner.empty() ? features.sharp : inner, relabelled);
+    charts = chartSetOf(mesh, features, std::move(relabelled), count, nodes);
+    for (uint32_t e = 0; e < mesh.numEdges(); ++e)  // creases inside a chart are not borders
+      if (charts.crease[e] && !isBorder(mesh, charts.chartOf, Edge(e))) charts.crease[e] = 0;
+  }
+  return merges;
 }
 
 std::vector<uint32_t> chartPerimeters(const ChartSet& charts) {

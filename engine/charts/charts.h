@@ -11,8 +11,8 @@
 // its paths' spacings, so that sum is a multiple of 4. (assignChartSpacings also takes charts
 // that are not disks, for which an even sum does: a cut would take the rest in pairs.)
 #include <cstdint>
+#include <functional>
 #include <utility>
-#include <vector>
 #include <vector>
 
 #include "features/features.h"
@@ -108,6 +108,34 @@ struct ChartSet {
 // `borders` (vertex pairs that are edges of the mesh) separate charts like sharp edges do.
 ChartSet segmentCharts(const SurfaceMesh& mesh, const Features& features, const std::vector<uint8_t>& extraNodes = {},
                        bool splitToDisks = true, const std::vector<std::pair<uint32_t, uint32_t>>& borders = {});
+
+// The chart set of given labels (chartOf per face, each below `count`): nodes, border paths,
+// areas and disk flags as segmentCharts makes them (it calls this), crease = features.sharp.
+// Throws gim::Error(InvalidArgument) for labels or features not of this mesh.
+ChartSet chartSetOf(const SurfaceMesh& mesh, const Features& features, std::vector<uint32_t> chartOf, uint32_t count,
+                    const std::vector<uint8_t>& extraNodes = {});
+
+// Vertices on a chart border (or the mesh's boundary) where an edge of `sharp` (per edge) inside a
+// chart ends: nodes (segmentCharts' extraNodes), so that the crease lands on a sample of both
+// charts. Throws gim::Error(InvalidArgument) for arrays not of this mesh.
+std::vector<uint8_t> innerCreaseNodes(const SurfaceMesh& mesh, const std::vector<uint8_t>& sharp,
+                                      const std::vector<uint32_t>& chartOf);
+
+// For budgets that cannot afford one chart per region (MCGIM's merge step, greedy): while
+// `fits(charts)` is false (it may assign spacings: the paths' spacings it leaves are read), a
+// round of merges: in order of the samples their smallest square image, (perimeter / 4 + 1)^2,
+// costs per unit of their area, most first, each chart (of those `candidate` names, when given)
+// not merged yet this round is merged into the neighbour not merged yet it shares the most border
+// spacings with (then the longest border; ties: lower chart) whose union with it is a disk, at
+// most max(1, charts / 16) merges a round. The sharp edges of `features` inside a merged chart are
+// snapped there by its bake: they are no longer creases, and each end on the border is a node
+// (innerCreaseNodes of `inner`, per edge, when given: the sharp edges the bake snaps, where the
+// features that border charts are only the sharper ones). Charts are renumbered by first face after each round. Stops when `fits`
+// holds or a round merges none. Returns the merges. Deterministic. Throws like chartSetOf.
+size_t mergeCharts(const SurfaceMesh& mesh, const Features& features, ChartSet& charts,
+                   const std::function<bool(ChartSet&)>& fits,
+                   const std::function<bool(const ChartSet&, uint32_t)>& candidate = {},
+                   const std::vector<uint8_t>& inner = {});
 
 // Per chart, its grid spacing relative to the others', from its curvature: a grid of spacing h
 // on a surface of curvature k is off by about k h^2 / 8, so the squared error over the component,
