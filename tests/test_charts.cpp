@@ -740,6 +740,9 @@ TEST_CASE("CAD parts: slivers merge into their neighbours, and where no plan fit
       CHECK(r.eval.psnr > 48);
       CHECK(r.eval.flippedShare < 5e-3);
     } else {
+      // No sliver is left: every chart holds at least a quarter of a grid cell.
+      const double cell = totalArea(mesh) / double(samples);
+      for (uint32_t c = 0; c < set.count; ++c) CHECK(set.area[c] >= 0.25 * cell);
       CHECK(r.droppedCorners == 0);
       CHECK(r.eval.psnr > 76);
       CHECK(r.eval.flippedShare <= 1e-4);

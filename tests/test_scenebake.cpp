@@ -4,6 +4,8 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <set>
 
@@ -416,9 +418,20 @@ TEST_CASE("charts auto: the single chart wins on two counts of three, the PSNR l
   SceneBakeReport report;
   const Scene s = bakeScene(in, o, &report);
   CHECK(s.charts.size() == 1);
-  bool noted = false;
-  for (const std::string& n : report.notes) noted |= n.find("one chart (it measures 45.6 dB") != std::string::npos;
-  CHECK(noted);
+  // "one chart (it measures P dB, recall R, flipped F against P' dB, R', F' for K charts)": the
+  // charts' PSNR is the higher, their recall and flipped share the worse.
+  std::string note;
+  for (const std::string& n : report.notes)
+    if (n.find("one chart (it measures") != std::string::npos) note = n;
+  REQUIRE(!note.empty());
+  double psnr1 = 0, recall1 = 0, flipped1 = 0, psnrK = 0, recallK = 0, flippedK = 0;
+  const char* at = std::strstr(note.c_str(), "it measures");
+  REQUIRE(at != nullptr);
+  REQUIRE(std::sscanf(at, "it measures %lf dB, recall %lf, flipped %lf against %lf dB, %lf, %lf", &psnr1, &recall1, &flipped1,
+                      &psnrK, &recallK, &flippedK) == 6);
+  CHECK(psnrK > psnr1 + 0.1);
+  CHECK(recall1 > recallK + 0.005);
+  CHECK(flipped1 + 1e-4 < flippedK);
 }
 
 TEST_CASE("charts auto: a scan whose noise makes hundreds of small sharp regions keeps its single chart (skipped without ../shared/data)" *

@@ -350,6 +350,9 @@ struct ChartPlan {
   bool chordFloor = false;  // the border paths keep kChordTolerance (assignChartSpacings)
 };
 
+// Charts smaller than kTinyChart grid cells are merged into a neighbour (mergeCharts); with
+// `merge` the charts are then merged until the budget affords them at kStarved times the uniform
+// spacing (the last plan bakeCharts tries).
 // `segmentAngleDeg` (at least options.sharpAngleDeg): the dihedral angle over which an edge
 // borders charts. Where it is larger, the sharp edges below it stay inside their charts (snapped
 // there as in a single chart, with their octant normals; ChartSet::crease stays the borders'),
@@ -387,19 +390,21 @@ ChartPlan planCharts(const SurfaceMesh& input, const BakeOptions& options, size_
   if (!(area > 0)) throw Error(ErrorKind::EmptyMesh, "multi-chart bake: the mesh has no area");
   // Charts far smaller than a grid cell (slivers between creases: their smallest image of 3 x 3
   // samples would crowd their neighbours' sides) are merged into a neighbour.
-  {
-    const double tiny = kTinyChart * spacing0 * spacing0;
-    const auto isTiny = [&](const ChartSet& set, uint32_t c) { return set.area[c] < tiny; };
-    if (std::any_of(charts.area.begin(), charts.area.end(), [&](double a) { return a < tiny; }))
+  // Where the merged charts' spacings cannot be settled, the charts stay as they were.
+  const double tiny = kTinyChart * spacing0 * spacing0;
+  if (std::any_of(charts.area.begin(), charts.area.end(), [&](double a) { return a < tiny; })) {
+    ChartSet merged = charts;
+    try {
       mergeCharts(
-          mesh, borders, charts,
+          mesh, borders, merged,
           [&](ChartSet& set) {
             assignChartSpacings(set, spacing0, chartSpacingScales(mesh, set));
-            for (uint32_t c = 0; c < set.count; ++c)
-              if (isTiny(set, c)) return false;
-            return true;
+            return std::none_of(set.area.begin(), set.area.end(), [&](double a) { return a < tiny; });
           },
-          isTiny, inner);
+          [&](const ChartSet& set, uint32_t c) { return set.area[c] < tiny; }, inner);
+      charts = std::move(merged);
+    } catch (const Error&) {
+    }
   }
   if (merge) {
     // Charts merged until the budget affords them at kStarved times the uniform spacing.

@@ -100,12 +100,16 @@ struct ChartBake {
 // 60 dB). Where neither plan fits the budget, charts are bordered only by edges sharper than 50,
 // 70 or 100 degrees, the first that fits (planar steps only): the sharp edges below that stay
 // inside their charts and are snapped there, with a node where one meets a chart border (a plate
-// whose 8-sided holes made 591 charts needing 11941 samples bakes 118 charts at 65^2). The
-// error then names the sharp edges' plan and the widest one tried.
+// whose 8-sided holes made 591 charts needing 11941 samples bakes 118 charts at 65^2). Where none
+// of those fits, the sharp edges' charts are merged (mergeCharts) until the budget affords them at
+// 1.5 times the uniform spacing (block at 33^2: 37 charts for its 114 faces). In every plan,
+// charts smaller than a quarter of a grid cell (slivers between creases, whose 3 x 3 images
+// crowd their neighbours' sides into a point) are merged into a neighbour first. The error then
+// names the sharp edges' plan, the widest one tried and the merged one.
 // options.resolution and options.levels are not used (no chain). `charts`, when set,
 // receives the segmentation. Throws gim::Error like bake(), naming the chart that failed, and
 // (InvalidArgument) when the charts need more than `samples` at any spacing (each at least 3 x 3,
-// each border path at least one spacing): the caller then keeps one chart.
+// each border path at least one spacing), even merged: the caller then keeps one chart.
 std::vector<ChartBake> bakeCharts(const SurfaceMesh& mesh, const BakeOptions& options, size_t samples,
                                   ChartSet* charts = nullptr);
 // Every chart's reconstruction (remesh()) in one mesh, in chart order, indices offset.

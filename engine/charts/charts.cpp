@@ -1220,8 +1220,14 @@ size_t mergeCharts(const SurfaceMesh& mesh, const Features& features, ChartSet& 
                    const std::function<bool(ChartSet&)>& fits, const std::function<bool(const ChartSet&, uint32_t)>& candidate,
                    const std::vector<uint8_t>& inner) {
   checkFeaturesMatch(mesh, features, "mergeCharts");
-  if (charts.chartOf.size() != mesh.numFaces() || (!inner.empty() && inner.size() != mesh.numEdges()))
+  if (charts.chartOf.size() != mesh.numFaces() || charts.area.size() != charts.count ||
+      (!inner.empty() && inner.size() != mesh.numEdges()))
     throw Error(ErrorKind::InvalidArgument, "mergeCharts: the charts or sharp edges are not of this mesh");
+  for (uint32_t c : charts.chartOf)
+    if (c >= charts.count) throw Error(ErrorKind::InvalidArgument, "mergeCharts: chart label " + std::to_string(c) + " is not below " + std::to_string(charts.count));
+  for (const ChartPath& p : charts.paths)
+    if (p.left >= charts.count || (p.right != kInvalid && p.right >= charts.count))
+      throw Error(ErrorKind::InvalidArgument, "mergeCharts: a border path names a chart that is not there");
   size_t merges = 0;
   while (!fits(charts)) {
     const uint32_t K = charts.count;
@@ -1254,7 +1260,7 @@ size_t mergeCharts(const SurfaceMesh& mesh, const Features& features, ChartSet& 
     // A round merges disjoint pairs (each independent of the others), at most 1/16 of the charts
     // so that it stops close to where `fits` starts to hold.
     const size_t most = std::max<size_t>(1, K / 16);
-    std::vector<uint32_t>& chartOf = charts.chartOf;
+    std::vector<uint32_t> chartOf = charts.chartOf;  // `charts` stays as it was until the round is done
     std::vector<uint8_t> touched(K, 0);
     std::vector<uint32_t> faces;
     size_t round = 0;
@@ -1282,16 +1288,17 @@ size_t mergeCharts(const SurfaceMesh& mesh, const Features& features, ChartSet& 
     if (round == 0) break;
     merges += round;
     // Renumbered by first face, as floodRegions numbers regions.
-    std::vector<uint32_t> label(K, kInvalid), relabelled = chartOf;
+    std::vector<uint32_t> label(K, kInvalid), relabelled = std::move(chartOf);
     uint32_t count = 0;
     for (uint32_t& l : relabelled) {
       if (label[l] == kInvalid) label[l] = count++;
       l = label[l];
     }
     const std::vector<uint8_t> nodes = innerCreaseNodes(mesh, inner.empty() ? features.sharp : inner, relabelled);
-    charts = chartSetOf(mesh, features, std::move(relabelled), count, nodes);
+    ChartSet next = chartSetOf(mesh, features, std::move(relabelled), count, nodes);
     for (uint32_t e = 0; e < mesh.numEdges(); ++e)  // creases inside a chart are not borders
-      if (charts.crease[e] && !isBorder(mesh, charts.chartOf, Edge(e))) charts.crease[e] = 0;
+      if (next.crease[e] && !isBorder(mesh, next.chartOf, Edge(e))) next.crease[e] = 0;
+    charts = std::move(next);
   }
   return merges;
 }

@@ -87,7 +87,9 @@ struct ChartSet {
   std::vector<ChartPath> paths;    // ordered by their first vertex, then their second
   std::vector<double> area;        // per chart
   std::vector<uint8_t> disk;       // per chart: its faces form a topological disk
-  std::vector<uint8_t> crease;     // per edge: sharp (the features'); other borders are not creases
+  // Per edge: sharp (the features'; after mergeCharts only on borders). Other borders are not
+  // creases.
+  std::vector<uint8_t> crease;
 };
 
 // Charts = connected regions of faces across non-sharp edges. Nodes: vertices with a number of
@@ -124,14 +126,17 @@ std::vector<uint8_t> innerCreaseNodes(const SurfaceMesh& mesh, const std::vector
 // For budgets that cannot afford one chart per region (MCGIM's merge step, greedy): while
 // `fits(charts)` is false (it may assign spacings: the paths' spacings it leaves are read), a
 // round of merges: in order of the samples their smallest square image, (perimeter / 4 + 1)^2,
-// costs per unit of their area, most first, each chart (of those `candidate` names, when given)
-// not merged yet this round is merged into the neighbour not merged yet it shares the most border
-// spacings with (then the longest border; ties: lower chart) whose union with it is a disk, at
-// most max(1, charts / 16) merges a round. The sharp edges of `features` inside a merged chart are
-// snapped there by its bake: they are no longer creases, and each end on the border is a node
+// costs per unit of their area, most first, each chart (of those `candidate` names, when given;
+// it sees the set as the round began) not merged yet this round is merged into the neighbour not
+// merged yet it shares the most border spacings with (then the longest border; ties: lower
+// chart) whose union with it is a disk, at most max(1, charts / 16) merges a round. The sharp
+// edges of `features` inside a merged chart are snapped there by its bake: they are no longer
+// creases (ChartSet::crease is cleared inside charts), and each end on the border is a node
 // (innerCreaseNodes of `inner`, per edge, when given: the sharp edges the bake snaps, where the
-// features that border charts are only the sharper ones). Charts are renumbered by first face after each round. Stops when `fits`
-// holds or a round merges none. Returns the merges. Deterministic. Throws like chartSetOf.
+// features that border charts are only the sharper ones). Charts are renumbered by first face
+// after each round. Stops when `fits` holds or a round merges none. Returns the merges.
+// Deterministic. Throws gim::Error(InvalidArgument) for charts or arrays not of this mesh; what
+// `fits` throws passes through, with `charts` as the last round left it.
 size_t mergeCharts(const SurfaceMesh& mesh, const Features& features, ChartSet& charts,
                    const std::function<bool(ChartSet&)>& fits,
                    const std::function<bool(const ChartSet&, uint32_t)>& candidate = {},

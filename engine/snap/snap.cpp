@@ -149,6 +149,10 @@ private:
     if (y % line_ == 0 && std::abs(p.y - g_.regular(x, y).y) >= kOnSide) return false;
     return true;
   }
+  // p is exactly where sample s is, and s may not move (and holds no feature yet).
+  bool onFixedSample(uint32_t s, Vec2 p) const {
+    return fixed_[s] && g_.kind[s] == SnapKind::None && glm::distance(p, g_.uv[s]) <= kOnSide;
+  }
   Vec2 ontoSide(uint32_t s, Vec2 p) const {
     int x = xOf(s), y = yOf(s);
     if (x % line_ == 0) p.x = g_.regular(x, y).x;
@@ -277,8 +281,7 @@ void Aligner::corners() {
     // sampled as it is. Else, where the closest sample may not take it (an image corner, a
     // border sample off whose side it lies: a corner just inside the border), the closest of the
     // four that may.
-    const bool exact = fixed_[best] && glm::distance(q, g_.uv[best]) <= kOnSide;
-    if (!exact && (isImageCorner(best) || !canTake(best, q))) {
+    if (!onFixedSample(best, q) && (isImageCorner(best) || !canTake(best, q))) {
       best = kInvalid;
       for (int y = y0; y <= std::min(y0 + 1, n_ - 1); ++y)
         for (int x = x0; x <= std::min(x0 + 1, n_ - 1); ++x) {
@@ -305,7 +308,7 @@ void Aligner::corners() {
       continue;
     }
     uint32_t s = claims[i].first, v = claims[i].second.vertex;
-    const bool exact = fixed_[s] && g_.kind[s] == SnapKind::None && glm::distance(uv_[v], g_.uv[s]) <= kOnSide;
+    const bool exact = onFixedSample(s, uv_[v]);
     if (fixed_[s] && !exact) {  // moved as the mate of an earlier corner sample
       ++g_.stats.cornersDropped;
       continue;
@@ -702,7 +705,8 @@ size_t untangleGrid(const SurfaceMesh& mesh, const Features& features, const std
           }
         }
       A.setFromTriplets(entries.begin(), entries.end());
-      Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver(A);
+      Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver;
+      if (count > 0) solver.compute(A);
       if (count > 0 && solver.info() == Eigen::Success) {
         const Eigen::MatrixXd q = solver.solve(b);
         std::vector<Place> kept = at;

@@ -57,13 +57,15 @@ struct SnapOptions {
 struct SnapStats {
   size_t cornersSnapped = 0;
   size_t cornersDropped = 0;     // corners that got no sample: lost it to a closer corner, or
-                                 // their closest sample is an image corner or off their side
+                                 // none of the four around them may take them (a move refused
+                                 // for a fold counts in refusedFold instead)
   size_t edgePass1 = 0;
   size_t edgePass2 = 0;
   size_t refusedFold = 0;        // moves refused because a quad would fold
   size_t intersections = 0;      // (point, grid edge) intersections found by pass 1
   size_t mateMoves = 0;          // border samples moved with their mate across a seam
-  size_t untangled = 0;          // moves of pass 4 (untangleGrid)
+  size_t untangled = 0;          // moves of pass 4 (untangleGrid; a Tutte placement counts
+                                 // every free sample)
 };
 
 // The seams of a disk cut from a closed mesh (or one of higher genus), as the grid's border sees
@@ -117,7 +119,11 @@ SampleGrid alignGrid(const SurfaceMesh& mesh, const Features& features, const st
 
 // Pass 4 (ours, not the paper's). A regular grid mapped through a map far from affine (a face
 // with notches mapped onto the square, a fillet beside a snapped crease) folds: grid triangles
-// face against the surface, and a quad folds when both its diagonals give such a triangle. Each
+// face against the surface, and a quad folds when both its diagonals give such a triangle. On a
+// planar mesh without sharp edges inside, the free samples are first placed by Tutte's
+// barycentric embedding of the grid on the plane (each the mean of its 4 neighbours, the others
+// fixed: no quad folds where the fixed border is convex), kept when every one lands on the mesh
+// and fewer triangles fold (counted per quad with its better diagonal). Then each
 // free sample (not snapped, not on the square's border) of a folded quad, then each within 1,
 // 2, 3 samples of one where a round moved none, moves on the surface when that lowers its quads'
 // folds, or raises their smallest triangle without adding one. Tries: towards the mean of its 8
