@@ -641,25 +641,6 @@ TEST_CASE("image corners never move, boundary samples take only what is on their
   CHECK(countUncapturedCrossings(fan, ff, fanUv, fg) <= countUncapturedCrossings(fan, ff, fanUv, regularGrid(9)));
 }
 
-TEST_CASE("a corner exactly on an image corner is sampled there: snapped, not dropped") {
-  // The fan around V = (0, 0) with three user sharp edges to (1, 0.5), (1, 1) and (0.5, 1): V is a
-  // corner, and the image corner (0, 0), which never moves, is exactly on it.
-  const std::vector<Vec3> p = {{0, 0, 0}, {1, 0, 0}, {1, 0.5, 0}, {1, 1, 0}, {0.5, 1, 0}, {0, 1, 0}};
-  const std::vector<Triangle> t = {{0, 1, 2}, {0, 2, 3}, {0, 3, 4}, {0, 4, 5}};
-  const SurfaceMesh fan = SurfaceMesh::build(p, t, "fan");
-  FeatureOptions o;
-  o.userEdges = {{0, 2}, {0, 3}, {0, 4}};
-  const Features ff = detectFeatures(fan, o);
-  REQUIRE(ff.corners.size() == 1);
-  REQUIRE(ff.corners[0].idx == 0);
-  const SampleGrid g = alignGrid(fan, ff, scenes::projectionUv(fan), 9);
-  CHECK(g.stats.cornersSnapped == 1);
-  CHECK(g.stats.cornersDropped == 0);
-  CHECK(g.kind[g.index(0, 0)] == SnapKind::Corner);
-  CHECK(g.feature[g.index(0, 0)] == 0);
-  CHECK(g.uv[g.index(0, 0)] == Vec2(0, 0));
-}
-
 TEST_CASE("tile lattice (LOD chains): lattice corners stay, line samples move only along their line") {
   // 9 x 9 grid, 2 x 2 tiles: lines x, y in {0, 4, 8}. Corner vertex 12 at (0.5, 0.52): its
   // closest sample (4, 4) is a lattice corner, so the closest of the four around it that may

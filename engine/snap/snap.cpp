@@ -149,10 +149,6 @@ private:
     if (y % line_ == 0 && std::abs(p.y - g_.regular(x, y).y) >= kOnSide) return false;
     return true;
   }
-  // p is exactly where sample s is, and s may not move (and holds no feature yet).
-  bool onFixedSample(uint32_t s, Vec2 p) const {
-    return fixed_[s] && g_.kind[s] == SnapKind::None && glm::distance(p, g_.uv[s]) <= kOnSide;
-  }
   Vec2 ontoSide(uint32_t s, Vec2 p) const {
     int x = xOf(s), y = yOf(s);
     if (x % line_ == 0) p.x = g_.regular(x, y).x;
@@ -277,11 +273,9 @@ void Aligner::corners() {
         if (best == kInvalid || d < bestDist || (d == bestDist && s < best)) best = s, bestDist = d;
       }
     }
-    // A corner exactly on a sample that may not move (an image corner, a chart border's node) is
-    // sampled as it is. Else, where the closest sample may not take it (an image corner, a
-    // border sample off whose side it lies: a corner just inside the border), the closest of the
-    // four that may.
-    if (!onFixedSample(best, q) && (isImageCorner(best) || !canTake(best, q))) {
+    // Where the closest sample may not take it (an image corner, a border sample off whose side
+    // it lies: a corner just inside the border), the closest of the four that may.
+    if (isImageCorner(best) || !canTake(best, q)) {
       best = kInvalid;
       for (int y = y0; y <= std::min(y0 + 1, n_ - 1); ++y)
         for (int x = x0; x <= std::min(x0 + 1, n_ - 1); ++x) {
@@ -308,12 +302,11 @@ void Aligner::corners() {
       continue;
     }
     uint32_t s = claims[i].first, v = claims[i].second.vertex;
-    const bool exact = onFixedSample(s, uv_[v]);
-    if (fixed_[s] && !exact) {  // moved as the mate of an earlier corner sample
+    if (fixed_[s]) {  // moved as the mate of an earlier corner sample
       ++g_.stats.cornersDropped;
       continue;
     }
-    if (!exact && !tryMove(s, ontoSide(s, uv_[v]), 1)) continue;
+    if (!tryMove(s, ontoSide(s, uv_[v]), 1)) continue;
     g_.kind[s] = SnapKind::Corner;
     g_.feature[s] = v;
     g_.pass[s] = 1;

@@ -18,9 +18,9 @@
 //    1e-12; it is then placed exactly on the side), else it is not theirs. A corner whose closest
 //    sample may not take it goes to the closest of the four around it that may (a corner just
 //    inside the border: its closest border sample lies on the side, the next inner one takes it),
-//    and is dropped where none may; one exactly on a sample that may not move (an image corner,
-//    a chart border's node) is sampled there as it is. For a disk this is where a sharp segment
-//    reaches the border.
+//    and is dropped where none may (one exactly on an image corner too: labelling that sample a
+//    corner changed the diagonals beside a cut's node, and the cube's seam came out
+//    non-manifold). For a disk this is where a sharp segment reaches the border.
 //  - Seams (a disk cut from a closed mesh or one of higher genus, `seam` given): a border sample
 //    and its mate move together, the mate by the same distance along its own side in the
 //    opposite perimeter direction (the seam runs the other way there), and neither moves if the
