@@ -15,6 +15,7 @@
 #include "io/io.h"
 #include "remesh/remesh.h"
 #include "scenes/solids.h"
+#include "repair/repair.h"
 #include "shared_data.h"
 
 using namespace gim;
@@ -520,6 +521,46 @@ TEST_CASE("planar cuts: a planar face with a round hole is cut through the hole 
   }
 }
 
+TEST_CASE("planar cuts: a face with a round notch is cut through the notch's middle, half a ring is not") {
+  // Rays from the notch's centre (0, 1.2), angle pi + pi u, from the arc (radius 0.6) out to the
+  // rectangle [-1, 1] x [0, 1.2]: 6 corners, and a concave run of 15 x 11.25 degrees between two.
+  const auto rayToBox = [](double th) {
+    const Vec2 d(std::cos(th), std::sin(th));
+    double t = std::numeric_limits<double>::max();
+    if (d.x < -1e-12) t = std::min(t, -1 / d.x);
+    if (d.x > 1e-12) t = std::min(t, 1 / d.x);
+    if (d.y < -1e-12) t = std::min(t, -1.2 / d.y);
+    return t;
+  };
+  const SurfaceMesh notched = fromGrid(16, 4, [&](double u, double v) {
+    const double th = std::numbers::pi * (1 + u), r = 0.6 + v * (rayToBox(th) - 0.6);
+    return Vec3(r * std::cos(th), 1.2 + r * std::sin(th), 0);
+  }, "<notched face>");
+  const PlanarCuts cuts = cutCharts(notched, 30.0, 256, 0.05);
+  CHECK(cuts.cuts >= 1);
+  CHECK(totalArea(cuts.mesh) == doctest::Approx(totalArea(notched)).epsilon(1e-12));
+  // The first cut: the plane x = 0 through the notch's deepest point (0, 0.6), down to (0, 0).
+  double onAxis = 0;
+  for (auto [a, b] : cuts.borders) {
+    const Vec3 pa = cuts.mesh.position(Vertex(a)), pb = cuts.mesh.position(Vertex(b));
+    if (std::abs(pa.x) < 1e-9 && std::abs(pb.x) < 1e-9) onAxis += std::abs(pa.y - pb.y);
+  }
+  CHECK(onAxis == doctest::Approx(0.6).epsilon(1e-9));
+  const ChartSet set = segmentCharts(cuts.mesh, detectFeatures(cuts.mesh), {}, false, cuts.borders);
+  CHECK(set.count >= 2);
+  for (uint32_t c = 0; c < set.count; ++c) CHECK(set.disk[c]);
+
+  // Half a ring has the same run facing a convex side, and only 4 corners: no cut.
+  const SurfaceMesh halfRing = fromGrid(16, 4, [&](double u, double v) {
+    const double th = std::numbers::pi * (1 + u), r = 0.6 + 0.4 * v;
+    return Vec3(r * std::cos(th), r * std::sin(th), 0);
+  }, "<half ring>");
+  CHECK(cutCharts(halfRing, 30.0, 256, 0.05).cuts == 0);
+  // Nor is a face smaller than 64 square spacings (1.83 < 64 x 0.2^2; 64 x 0.16^2 = 1.64 is cut).
+  CHECK(cutCharts(notched, 30.0, 256, 0.2).cuts == 0);
+  CHECK(cutCharts(notched, 30.0, 256, 0.16).cuts >= 1);
+}
+
 TEST_CASE("planar cuts: a plate with a grid of round holes is cut along its rows, and bakes watertight") {
   // 6 x 4 cells, 23 holes of 48 segments fanned as a CAD export fans them: genus 23.
   const SurfaceMesh plate = scenes::perforatedPlate();
@@ -527,20 +568,27 @@ TEST_CASE("planar cuts: a plate with a grid of round holes is cut along its rows
   // The hole cuts of the two faces run along the rows and columns, through the centres: the
   // border principal axis of a piece was a few degrees off them (the holes' polygons weigh in)
   // and a cut across it met the next holes off their centres, leaving notches with acute corners
-  // that folded (0 of 1046 border edges on such lines). The strip cuts that follow may be
-  // oblique.
+  // that folded (0 of 1046 border edges on such lines). The cuts through the middles of the half
+  // holes they leave run through the centres too, along the diagonals of the quarters; the strip
+  // cuts that follow may be oblique.
   const PlanarCuts cuts = cutCharts(plate, 30.0, 256, 0.05);
-  size_t onFaces = 0, throughCentres = 0;
+  size_t onFaces = 0, alongRows = 0, throughCentres = 0;
   for (auto [a, b] : cuts.borders) {
     const Vec3 pa = cuts.mesh.position(Vertex(a)), pb = cuts.mesh.position(Vertex(b));
     if (pa.z != pb.z || (pa.z != 0 && pa.z != 0.4)) continue;  // on a wall
     ++onFaces;
     const bool alongX = std::abs(pa.y - pb.y) < 1e-9, alongY = std::abs(pa.x - pb.x) < 1e-9;
     const double at = alongX ? pa.y : pa.x;
-    throughCentres += (alongX || alongY) && std::abs(at - std::floor(at) - 0.5) < 1e-9;
+    alongRows += (alongX || alongY) && std::abs(at - std::floor(at) - 0.5) < 1e-9;
+    // The edge's line passes through the centre of the cell of its midpoint.
+    const Vec2 a2(pa), d = Vec2(pb) - a2, mid = a2 + 0.5 * d;
+    const Vec2 centre(std::floor(mid.x) + 0.5, std::floor(mid.y) + 0.5), r = centre - a2;
+    throughCentres += std::abs(d.x * r.y - d.y * r.x) <= 1e-9 * glm::length(d);
   }
-  MESSAGE(onFaces << " border edges on the faces, " << throughCentres << " on lines through hole centres");
+  MESSAGE(onFaces << " border edges on the faces, " << alongRows << " along rows and columns through hole centres, "
+                  << throughCentres << " on any line through one");
   CHECK(onFaces > 0);
+  CHECK(alongRows > 0);
   CHECK(throughCentres >= onFaces / 2);
   ChartSet set;
   const Outcome r = bakeAndEvaluate(plate, 4225, &set);
@@ -714,6 +762,27 @@ TEST_CASE("segmentCharts: regions that pinch at a vertex end as disks, the parts
     CHECK(r.eval.sharpRecall >= 0.8);
     MESSAGE(std::string(name) << ": " << set.count << " charts, " << r.samples << " samples, PSNR " << r.eval.psnr << " dB");
   }
+}
+
+TEST_CASE("CAD parts: a face with a half hole is cut through it, and its grid no longer folds (skipped without ../shared/data)" *
+          doctest::skip(!std::filesystem::exists(sharedModels() / "trimesh_angle_block.obj"))) {
+  // The angle block's sloped face, cut through its hole, keeps half the hole as a notch between
+  // two corners of its border: mapped onto one side of the square with them, its grid folded over
+  // 9% of that half at 129^2 (the part's flipped share 2.7e-3 at 65^2, 6.2e-3 at 129^2; PSNR at
+  // 65^2 67.1 dB). The part is open (4 boundary loops): its open edges are its boundary's.
+  const RenderMesh soup = readTriangleSoup((sharedModels() / "trimesh_angle_block.obj").string());
+  std::vector<Triangle> tris;
+  for (size_t i = 0; i + 2 < soup.indices.size(); i += 3) tris.push_back({soup.indices[i], soup.indices[i + 1], soup.indices[i + 2]});
+  const std::vector<Vec3> points(soup.positions.begin(), soup.positions.end());
+  std::vector<RepairedComponent> parts = repairSoup(points, tris, "trimesh_angle_block.obj");
+  REQUIRE(parts.size() == 1);
+  ChartSet set;
+  const Outcome r = bakeAndEvaluate(parts[0].mesh, 4225, &set);
+  MESSAGE(set.count << " charts, " << r.samples << " samples, PSNR " << r.eval.psnr << " dB, flipped " << r.eval.flippedShare);
+  CHECK(r.samples <= 4225);
+  CHECK(r.eval.nonManifoldEdges == 0);
+  CHECK(r.eval.flippedShare <= 2e-4);
+  CHECK(r.eval.psnr > 70);
 }
 
 TEST_CASE("CAD parts: slivers merge into their neighbours, and where no plan fits the charts merge (skipped without ../shared/data)" *

@@ -33,6 +33,13 @@ constexpr double kCurvedCutAspect = 4.0;
 // A curved region's cut plane is rejected when the faces it crosses face it this much on average
 // (the area-weighted mean of |face normal . plane normal|): it would run along the surface.
 constexpr double kMaxAlong = 0.7;
+// Concave runs of a planar region's outer border (cutCharts): a run turning by more than
+// kConcaveRunDeg degrees, whose ends are at least kConcaveMinChord spacings apart, on a region of
+// at least kConcaveMinArea square spacings whose border has more than 4 corners (turns over 45
+// degrees), is cut in its middle.
+constexpr double kConcaveRunDeg = 60.0;
+constexpr double kConcaveMinChord = 4.0;
+constexpr double kConcaveMinArea = 64.0;
 // A crease that ends inside a region is continued to the next border when it is at least this
 // many grid spacings long (creaseExtensions).
 constexpr double kExtendMinLength = 4.0;
@@ -812,6 +819,87 @@ PlanarCuts cutCharts(const SurfaceMesh& input, double sharpAngleDeg, size_t maxC
       mean /= double(verts.size());
       return at;
     };
+    // No reflex corner left: a planar region whose outer border has more than 4 corners (turns
+    // over 45 degrees) and turns concavely by more than kConcaveRunDeg along a run of vertices
+    // that never turns convexly (a round notch, a filleted inner corner, a slot's end, a half
+    // hole left by a hole cut: no one vertex is reflex enough) is cut at the run's middle (where
+    // half its turning is behind), across the border there. The square image puts such a run and
+    // the corners beside it on one straight side, and its grid folds beside the run (the angle
+    // block's face with a half hole: flipped share 6e-3 at 129^2). With 4 corners (half a ring:
+    // the run faces a convex side that bends with it) the square maps it well. Only runs at least
+    // kConcaveMinChord spacings wide on regions of kConcaveMinArea square spacings: small notches
+    // cost more border samples than their folds cost.
+    std::vector<double> regionArea(count, 0.0);
+    for (uint32_t f = 0; f < mesh.numFaces(); ++f) regionArea[chartOf[f]] += mesh.faceArea(Face(f));
+    for (uint32_t c = 0; c < count && planes.empty(); ++c) {
+      if (!planar[c] || regionArea[c] < kConcaveMinArea * minWidth * minWidth) continue;
+      const auto border = [&](Halfedge h) {  // h is in region c: is it on the region's border?
+        const Halfedge o = SurfaceMesh::opposite(h);
+        return barrier[SurfaceMesh::edge(h).idx] || mesh.isBoundary(o) || chartOf[mesh.face(o).idx] != c;
+      };
+      std::vector<uint8_t> seen;
+      for (uint32_t f : facesOf(c)) {
+        Halfedge h0 = mesh.halfedge(Face(f));
+        for (int side = 0; side < 3; ++side, h0 = mesh.next(h0)) {
+          if (!border(h0)) continue;
+          if (seen.empty()) seen.assign(2 * size_t(mesh.numEdges()), 0);
+          if (seen[h0.idx]) continue;
+          // The loop through h0, the region on its left.
+          std::vector<Halfedge> loop;
+          for (Halfedge h = h0; !seen[h.idx];) {
+            seen[h.idx] = 1;
+            loop.push_back(h);
+            Halfedge g = mesh.next(h);
+            for (size_t guard = 0; !border(g) && guard < 4 * size_t(mesh.numEdges()); ++guard) g = mesh.next(SurfaceMesh::opposite(g));
+            h = g;
+          }
+          // Turn at the vertex where loop[i] ends (left positive, in the region's plane).
+          const size_t m = loop.size();
+          std::vector<double> turn(m);
+          double total = 0;
+          for (size_t i = 0; i < m; ++i) {
+            const Halfedge a = loop[i], b = loop[(i + 1) % m];
+            const Vec3 d0 = mesh.position(mesh.toVertex(a)) - mesh.position(mesh.fromVertex(a));
+            const Vec3 d1 = mesh.position(mesh.toVertex(b)) - mesh.position(mesh.fromVertex(b));
+            turn[i] = std::atan2(glm::dot(glm::cross(d0, d1), normal[c]), glm::dot(d0, d1));
+            total += turn[i];
+          }
+          if (!(total > std::numbers::pi)) continue;  // a hole's loop (-2 pi)
+          int corners = 0;
+          for (double t : turn) corners += t > std::numbers::pi / 4;
+          if (corners <= 4) continue;
+          const double eps = 1e-3;  // a vertex turning less is straight
+          size_t start = m;  // a convex vertex: runs start after one
+          for (size_t i = 0; i < m && start == m; ++i)
+            if (turn[i] > eps) start = i;
+          if (start == m) continue;
+          for (size_t k = 1; k <= m; ++k) {
+            // A run: the vertices after a convex one, up to the next convex one.
+            size_t end = k;
+            double concave = 0;
+            while (end <= m && !(turn[(start + end) % m] > eps)) concave -= turn[(start + end) % m], ++end;
+            const Vec3 first = mesh.position(mesh.toVertex(loop[(start + k - 1) % m]));
+            const Vec3 last = mesh.position(mesh.toVertex(loop[(start + end) % m]));
+            if (concave > kConcaveRunDeg * std::numbers::pi / 180 && glm::length(last - first) >= kConcaveMinChord * minWidth) {
+              double behind = 0;
+              size_t i = k;
+              while (behind - turn[(start + i) % m] < 0.5 * concave) behind -= turn[(start + i) % m], ++i;
+              const size_t at = (start + i) % m;
+              const uint32_t v = mesh.toVertex(loop[at]).idx;
+              Vec3 tangent = mesh.position(mesh.toVertex(loop[(at + 1) % m])) - mesh.position(mesh.fromVertex(loop[at]));
+              tangent -= glm::dot(tangent, normal[c]) * normal[c];
+              if (!tried[v] && glm::length(tangent) > 0) {
+                planes.push_back({c, v, mesh.position(Vertex(v)), glm::normalize(tangent)});
+                break;
+              }
+            }
+            k = end;
+          }
+          if (!planes.empty()) break;
+        }
+        if (!planes.empty()) break;
+      }
+    }
     for (uint32_t c = 0; c < count && planes.empty(); ++c) {
       if (disk[c] || (!planar[c] && (!curved || triedRegion.count(facesOf(c).front())))) continue;
       // The region's border edges, grouped into loops by shared vertices (union-find).

@@ -41,6 +41,11 @@ SurfaceMesh refineLongEdges(const SurfaceMesh& mesh, double maxLength, size_t ma
 //    (a border that turns by less is no corner: a polygonal round hole's), along its longer
 //    border edge and the region's normal (a square hole's corner, an L-shaped face: a reflex
 //    corner mapped onto a straight side of the square folds the grid beside it);
+//  - else, on a region of at least 64 w^2 whose outer border has more than 4 corners (turns
+//    over 45 degrees), the vertex in the middle of a run of border vertices that turns concavely
+//    by over 60 degrees in all without turning convexly, between ends at least 4 w apart, across
+//    the border there (a round notch, a filleted inner corner, a half hole left by a hole cut:
+//    the square put the run and the corners beside it on one side, and its grid folded);
 //  - else, for a region with holes, the centre of its longest hole, across the region's principal
 //    axis (a face with round holes, split into farthest-point pieces with jagged borders, folded
 //    around them);
