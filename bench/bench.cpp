@@ -31,6 +31,7 @@
 #include "eval/eval.h"
 #include "io/io.h"
 #include "remesh/remesh.h"
+#include "repair/repair.h"
 #include "scenes/scenes.h"
 #include "scenes/solids.h"
 #include "isolate.h"
@@ -47,6 +48,18 @@ struct Model {
   std::string name;
   std::function<SurfaceMesh()> make;
 };
+
+// A one-component mesh file read as gim bake reads it: a soup, repaired (repairSoup).
+SurfaceMesh readRepaired(const std::string& path) {
+  const RenderMesh soup = readTriangleSoup(path);
+  std::vector<Triangle> tris;
+  for (size_t i = 0; i + 2 < soup.indices.size(); i += 3) tris.push_back({soup.indices[i], soup.indices[i + 1], soup.indices[i + 2]});
+  const std::vector<Vec3> points(soup.positions.begin(), soup.positions.end());
+  std::vector<RepairedComponent> parts = repairSoup(points, tris, path);
+  if (parts.size() != 1)
+    throw Error(ErrorKind::InvalidArgument, path + ": " + std::to_string(parts.size()) + " components after repair, the benchmark bakes one");
+  return std::move(parts[0].mesh);
+}
 
 struct Row {
   double read = 0, param = 0, features = 0, snap = 0, sample = 0, remesh = 0, total = 0;
@@ -255,6 +268,11 @@ int main(int argc, char** argv) {
                            "rocker_arm_2500.off", "sharp_sphere.off", "bunny.off", "spot.obj"}) {
     const std::string path = modelsDir + "/" + name;
     if (std::filesystem::exists(path)) models.push_back({name, [path] { return readMesh(path); }});
+  }
+  // CAD parts whose files need gim bake's repair (vertices where several boundary fans meet).
+  for (const char* name : {"trimesh_angle_block.obj", "trimesh_featuretype.obj"}) {
+    const std::string path = modelsDir + "/" + name;
+    if (std::filesystem::exists(path)) models.push_back({name, [path] { return readRepaired(path); }});
   }
   if (big) models.push_back({"open box 1M (sub 317)", [] { return scenes::openBox(317); }});
 
