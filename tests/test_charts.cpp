@@ -521,7 +521,7 @@ TEST_CASE("planar cuts: a planar face with a round hole is cut through the hole 
   }
 }
 
-TEST_CASE("planar cuts: a face with a round notch is cut through the notch's middle, half a ring is not") {
+TEST_CASE("planar cuts: a face with a round notch is cut through the notch's middle, a ring sector is not") {
   // Rays from the notch's centre (0, 1.2), angle pi + pi u, from the arc (radius 0.6) out to the
   // rectangle [-1, 1] x [0, 1.2]: 6 corners, and a concave run of 15 x 11.25 degrees between two.
   const auto rayToBox = [](double th) {
@@ -550,12 +550,14 @@ TEST_CASE("planar cuts: a face with a round notch is cut through the notch's mid
   CHECK(set.count >= 2);
   for (uint32_t c = 0; c < set.count; ++c) CHECK(set.disk[c]);
 
-  // Half a ring has the same run facing a convex side, and only 4 corners: no cut.
-  const SurfaceMesh halfRing = fromGrid(16, 4, [&](double u, double v) {
-    const double th = std::numbers::pi * (1 + u), r = 0.6 + 0.4 * v;
+  // A ring sector of 200 degrees has such a run facing a convex side that bends with it, and
+  // only 4 corners: no cut. (Not half a ring: its 2R x R extent sits on the threshold of the
+  // cut across long regions.)
+  const SurfaceMesh sector = fromGrid(16, 4, [&](double u, double v) {
+    const double th = std::numbers::pi * (1 + u) + (u - 0.5) * std::numbers::pi / 9, r = 0.6 + 0.4 * v;
     return Vec3(r * std::cos(th), r * std::sin(th), 0);
-  }, "<half ring>");
-  CHECK(cutCharts(halfRing, 30.0, 256, 0.05).cuts == 0);
+  }, "<ring sector>");
+  CHECK(cutCharts(sector, 30.0, 256, 0.05).cuts == 0);
   // Nor is a face smaller than 64 square spacings (1.83 < 64 x 0.2^2; 64 x 0.16^2 = 1.64 is cut).
   CHECK(cutCharts(notched, 30.0, 256, 0.2).cuts == 0);
   CHECK(cutCharts(notched, 30.0, 256, 0.16).cuts >= 1);
@@ -590,6 +592,7 @@ TEST_CASE("planar cuts: a plate with a grid of round holes is cut along its rows
   CHECK(onFaces > 0);
   CHECK(alongRows > 0);
   CHECK(throughCentres >= onFaces / 2);
+  CHECK(throughCentres > alongRows);  // the half holes' cuts (equal without them)
   ChartSet set;
   const Outcome r = bakeAndEvaluate(plate, 4225, &set);
   checkWatertight(r);
@@ -783,6 +786,20 @@ TEST_CASE("CAD parts: a face with a half hole is cut through it, and its grid no
   CHECK(r.eval.nonManifoldEdges == 0);
   CHECK(r.eval.flippedShare <= 2e-4);
   CHECK(r.eval.psnr > 70);
+}
+
+TEST_CASE("a starved tube: two charts' corner quads never share a diagonal (skipped without ../shared/data)" *
+          doctest::skip(!std::filesystem::exists(sharedModels() / "trimesh_round.obj"))) {
+  // The round bar at 17^2: the halves of its tube, cut across 0.006 apart, get one spacing for
+  // each half rim, and both halves' corner quads spanned the same chord: four triangles on one
+  // edge after welding. The later quad now takes its other diagonal.
+  const SurfaceMesh mesh = readMesh((sharedModels() / "trimesh_round.obj").string());
+  ChartSet set;
+  const Outcome r = bakeAndEvaluate(mesh, 289, &set);
+  MESSAGE(set.count << " charts, " << r.samples << " samples");
+  CHECK(r.samples <= 289);
+  CHECK(r.eval.openEdges == 0);
+  CHECK(r.eval.nonManifoldEdges == 0);
 }
 
 TEST_CASE("CAD parts: slivers merge into their neighbours, and where no plan fits the charts merge (skipped without ../shared/data)" *

@@ -1,11 +1,14 @@
 #include "bake/bake.h"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <limits>
+#include <map>
 #include <unistd.h>
 
 #include "core/error.h"
+#include "gim_conventions.h"
 #include "charts/charts.h"
 #include "cut/cut.h"
 #include "eval/lod_bounds.h"
@@ -455,6 +458,46 @@ ChartPlan planCharts(const SurfaceMesh& input, const BakeOptions& options, size_
   return plan;
 }
 
+// Two charts whose corner quads span the same two border samples (the two halves of a tube whose
+// rims got one spacing each at a starved budget: the round bar at 17^2) would both split them
+// along that chord, four triangles on one edge after welding. A quad whose diagonal joins two
+// border samples that an earlier chart's quad already joins takes its other diagonal, unless
+// that one is taken too. Returns the flips.
+size_t separateSharedDiagonals(std::vector<ChartBake>& charts) {
+  using Key = std::array<float, 6>;
+  const auto keyOf = [](const glm::vec3& p, const glm::vec3& q) {
+    const std::array<float, 3> a{p.x, p.y, p.z}, b{q.x, q.y, q.z};
+    const auto& [lo, hi] = std::minmax(a, b);
+    return Key{lo[0], lo[1], lo[2], hi[0], hi[1], hi[2]};
+  };
+  std::map<Key, uint32_t> taken;  // diagonal -> chart
+  size_t flips = 0;
+  for (uint32_t c = 0; c < charts.size(); ++c) {
+    GeometryImage& img = charts[c].image;
+    const int n = img.n;
+    const auto border = [&](int x, int y) { return (img.flags[size_t(y) * size_t(n) + size_t(x)] & conv::kFlagBoundary) != 0; };
+    const auto at = [&](int x, int y) { return img.position[size_t(y) * size_t(n) + size_t(x)]; };
+    for (int y = 0; y + 1 < n; ++y)
+      for (int x = 0; x + 1 < n; ++x) {
+        uint32_t& flags = img.flags[size_t(y) * size_t(n) + size_t(x)];
+        const bool bd = flags & conv::kFlagDiagonalBD;
+        const bool acBorder = border(x, y) && border(x + 1, y + 1), bdBorder = border(x + 1, y) && border(x, y + 1);
+        const Key ac = keyOf(at(x, y), at(x + 1, y + 1)), bdKey = keyOf(at(x + 1, y), at(x, y + 1));
+        const Key& mine = bd ? bdKey : ac;
+        if (!(bd ? bdBorder : acBorder)) continue;
+        const auto it = taken.find(mine);
+        if (it != taken.end() && it->second != c && !(!bd ? bdBorder && taken.count(bdKey) : acBorder && taken.count(ac))) {
+          flags ^= conv::kFlagDiagonalBD;
+          ++flips;
+          if (!bd ? bdBorder : acBorder) taken.emplace(!bd ? bdKey : ac, c);
+        } else {
+          taken.emplace(mine, c);
+        }
+      }
+  }
+  return flips;
+}
+
 }  // namespace
 
 std::vector<ChartBake> bakeCharts(const SurfaceMesh& input, const BakeOptions& options, size_t samples,
@@ -547,6 +590,7 @@ std::vector<ChartBake> bakeCharts(const SurfaceMesh& input, const BakeOptions& o
     cb.image.source = options.source;
     cb.faceOf = chart.faceOf;
   }
+  separateSharedDiagonals(out);
   if (chartsOut) *chartsOut = std::move(charts);
   return out;
 }

@@ -105,7 +105,9 @@ struct ChartBake {
 // 1.5 times the uniform spacing (block at 33^2: 37 charts for its 114 faces). In every plan,
 // charts smaller than a quarter of a grid cell (slivers between creases, whose 3 x 3 images
 // crowd their neighbours' sides into a point) are merged into a neighbour first. The error then
-// names the sharp edges' plan, the widest one tried and the merged one.
+// names the sharp edges' plan, the widest one tried and the merged one. A quad whose diagonal
+// joins two border samples that an earlier chart's quad already joins takes its other diagonal
+// (two halves of a starved tube spanned the same chord: a non-manifold edge).
 // options.resolution and options.levels are not used (no chain). `charts`, when set,
 // receives the segmentation. Throws gim::Error like bake(), naming the chart that failed, and
 // (InvalidArgument) when the charts need more than `samples` at any spacing (each at least 3 x 3,

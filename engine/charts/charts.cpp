@@ -827,17 +827,19 @@ PlanarCuts cutCharts(const SurfaceMesh& input, double sharpAngleDeg, size_t maxC
     // the corners beside it on one straight side, and its grid folds beside the run (the angle
     // block's face with a half hole: flipped share 6e-3 at 129^2). With 4 corners (half a ring:
     // the run faces a convex side that bends with it) the square maps it well. Only runs at least
-    // kConcaveMinChord spacings wide on regions of kConcaveMinArea square spacings: small notches
-    // cost more border samples than their folds cost.
+    // kConcaveMinChord spacings wide (between the convex vertices around it; straight vertices
+    // inside count as the run's) on regions of kConcaveMinArea square spacings: small notches
+    // cost more border samples than their folds cost. Like the other planes, this one splits
+    // every face of the region it crosses.
     std::vector<double> regionArea(count, 0.0);
     for (uint32_t f = 0; f < mesh.numFaces(); ++f) regionArea[chartOf[f]] += mesh.faceArea(Face(f));
+    std::vector<uint8_t> seen;  // border half-edges walked (each is one region's)
     for (uint32_t c = 0; c < count && planes.empty(); ++c) {
       if (!planar[c] || regionArea[c] < kConcaveMinArea * minWidth * minWidth) continue;
       const auto border = [&](Halfedge h) {  // h is in region c: is it on the region's border?
         const Halfedge o = SurfaceMesh::opposite(h);
         return barrier[SurfaceMesh::edge(h).idx] || mesh.isBoundary(o) || chartOf[mesh.face(o).idx] != c;
       };
-      std::vector<uint8_t> seen;
       for (uint32_t f : facesOf(c)) {
         Halfedge h0 = mesh.halfedge(Face(f));
         for (int side = 0; side < 3; ++side, h0 = mesh.next(h0)) {
