@@ -15,7 +15,9 @@
 
 namespace gim::fuzz {
 
-// The folder, created on first use and removed at exit.
+// The folder, created on first use under temp_directory_path() (TMPDIR), removed at exit. A
+// libFuzzer process ends with _Exit, which runs no atexit handler: run.sh points TMPDIR into the
+// build folder and removes it after each harness.
 inline const std::filesystem::path& tempFolder() {
   static const std::filesystem::path dir = [] {
     std::string pattern = (std::filesystem::temp_directory_path() / "gim_fuzz_XXXXXX").string();

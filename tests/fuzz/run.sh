@@ -47,9 +47,16 @@ cp "$root"/scenes/*.obj "$seeds/obj/"
 # ASan: report leaks, fail on allocation-size overflows rather than returning null.
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:allocator_may_return_null=0:abort_on_error=0}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
+# libFuzzer ends a process with _Exit, so the harnesses' atexit handler never removes their
+# temporary folders (fuzz_common.h): each run left two in /tmp. They go in a folder of the build
+# instead (temp_directory_path() follows TMPDIR), removed after each harness.
+scratch=$(cd "$work" && pwd)/tmp
 failed=0
 for h in "${harnesses[@]}"; do
+  rm -rf "$scratch"
+  mkdir -p "$scratch"
   bin=$build/tests/fuzz/fuzz_$h
+  export TMPDIR=$scratch
   corpus=$work/corpus/$h
   artifacts=$work/artifacts/$h
   regressions=$root/tests/fuzz/regressions/$h
@@ -80,5 +87,6 @@ for h in "${harnesses[@]}"; do
     artifact=$(grep -oE "Test unit written to [^ ]+" "$log" | tail -1 | sed 's/Test unit written to //')
     echo "fuzz_$h: $status: ${what:-see log} ${artifact:+(input: $artifact)} (log: $log)"
   fi
+  rm -rf "$scratch"
 done
 exit $failed
