@@ -29,6 +29,7 @@
 #include "bake/bake.h"
 #include "core/error.h"
 #include "eval/eval.h"
+#include "io/input_scene.h"
 #include "io/io.h"
 #include "remesh/remesh.h"
 #include "repair/repair.h"
@@ -49,13 +50,13 @@ struct Model {
   std::function<SurfaceMesh()> make;
 };
 
-// A one-component mesh file read as gim bake reads it: a soup, repaired (repairSoup).
+// A one-mesh file read as gim bake reads it (readScene), its one component repaired (repairSoup).
 SurfaceMesh readRepaired(const std::string& path) {
-  const RenderMesh soup = readTriangleSoup(path);
-  std::vector<Triangle> tris;
-  for (size_t i = 0; i + 2 < soup.indices.size(); i += 3) tris.push_back({soup.indices[i], soup.indices[i + 1], soup.indices[i + 2]});
-  const std::vector<Vec3> points(soup.positions.begin(), soup.positions.end());
-  std::vector<RepairedComponent> parts = repairSoup(points, tris, path);
+  const InputScene scene = readScene(path);
+  if (scene.meshes.size() != 1 || scene.meshes[0].primitives.size() != 1)
+    throw Error(ErrorKind::InvalidArgument, path + ": not one mesh of one primitive, the benchmark bakes one");
+  const InputPrimitive& prim = scene.meshes[0].primitives[0];
+  std::vector<RepairedComponent> parts = repairSoup(prim.points, prim.triangles, path);
   if (parts.size() != 1)
     throw Error(ErrorKind::InvalidArgument, path + ": " + std::to_string(parts.size()) + " components after repair, the benchmark bakes one");
   return std::move(parts[0].mesh);

@@ -15,6 +15,7 @@
 #include "io/io.h"
 #include "remesh/remesh.h"
 #include "scenes/solids.h"
+#include "io/input_scene.h"
 #include "repair/repair.h"
 #include "shared_data.h"
 
@@ -773,11 +774,11 @@ TEST_CASE("CAD parts: a face with a half hole is cut through it, and its grid no
   // two corners of its border: mapped onto one side of the square with them, its grid folded over
   // 9% of that half at 129^2 (the part's flipped share 2.7e-3 at 65^2, 6.2e-3 at 129^2; PSNR at
   // 65^2 67.1 dB). The part is open (4 boundary loops): its open edges are its boundary's.
-  const RenderMesh soup = readTriangleSoup((sharedModels() / "trimesh_angle_block.obj").string());
-  std::vector<Triangle> tris;
-  for (size_t i = 0; i + 2 < soup.indices.size(); i += 3) tris.push_back({soup.indices[i], soup.indices[i + 1], soup.indices[i + 2]});
-  const std::vector<Vec3> points(soup.positions.begin(), soup.positions.end());
-  std::vector<RepairedComponent> parts = repairSoup(points, tris, "trimesh_angle_block.obj");
+  const InputScene scene = readScene((sharedModels() / "trimesh_angle_block.obj").string());
+  REQUIRE(scene.meshes.size() == 1);
+  REQUIRE(scene.meshes[0].primitives.size() == 1);
+  const InputPrimitive& prim = scene.meshes[0].primitives[0];
+  std::vector<RepairedComponent> parts = repairSoup(prim.points, prim.triangles, "trimesh_angle_block.obj");
   REQUIRE(parts.size() == 1);
   ChartSet set;
   const Outcome r = bakeAndEvaluate(parts[0].mesh, 4225, &set);

@@ -480,19 +480,22 @@ size_t separateSharedDiagonals(std::vector<ChartBake>& charts) {
     for (int y = 0; y + 1 < n; ++y)
       for (int x = 0; x + 1 < n; ++x) {
         uint32_t& flags = img.flags[size_t(y) * size_t(n) + size_t(x)];
-        const bool bd = flags & conv::kFlagDiagonalBD;
-        const bool acBorder = border(x, y) && border(x + 1, y + 1), bdBorder = border(x + 1, y) && border(x, y + 1);
-        const Key ac = keyOf(at(x, y), at(x + 1, y + 1)), bdKey = keyOf(at(x + 1, y), at(x, y + 1));
-        const Key& mine = bd ? bdKey : ac;
-        if (!(bd ? bdBorder : acBorder)) continue;
+        // The quad's diagonal and its other one: (A, C) and (B, D), swapped for bit B-D.
+        std::array<std::array<int, 4>, 2> diagonal{{{x, y, x + 1, y + 1}, {x + 1, y, x, y + 1}}};
+        if (flags & conv::kFlagDiagonalBD) std::swap(diagonal[0], diagonal[1]);
+        const auto onBorder = [&](const std::array<int, 4>& d) { return border(d[0], d[1]) && border(d[2], d[3]); };
+        const auto keyOfDiagonal = [&](const std::array<int, 4>& d) { return keyOf(at(d[0], d[1]), at(d[2], d[3])); };
+        if (!onBorder(diagonal[0])) continue;  // a diagonal to an inner sample is this chart's alone
+        const Key mine = keyOfDiagonal(diagonal[0]);
         const auto it = taken.find(mine);
-        if (it != taken.end() && it->second != c && !(!bd ? bdBorder && taken.count(bdKey) : acBorder && taken.count(ac))) {
-          flags ^= conv::kFlagDiagonalBD;
-          ++flips;
-          if (!bd ? bdBorder : acBorder) taken.emplace(!bd ? bdKey : ac, c);
-        } else {
+        const bool otherOnBorder = onBorder(diagonal[1]);
+        if (it == taken.end() || it->second == c || (otherOnBorder && taken.count(keyOfDiagonal(diagonal[1])))) {
           taken.emplace(mine, c);
+          continue;
         }
+        flags ^= conv::kFlagDiagonalBD;
+        ++flips;
+        if (otherOnBorder) taken.emplace(keyOfDiagonal(diagonal[1]), c);
       }
   }
   return flips;

@@ -622,6 +622,82 @@ void splitLongCurvedCharts(const SurfaceMesh& mesh, std::vector<uint32_t>& chart
   }
 }
 
+
+// The cut cutCharts makes in a concave run of planar region c's outer border (see there): the
+// vertex in the middle of the first run that qualifies, on the first loop (by `faces`) that has
+// one, and the unit border tangent there (the plane's normal); vertex kInvalid where none does.
+// `seen` (per half-edge, empty or sized by the first border found) marks the border half-edges
+// walked; a round's regions share it.
+struct RunCut {
+  uint32_t vertex = kInvalid;
+  Vec3 tangent{0};
+};
+RunCut concaveRunMiddle(const SurfaceMesh& mesh, const std::vector<uint32_t>& chartOf, const std::vector<uint8_t>& barrier,
+                        uint32_t c, const std::vector<uint32_t>& faces, const Vec3& normal, double minWidth,
+                        const std::vector<uint8_t>& tried, std::vector<uint8_t>& seen) {
+  const auto border = [&](Halfedge h) {  // h is in region c: is it on the region's border?
+    const Halfedge o = SurfaceMesh::opposite(h);
+    return barrier[SurfaceMesh::edge(h).idx] || mesh.isBoundary(o) || chartOf[mesh.face(o).idx] != c;
+  };
+  for (uint32_t f : faces) {
+    Halfedge h0 = mesh.halfedge(Face(f));
+    for (int side = 0; side < 3; ++side, h0 = mesh.next(h0)) {
+      if (!border(h0)) continue;
+      if (seen.empty()) seen.assign(2 * size_t(mesh.numEdges()), 0);
+      if (seen[h0.idx]) continue;
+      // The loop through h0, the region on its left.
+      std::vector<Halfedge> loop;
+      for (Halfedge h = h0; !seen[h.idx];) {
+        seen[h.idx] = 1;
+        loop.push_back(h);
+        Halfedge g = mesh.next(h);
+        for (size_t guard = 0; !border(g) && guard < 4 * size_t(mesh.numEdges()); ++guard) g = mesh.next(SurfaceMesh::opposite(g));
+        h = g;
+      }
+      // Turn at the vertex where loop[i] ends (left positive, in the region's plane).
+      const size_t m = loop.size();
+      std::vector<double> turn(m);
+      double total = 0;
+      for (size_t i = 0; i < m; ++i) {
+        const Halfedge a = loop[i], b = loop[(i + 1) % m];
+        const Vec3 d0 = mesh.position(mesh.toVertex(a)) - mesh.position(mesh.fromVertex(a));
+        const Vec3 d1 = mesh.position(mesh.toVertex(b)) - mesh.position(mesh.fromVertex(b));
+        turn[i] = std::atan2(glm::dot(glm::cross(d0, d1), normal), glm::dot(d0, d1));
+        total += turn[i];
+      }
+      if (!(total > std::numbers::pi)) continue;  // a hole's loop (-2 pi)
+      int corners = 0;
+      for (double t : turn) corners += t > std::numbers::pi / 4;
+      if (corners <= 4) continue;
+      const double eps = 1e-3;  // a vertex turning less is straight
+      size_t start = m;  // a convex vertex: runs start after one
+      for (size_t i = 0; i < m && start == m; ++i)
+        if (turn[i] > eps) start = i;
+      if (start == m) continue;
+      for (size_t k = 1; k <= m; ++k) {
+        // A run: the vertices after a convex one, up to the next convex one.
+        size_t end = k;
+        double concave = 0;
+        while (end <= m && !(turn[(start + end) % m] > eps)) concave -= turn[(start + end) % m], ++end;
+        const Vec3 first = mesh.position(mesh.toVertex(loop[(start + k - 1) % m]));
+        const Vec3 last = mesh.position(mesh.toVertex(loop[(start + end) % m]));
+        if (concave > kConcaveRunDeg * std::numbers::pi / 180 && glm::length(last - first) >= kConcaveMinChord * minWidth) {
+          double behind = 0;
+          size_t i = k;
+          while (behind - turn[(start + i) % m] < 0.5 * concave) behind -= turn[(start + i) % m], ++i;
+          const size_t at = (start + i) % m;
+          const uint32_t v = mesh.toVertex(loop[at]).idx;
+          Vec3 tangent = mesh.position(mesh.toVertex(loop[(at + 1) % m])) - mesh.position(mesh.fromVertex(loop[at]));
+          tangent -= glm::dot(tangent, normal) * normal;
+          if (!tried[v] && glm::length(tangent) > 0) return {v, glm::normalize(tangent)};
+        }
+        k = end;
+      }
+    }
+  }
+  return {};
+}
+
 }  // namespace
 
 SurfaceMesh refineLongEdges(const SurfaceMesh& mesh, double maxLength, size_t maxFaces,
@@ -831,76 +907,12 @@ PlanarCuts cutCharts(const SurfaceMesh& input, double sharpAngleDeg, size_t maxC
     // inside count as the run's) on regions of kConcaveMinArea square spacings: small notches
     // cost more border samples than their folds cost. Like the other planes, this one splits
     // every face of the region it crosses.
-    std::vector<double> regionArea(count, 0.0);
-    for (uint32_t f = 0; f < mesh.numFaces(); ++f) regionArea[chartOf[f]] += mesh.faceArea(Face(f));
+    const std::vector<double> regionArea = regionShapes(mesh, chartOf, count).area;
     std::vector<uint8_t> seen;  // border half-edges walked (each is one region's)
     for (uint32_t c = 0; c < count && planes.empty(); ++c) {
       if (!planar[c] || regionArea[c] < kConcaveMinArea * minWidth * minWidth) continue;
-      const auto border = [&](Halfedge h) {  // h is in region c: is it on the region's border?
-        const Halfedge o = SurfaceMesh::opposite(h);
-        return barrier[SurfaceMesh::edge(h).idx] || mesh.isBoundary(o) || chartOf[mesh.face(o).idx] != c;
-      };
-      for (uint32_t f : facesOf(c)) {
-        Halfedge h0 = mesh.halfedge(Face(f));
-        for (int side = 0; side < 3; ++side, h0 = mesh.next(h0)) {
-          if (!border(h0)) continue;
-          if (seen.empty()) seen.assign(2 * size_t(mesh.numEdges()), 0);
-          if (seen[h0.idx]) continue;
-          // The loop through h0, the region on its left.
-          std::vector<Halfedge> loop;
-          for (Halfedge h = h0; !seen[h.idx];) {
-            seen[h.idx] = 1;
-            loop.push_back(h);
-            Halfedge g = mesh.next(h);
-            for (size_t guard = 0; !border(g) && guard < 4 * size_t(mesh.numEdges()); ++guard) g = mesh.next(SurfaceMesh::opposite(g));
-            h = g;
-          }
-          // Turn at the vertex where loop[i] ends (left positive, in the region's plane).
-          const size_t m = loop.size();
-          std::vector<double> turn(m);
-          double total = 0;
-          for (size_t i = 0; i < m; ++i) {
-            const Halfedge a = loop[i], b = loop[(i + 1) % m];
-            const Vec3 d0 = mesh.position(mesh.toVertex(a)) - mesh.position(mesh.fromVertex(a));
-            const Vec3 d1 = mesh.position(mesh.toVertex(b)) - mesh.position(mesh.fromVertex(b));
-            turn[i] = std::atan2(glm::dot(glm::cross(d0, d1), normal[c]), glm::dot(d0, d1));
-            total += turn[i];
-          }
-          if (!(total > std::numbers::pi)) continue;  // a hole's loop (-2 pi)
-          int corners = 0;
-          for (double t : turn) corners += t > std::numbers::pi / 4;
-          if (corners <= 4) continue;
-          const double eps = 1e-3;  // a vertex turning less is straight
-          size_t start = m;  // a convex vertex: runs start after one
-          for (size_t i = 0; i < m && start == m; ++i)
-            if (turn[i] > eps) start = i;
-          if (start == m) continue;
-          for (size_t k = 1; k <= m; ++k) {
-            // A run: the vertices after a convex one, up to the next convex one.
-            size_t end = k;
-            double concave = 0;
-            while (end <= m && !(turn[(start + end) % m] > eps)) concave -= turn[(start + end) % m], ++end;
-            const Vec3 first = mesh.position(mesh.toVertex(loop[(start + k - 1) % m]));
-            const Vec3 last = mesh.position(mesh.toVertex(loop[(start + end) % m]));
-            if (concave > kConcaveRunDeg * std::numbers::pi / 180 && glm::length(last - first) >= kConcaveMinChord * minWidth) {
-              double behind = 0;
-              size_t i = k;
-              while (behind - turn[(start + i) % m] < 0.5 * concave) behind -= turn[(start + i) % m], ++i;
-              const size_t at = (start + i) % m;
-              const uint32_t v = mesh.toVertex(loop[at]).idx;
-              Vec3 tangent = mesh.position(mesh.toVertex(loop[(at + 1) % m])) - mesh.position(mesh.fromVertex(loop[at]));
-              tangent -= glm::dot(tangent, normal[c]) * normal[c];
-              if (!tried[v] && glm::length(tangent) > 0) {
-                planes.push_back({c, v, mesh.position(Vertex(v)), glm::normalize(tangent)});
-                break;
-              }
-            }
-            k = end;
-          }
-          if (!planes.empty()) break;
-        }
-        if (!planes.empty()) break;
-      }
+      const RunCut run = concaveRunMiddle(mesh, chartOf, barrier, c, facesOf(c), normal[c], minWidth, tried, seen);
+      if (run.vertex != kInvalid) planes.push_back({c, run.vertex, mesh.position(Vertex(run.vertex)), run.tangent});
     }
     for (uint32_t c = 0; c < count && planes.empty(); ++c) {
       if (disk[c] || (!planar[c] && (!curved || triedRegion.count(facesOf(c).front())))) continue;
