@@ -320,6 +320,28 @@ TEST_CASE("parameterizeWithBoundary: given boundary, and the rules it checks") {
   CHECK(boundaryKindOf(ear, earUv) == ErrorKind::InvalidArgument);
 }
 
+TEST_CASE("a vertex between two neighbours on one line (a sliver) gets a finite weight") {
+  // The diamond A Q C P with M 1e-9 above the midpoint of its diagonal A C: triangles P A M and
+  // P M C above the diagonal, Q C A below it, and C M A between, a sliver whose angle at M is pi
+  // in double precision (|MA||MC| + MA.MC rounds to 0). Its mean-value weight was tan(pi / 2) =
+  // 2e-9 / 0: M's row of the system held inf, the solve gave M a non-finite uv (and sparse LU,
+  // on a cut chart of the plate with holes at 512^2, "structurally singular").
+  const Vec3 a(0, 0, 0), m(1, 1e-9, 0), c(2, 0, 0), p(1, 1, 0), q(1, -1, 0);
+  const std::vector<Triangle> tris{{3, 0, 1}, {3, 1, 2}, {4, 2, 0}, {2, 1, 0}};
+  const SurfaceMesh mesh = SurfaceMesh::build({a, m, c, p, q}, tris, "<diamond>");
+  REQUIRE(!mesh.isBoundary(Vertex(1)));
+  std::vector<Vec2> uv{{0, 0}, {-5, -5}, {1, 1}, {0, 1}, {1, 0}};
+  Parameterization result;
+  REQUIRE_NOTHROW(result = parameterizeWithBoundary(mesh, uv));
+  // M sits on the diagonal, pulled off it toward P by about 2 / (2 + 4e6) of the way: the sliver
+  // keeps a positive uv area.
+  const Vec2 at = result.uv[1];
+  CHECK(at.x == doctest::Approx(0.5).epsilon(1e-5));
+  CHECK(at.y == doctest::Approx(0.5).epsilon(1e-5));
+  CHECK(at.y - at.x > 0);
+  CHECK(countFlipped(result.mesh, result.uv) == 0);
+}
+
 TEST_CASE("UvLocator agrees with brute force, lowest face on ties, nearest outside") {
   const Parameterization p = parameterizeDisk(scenes::figure4Patch(4));
   const SurfaceMesh& mesh = p.mesh;

@@ -46,9 +46,17 @@ FaceStretch faceStretch(const SurfaceMesh& mesh, const std::vector<Vec2>& uv, Fa
   return s;
 }
 
-// tan(a/2) of the angle a between e1 and e2, without trigonometry: |e1 x e2| / (|e1||e2| + e1.e2).
+// tan(a/2) of the angle a between e1 and e2, without trigonometry: |e1 x e2| / (|e1||e2| + e1.e2),
+// at most kMaxTanHalf. A vertex between two of its neighbours on one line (a zero-area triangle,
+// as cuts and edge splits can leave along a thin face) has a = pi: an infinite weight, a row no
+// solver takes (the plate with holes at 512^2: 221 infinite coefficients, sparse LU "structurally
+// singular"). 0 where e1 or e2 has no length.
+constexpr double kMaxTanHalf = 1e6;  // a = pi - 2e-6
 double tanHalfAngle(Vec3 e1, Vec3 e2) {
-  return glm::length(glm::cross(e1, e2)) / (glm::length(e1) * glm::length(e2) + glm::dot(e1, e2));
+  const double lengths = glm::length(e1) * glm::length(e2);
+  if (!(lengths > 0)) return 0;
+  const double t = glm::length(glm::cross(e1, e2)) / (lengths + glm::dot(e1, e2));
+  return t < kMaxTanHalf ? t : kMaxTanHalf;  // also for 0 / 0 at a = pi
 }
 
 using SparseMatrix = Eigen::SparseMatrix<double>;
