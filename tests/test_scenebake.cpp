@@ -10,6 +10,8 @@
 #include <set>
 
 #include "core/error.h"
+#include "eval/eval.h"
+#include "export/export.h"
 #include "io/input_scene.h"
 #include "scenebake/scenebake.h"
 #include "sceneeval/sceneeval.h"
@@ -432,6 +434,31 @@ TEST_CASE("charts auto: the single chart wins on two counts of three, the PSNR l
   CHECK(psnrK > psnr1 + 0.1);
   CHECK(recall1 > recallK + 0.005);
   CHECK(flipped1 + 1e-4 < flippedK);
+}
+
+TEST_CASE("charts auto: a single chart with a non-manifold edge loses to watertight charts (skipped without ../shared/data)" *
+          doctest::skip(!std::filesystem::exists(sharedModels() / "rocker_arm_2500.off"))) {
+  // The rocker arm at 33^2: its single chart (genus 1) measures 52.1 dB, recall 0.679, flipped
+  // 6.5e-4, against 50.3 dB, 0.578, 3.5e-4 for 11 charts, and won two counts of three. But two of
+  // its quads fold onto one triangle's edges, a non-manifold edge after welding: the charts,
+  // which have none, are kept.
+  const InputScene in = readScene((sharedModels() / "rocker_arm_2500.off").string());
+  SceneBakeOptions o;
+  o.budget = 1089;
+  EvalOptions eo;
+  eo.samplesPerMesh = 2000;
+  o.charts = 1;
+  const SurfaceMesh original = repairedWorldMesh(in);
+  const EvalResult single = evaluate(original, flattenScene(bakeScene(in, o)), eo);
+  CHECK(single.nonManifoldEdges >= 1);
+  o.charts = 0;
+  SceneBakeReport report;
+  const Scene s = bakeScene(in, o, &report);
+  CHECK(s.charts.size() > 1);
+  const EvalResult charts = evaluate(original, flattenScene(s), eo);
+  CHECK(charts.nonManifoldEdges == 0);
+  CHECK(charts.openEdges == 0);
+  for (const std::string& n : report.notes) CHECK(n.find("one chart") == std::string::npos);
 }
 
 TEST_CASE("charts auto: a scan whose noise makes hundreds of small sharp regions keeps its single chart (skipped without ../shared/data)" *

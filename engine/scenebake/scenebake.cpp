@@ -353,9 +353,11 @@ Scene bakeScene(const InputScene& input, const SceneBakeOptions& options, SceneB
         // the component (kChoiceSamples surface samples) on three counts: PSNR (by more than
         // kChoiceMarginDb; exact bakes of planar parts, above kExactDb, tie), sharp recall (by
         // more than kChoiceRecallSlack) and flipped share (by more than kChoiceFlippedSlack).
-        // The single chart is kept where it is better on more counts than the charts are and
-        // loses none by more than kVeto*: on scans whose noise makes many small sharp regions,
-        // and at budgets that only afford the charts' minimum sizes.
+        // The single chart is kept where it is better on more counts than the charts are, loses
+        // none by more than kVeto* and has no more non-manifold edges (a starved single chart
+        // can fold two quads onto one triangle's edges: the rocker arm at 33^2 kept one at 52.1
+        // dB over 11 watertight charts at 50.3 dB): on scans whose noise makes many small sharp
+        // regions, and at budgets that only afford the charts' minimum sizes.
         try {
           BakeOptions one = bo;
           one.resolution = resolution[j];
@@ -379,7 +381,8 @@ Scene bakeScene(const InputScene& input, const SceneBakeOptions& options, SceneB
                                  count(a.sharpRecall - b.sharpRecall, kChoiceRecallSlack) +
                                  count(b.flippedShare - a.flippedShare, kChoiceFlippedSlack);
           const bool vetoed = std::min(b.psnr, kExactDb) - std::min(a.psnr, kExactDb) > kVetoDb ||
-                              b.sharpRecall - a.sharpRecall > kVetoRecall || a.flippedShare - b.flippedShare > kVetoFlipped;
+                              b.sharpRecall - a.sharpRecall > kVetoRecall || a.flippedShare - b.flippedShare > kVetoFlipped ||
+                              a.nonManifoldEdges > b.nonManifoldEdges;
           if (singleWins > 0 && !vetoed) {
             char buf[200];
             std::snprintf(buf, sizeof buf,
