@@ -356,6 +356,24 @@ TEST_CASE("colour PSNR: identical surfaces are exact, a baked texture keeps its 
   CHECK(evaluateColor(original, coloredSurface(white), 20000).psnr < 12.0);
 }
 
+TEST_CASE("a cut that needs more border samples than the budget's image has is baked larger, with a note") {
+  // A slab with 6 holes (genus 6) at 81 samples: its cut's 62 boundary segments do not fit the
+  // 32 border spacings of 9 x 9, no charts fit either, and the one chart is baked at 17 x 17. That
+  // breaks the budget, so it says so.
+  const InputScene in = oneNodeScene({primitiveOf(scenes::holedSlab(6))});
+  SceneBakeOptions o;
+  o.budget = 81;
+  SceneBakeReport report;
+  const Scene s = bakeScene(in, o, &report);
+  REQUIRE(s.charts.size() == 1);
+  CHECK(s.charts[0].image.n == 17);
+  bool noted = false;
+  for (const std::string& n : report.notes)
+    noted |= n.find("baked at 17x17, 289 samples, not the 9x9 its share of the budget gives (resolution 9 is too small") !=
+             std::string::npos;
+  CHECK(noted);
+}
+
 TEST_CASE("charts auto: a CAD part keeps its charts, with no note") {
   // The square torus at 65^2: its charts (one per face, cut straight) measure far better than its
   // single chart. The open box's 5 planar faces are exact either way (their PSNRs differ by

@@ -452,6 +452,11 @@ Scene bakeScene(const InputScene& input, const SceneBakeOptions& options, SceneB
         image = bake(mesh, bo, &cr.bake, {}, &param, &lod);
         cr.resolution = n;
         ok = true;
+        if (n != resolution[j]) {
+          const std::string r = std::to_string(resolution[j]), d = std::to_string(n);
+          note(where + ": baked at " + d + "x" + d + ", " + std::to_string(size_t(n) * size_t(n)) + " samples, not the " +
+               r + "x" + r + " its share of the budget gives (" + lastError + ")");
+        }
       } catch (const Error& e) {
         lastError = e.what();
         if (e.kind() != ErrorKind::InvalidArgument && e.kind() != ErrorKind::Topology) break;
