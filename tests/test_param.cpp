@@ -333,8 +333,8 @@ TEST_CASE("a vertex between two neighbours on one line (a sliver) gets a finite 
   std::vector<Vec2> uv{{0, 0}, {-5, -5}, {1, 1}, {0, 1}, {1, 0}};
   Parameterization result;
   REQUIRE_NOTHROW(result = parameterizeWithBoundary(mesh, uv));
-  // M sits on the diagonal, pulled off it toward P by about 2 / (2 + 4e6) of the way: the sliver
-  // keeps a positive uv area.
+  // M stays on the diagonal, a hair toward P (its weights to A and C are about 1e6, to P 2): the
+  // sliver keeps a positive uv area.
   const Vec2 at = result.uv[1];
   CHECK(at.x == doctest::Approx(0.5).epsilon(1e-5));
   CHECK(at.y == doctest::Approx(0.5).epsilon(1e-5));

@@ -357,9 +357,9 @@ TEST_CASE("colour PSNR: identical surfaces are exact, a baked texture keeps its 
 }
 
 TEST_CASE("a cut that needs more border samples than the budget's image has is baked larger, with a note") {
-  // A slab with 6 holes (genus 6) at 81 samples: its cut's 62 boundary segments do not fit the
-  // 32 border spacings of 9 x 9, no charts fit either, and the one chart is baked at 17 x 17. That
-  // breaks the budget, so it says so.
+  // A slab with 6 holes (genus 6) at --budget 81: its cut's 62 boundary segments do not fit the
+  // 32 border spacings of 9 x 9, and its one chart is baked at 17 x 17. That breaks the budget, so
+  // it says so.
   const InputScene in = oneNodeScene({primitiveOf(scenes::holedSlab(6))});
   SceneBakeOptions o;
   o.budget = 81;
@@ -369,7 +369,7 @@ TEST_CASE("a cut that needs more border samples than the budget's image has is b
   CHECK(s.charts[0].image.n == 17);
   bool noted = false;
   for (const std::string& n : report.notes)
-    noted |= n.find("baked at 17x17, 289 samples, not the 9x9 its share of the budget gives (resolution 9 is too small") !=
+    noted |= n.find("baked at 17x17, 289 samples, not the 9x9 it was given (resolution 9 is too small") !=
              std::string::npos;
   CHECK(noted);
 }

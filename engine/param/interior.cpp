@@ -47,16 +47,15 @@ FaceStretch faceStretch(const SurfaceMesh& mesh, const std::vector<Vec2>& uv, Fa
 }
 
 // tan(a/2) of the angle a between e1 and e2, without trigonometry: |e1 x e2| / (|e1||e2| + e1.e2),
-// at most kMaxTanHalf. A vertex between two of its neighbours on one line (a zero-area triangle,
-// as cuts and edge splits can leave along a thin face) has a = pi: an infinite weight, a row no
-// solver takes (the plate with holes at 512^2: 221 infinite coefficients, sparse LU "structurally
-// singular"). 0 where e1 or e2 has no length.
+// at most kMaxTanHalf. At a vertex between two of its neighbours on one line (a sliver whose angle
+// rounds to pi, as cuts and edge splits can leave along a thin face) the denominator is round-off:
+// 0 (an infinite weight, a row no solver takes: the plate with holes at 512^2, 221 infinite
+// coefficients, sparse LU "structurally singular") or just below it (a negative weight). Both are
+// capped, and 0 / 0 too. (No edge has zero length: SurfaceMesh::build refuses zero-area faces.)
 constexpr double kMaxTanHalf = 1e6;  // a = pi - 2e-6
 double tanHalfAngle(Vec3 e1, Vec3 e2) {
-  const double lengths = glm::length(e1) * glm::length(e2);
-  if (!(lengths > 0)) return 0;
-  const double t = glm::length(glm::cross(e1, e2)) / (lengths + glm::dot(e1, e2));
-  return t < kMaxTanHalf ? t : kMaxTanHalf;  // also for 0 / 0 at a = pi
+  const double t = glm::length(glm::cross(e1, e2)) / (glm::length(e1) * glm::length(e2) + glm::dot(e1, e2));
+  return t >= 0 && t < kMaxTanHalf ? t : kMaxTanHalf;
 }
 
 using SparseMatrix = Eigen::SparseMatrix<double>;

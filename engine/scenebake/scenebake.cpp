@@ -354,10 +354,10 @@ Scene bakeScene(const InputScene& input, const SceneBakeOptions& options, SceneB
         // kChoiceMarginDb; exact bakes of planar parts, above kExactDb, tie), sharp recall (by
         // more than kChoiceRecallSlack) and flipped share (by more than kChoiceFlippedSlack).
         // The single chart is kept where it is better on more counts than the charts are, loses
-        // none by more than kVeto* and has no more non-manifold edges (a starved single chart
-        // can fold two quads onto one triangle's edges: the rocker arm at 33^2 kept one at 52.1
-        // dB over 11 watertight charts at 50.3 dB): on scans whose noise makes many small sharp
-        // regions, and at budgets that only afford the charts' minimum sizes.
+        // none by more than kVeto* and has no more non-manifold edges: on scans whose noise makes
+        // many small sharp regions, and at budgets that only afford the charts' minimum sizes.
+        // (A starved single chart can fold two quads onto one triangle's samples, a non-manifold
+        // edge: the rocker arm's at 33^2 measured 52.1 dB against 50.3 dB for 11 watertight charts.)
         try {
           BakeOptions one = bo;
           one.resolution = resolution[j];
@@ -455,7 +455,7 @@ Scene bakeScene(const InputScene& input, const SceneBakeOptions& options, SceneB
         if (n != resolution[j]) {
           const std::string r = std::to_string(resolution[j]), d = std::to_string(n);
           note(where + ": baked at " + d + "x" + d + ", " + std::to_string(size_t(n) * size_t(n)) + " samples, not the " +
-               r + "x" + r + " its share of the budget gives (" + lastError + ")");
+               r + "x" + r + " it was given (" + lastError + ")");
         }
       } catch (const Error& e) {
         lastError = e.what();
