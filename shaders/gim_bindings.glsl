@@ -37,11 +37,15 @@ layout(push_constant) uniform Push {
   vec4 model[3];         // rows of the model matrix (affine, world = model * (p, 1))
   vec4 normalMatrix[3];  // rows of its inverse transpose (xyz)
   vec4 baseColorFactor;
-  uint n;                // geometry image size (0 for a mesh draw)
+  uint size;             // geometry image width | height << 16 (0 for a mesh draw)
   uint mode;             // GIM_MODE_*
   uint idXBits;          // vertex ids of the index buffer, deviceId below
   uint flags;            // GIM_DRAW_*
 } pc;
+
+// The geometry image's width and height in samples (a LOD chain's atlas: its square level 0).
+uint imageWidth() { return pc.size & 0xffffu; }
+uint imageHeight() { return pc.size >> 16; }
 
 // The id of vertex (x, y, octant) in the index buffer (gim_conventions.h deviceVertexId).
 uint deviceId(uvec2 p, uint octant) { return deviceVertexId(p.x, p.y, octant, pc.idXBits); }

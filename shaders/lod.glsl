@@ -10,7 +10,7 @@
 //   lod_total.comp    one invocation: row sums -> offsets, tile by tile; the indirect command
 //   lod_emit.comp     as lod_count: the vertex ids of each quad's kept triangles
 // Images: the chart's atlas (gim_conventions.h lodAtlasX/Y): (level, x, y) lies at atlas pixel
-// (lodAtlasX(n0, level) + x, lodAtlasY(n0, level) + y). pc.n is n0.
+// (lodAtlasX(n0, level) + x, lodAtlasY(n0, level) + y). imageWidth() is n0.
 //
 // Stream order: tile by tile (row-major, tile (i, j) = index j * tiles + i), within a tile quad
 // by quad (row-major), t0 then t1; each corner placed as lod.h says (lodPlace below) with the
@@ -50,7 +50,7 @@ layout(std430, set = GIM_SET_LOD, binding = GIM_LOD_BINDING_INDIRECT) buffer Lod
 } lodDraw;
 
 // Quads per tile side at `level`.
-uint lodQuads(uint level) { return ((pc.n - 1u) >> level) / lod.tiles; }
+uint lodQuads(uint level) { return ((imageWidth() - 1u) >> level) / lod.tiles; }
 
 uint cornerBorder(uint cx, uint cy) { return borderLevel[cornerGroup[cy * (lod.tiles + 1u) + cx]]; }
 uint edgeBorder(uint e) { return borderLevel[(lod.tiles + 1u) * (lod.tiles + 1u) + edgeGroup[e]]; }
@@ -81,7 +81,7 @@ uvec3 lodPlace(uint ti, uint tj, uint a, uvec2 p) {
   return onX ? uvec3(c, cx * qc, tj * qc + k) : uvec3(c, ti * qc + k, cy * qc);
 }
 
-ivec2 lodAtlas(uvec3 s) { return ivec2(lodAtlasX(pc.n, s.x) + s.y, lodAtlasY(pc.n, s.x) + s.z); }
+ivec2 lodAtlas(uvec3 s) { return ivec2(lodAtlasX(imageWidth(), s.x) + s.y, lodAtlasY(imageWidth(), s.x) + s.z); }
 
 // The placed corners A, B, C, D (gim_conventions.h kCornerDx/Dy order) of level-a quad `quad`
 // of tile t.

@@ -11,13 +11,14 @@ bool samePosition(ivec2 a, ivec2 b) { return positionKey(a) == positionKey(b); }
 
 void main() {
   uvec2 pixel = gl_GlobalInvocationID.xy;
-  if (pixel.x >= pc.n || pixel.y >= pc.n) return;
+  uint w = imageWidth(), h = imageHeight();
+  if (pixel.x >= w || pixel.y >= h) return;
   ivec2 p = ivec2(pixel);
 
-  firstOctant[pixel.y * pc.n + pixel.x] = firstOctants(p);
+  firstOctant[pixel.y * w + pixel.x] = firstOctants(p);
 
-  uint q = pc.n - 1u;
-  if (pixel.x >= q || pixel.y >= q) return;
+  uint q = w - 1u;  // quads per row
+  if (pixel.x >= q || pixel.y >= h - 1u) return;
   uint d = sampleFlagBits(p) & kFlagDiagonalBD;
   uint mask = 0u;
   for (uint t = 0u; t < 2u; ++t) {

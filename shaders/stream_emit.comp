@@ -6,9 +6,9 @@
 layout(local_size_x = GIM_GROUP_2D, local_size_y = GIM_GROUP_2D) in;
 
 void main() {
-  uint q = pc.n - 1u;
+  uint w = imageWidth(), q = w - 1u;  // quads per row
   uvec2 quad = gl_GlobalInvocationID.xy;
-  if (quad.x >= q || quad.y >= q) return;
+  if (quad.x >= q || quad.y + 1u >= imageHeight()) return;
   uint info = quadInfo[quad.y * q + quad.x];
   uint triangle = rowInfo[quad.y] + (info >> 2);
   uint d = sampleFlagBits(ivec2(quad)) & kFlagDiagonalBD;
@@ -18,7 +18,7 @@ void main() {
       uint k = d * 6u + t * 3u + i;
       uint corner = kTriCorner[k];
       uvec2 p = quad + uvec2(kCornerDx[corner], kCornerDy[corner]);
-      uint octant = (firstOctant[p.y * pc.n + p.x] >> (kTriOctant[k] * kOctantBits)) & (kOctants - 1u);
+      uint octant = (firstOctant[p.y * w + p.x] >> (kTriOctant[k] * kOctantBits)) & (kOctants - 1u);
       stream[triangle * 3u + i] = deviceId(p, octant);
     }
     ++triangle;

@@ -6,9 +6,9 @@
 layout(local_size_x = GIM_GROUP_ROWS) in;
 
 void main() {
-  uint q = pc.n - 1u;
+  uint q = imageWidth() - 1u;  // quads per row
   uint row = gl_GlobalInvocationID.x;
-  if (row >= q) return;
+  if (row >= imageHeight() - 1u) return;
   uint sum = 0u;
   for (uint x = 0u; x < q; ++x) {
     uint mask = quadInfo[row * q + x] & 3u;

@@ -7,7 +7,7 @@ layout(local_size_x = 1) in;
 
 void main() {
   uint sum = 0u;
-  for (uint row = 0u; row + 1u < pc.n; ++row) {
+  for (uint row = 0u; row + 1u < imageHeight(); ++row) {
     uint count = rowInfo[row];
     rowInfo[row] = sum;
     sum += count;

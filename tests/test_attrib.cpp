@@ -68,11 +68,12 @@ SurfaceMesh squareDisk() {
 }
 
 // A hand-made geometry image of a flat square: uv(x, y) per sample, diagonal bits bd(x, y).
-GeometryImage handImage(int n, const std::function<Vec2(int, int)>& uvOf, const std::function<bool(int, int)>& bd) {
+GeometryImage handImage(int w, int h, const std::function<Vec2(int, int)>& uvOf, const std::function<bool(int, int)>& bd) {
   GeometryImage g;
-  g.n = n;
-  for (int y = 0; y < n; ++y) {
-    for (int x = 0; x < n; ++x) {
+  g.width = w;
+  g.height = h;
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
       const Vec2 uv = uvOf(x, y);
       g.uv.push_back(glm::vec2(uv));
       g.position.push_back(glm::vec3(float(uv.x), float(uv.y), 0.0f));
@@ -82,6 +83,9 @@ GeometryImage handImage(int n, const std::function<Vec2(int, int)>& uvOf, const 
     }
   }
   return g;
+}
+GeometryImage handImage(int n, const std::function<Vec2(int, int)>& uvOf, const std::function<bool(int, int)>& bd) {
+  return handImage(n, n, uvOf, bd);
 }
 
 GeometryImage regularImage(int n) {
@@ -101,9 +105,9 @@ GeometryImage bakeDisk(const SurfaceMesh& mesh, const std::vector<Vec2>& uv, int
 Vec2 oracleParameterPoint(const GeometryImage& g, int scale, int i, int j, bool flipDiagonals = false) {
   int x = i / scale, y = j / scale;
   double fx = double(i % scale) / scale, fy = double(j % scale) / scale;
-  if (x == g.n - 1) x = g.n - 2, fx = 1;
-  if (y == g.n - 1) y = g.n - 2, fy = 1;
-  const auto uv = [&](int dx, int dy) { return Vec2(g.uv[size_t(y + dy) * size_t(g.n) + size_t(x + dx)]); };
+  if (x == g.width - 1) x = g.width - 2, fx = 1;
+  if (y == g.height - 1) y = g.height - 2, fy = 1;
+  const auto uv = [&](int dx, int dy) { return Vec2(g.uv[size_t(y + dy) * size_t(g.width) + size_t(x + dx)]); };
   const Vec2 A = uv(0, 0), B = uv(1, 0), C = uv(1, 1), D = uv(0, 1);
   const bool bd = g.diagonalBD(x, y) != flipDiagonals;
   if (!bd) {
@@ -249,44 +253,49 @@ TEST_CASE("checker texture on a flat grid: quadrants exact, rows from v = 0") {
   CHECK(texelOf(out, 1, w - 2) == kChecker[1][0]);
 }
 
-TEST_CASE("vertex colours: a linear ramp through a deformed grid with both diagonals") {
+TEST_CASE("vertex colours: a linear ramp through a deformed grid with both diagonals, square and rectangular") {
   const SurfaceMesh disk = squareDisk();
   const Parameterization param = parameterizeDisk(disk);
   REQUIRE(param.mesh.numVertices() == 4);
   for (size_t v = 0; v < 4; ++v) CHECK(param.uv[v] == Vec2(param.mesh.positions()[v]));
-  const int n = 6, scale = 5;
-  // Interior samples moved by up to 0.3 spacings (quads stay convex); diagonal bits by a hash.
-  const auto uvOf = [n](int x, int y) {
-    Vec2 p = Vec2(x, y);
-    if (x > 0 && x < n - 1) p.x += 0.3 * std::sin(1.7 * x + 2.3 * y);
-    if (y > 0 && y < n - 1) p.y += 0.3 * std::cos(2.9 * x - 1.1 * y);
-    return p / double(n - 1);
-  };
-  const GeometryImage image = handImage(n, uvOf, [](int x, int y) { return ((x * 7 + y * 3) % 5) < 2; });
-  const std::vector<Vec3> points = param.mesh.positions();
-  const std::vector<Triangle> tris = param.mesh.triangles();
-  const auto ramp = [](Vec2 p) { return glm::dvec4(p.x, p.y, 1.0 - 0.5 * p.x, 0.25 + 0.5 * p.y); };
-  std::vector<glm::vec4> colors;
-  for (const Triangle& t : tris)
-    for (uint32_t v : t) colors.push_back(glm::vec4(ramp(Vec2(points[v]))));
-  const Rgba8Image out = sampleBaseColor(image, param.mesh, param.uv, sourceOf(points, tris, {}, colors), scale);
-  REQUIRE(out.width == scale * (n - 1) + 1);
-  double maxError = 0, maxFlipped = 0;
-  for (int j = 0; j < out.height; ++j) {
-    for (int i = 0; i < out.width; ++i) {
-      const Bytes got = texelOf(out, i, j);
-      const glm::dvec4 want = ramp(oracleParameterPoint(image, scale, i, j));
-      const glm::dvec4 other = ramp(oracleParameterPoint(image, scale, i, j, true));
-      for (int k = 0; k < 4; ++k) {
-        const double expect = k < 3 ? 255.0 * encodeSrgb(want[k]) : 255.0 * want[k];
-        const double flipped = k < 3 ? 255.0 * encodeSrgb(other[k]) : 255.0 * other[k];
-        maxError = std::max(maxError, std::abs(got[size_t(k)] - expect));
-        maxFlipped = std::max(maxFlipped, std::abs(got[size_t(k)] - flipped));
+  const int scale = 5;
+  for (const auto& [w, h] : {std::pair{6, 6}, std::pair{9, 4}}) {
+    CAPTURE(w);
+    CAPTURE(h);
+    // Interior samples moved by up to 0.3 spacings (quads stay convex); diagonal bits by a hash.
+    const auto uvOf = [w, h](int x, int y) {
+      Vec2 p = Vec2(x, y);
+      if (x > 0 && x < w - 1) p.x += 0.3 * std::sin(1.7 * x + 2.3 * y);
+      if (y > 0 && y < h - 1) p.y += 0.3 * std::cos(2.9 * x - 1.1 * y);
+      return p / Vec2(w - 1, h - 1);
+    };
+    const GeometryImage image = handImage(w, h, uvOf, [](int x, int y) { return ((x * 7 + y * 3) % 5) < 2; });
+    const std::vector<Vec3> points = param.mesh.positions();
+    const std::vector<Triangle> tris = param.mesh.triangles();
+    const auto ramp = [](Vec2 p) { return glm::dvec4(p.x, p.y, 1.0 - 0.5 * p.x, 0.25 + 0.5 * p.y); };
+    std::vector<glm::vec4> colors;
+    for (const Triangle& t : tris)
+      for (uint32_t v : t) colors.push_back(glm::vec4(ramp(Vec2(points[v]))));
+    const Rgba8Image out = sampleBaseColor(image, param.mesh, param.uv, sourceOf(points, tris, {}, colors), scale);
+    REQUIRE(out.width == scale * (w - 1) + 1);
+    REQUIRE(out.height == scale * (h - 1) + 1);
+    double maxError = 0, maxFlipped = 0;
+    for (int j = 0; j < out.height; ++j) {
+      for (int i = 0; i < out.width; ++i) {
+        const Bytes got = texelOf(out, i, j);
+        const glm::dvec4 want = ramp(oracleParameterPoint(image, scale, i, j));
+        const glm::dvec4 other = ramp(oracleParameterPoint(image, scale, i, j, true));
+        for (int k = 0; k < 4; ++k) {
+          const double expect = k < 3 ? 255.0 * encodeSrgb(want[k]) : 255.0 * want[k];
+          const double flipped = k < 3 ? 255.0 * encodeSrgb(other[k]) : 255.0 * other[k];
+          maxError = std::max(maxError, std::abs(got[size_t(k)] - expect));
+          maxFlipped = std::max(maxFlipped, std::abs(got[size_t(k)] - flipped));
+        }
       }
     }
+    CHECK(maxError <= 0.5 + 1e-3);  // rounding only
+    CHECK(maxFlipped > 5);          // the test sees a wrong diagonal
   }
-  CHECK(maxError <= 0.5 + 1e-3);  // rounding only
-  CHECK(maxFlipped > 5);          // the test sees a wrong diagonal
 }
 
 TEST_CASE("texture times vertex colour: linear product, sRGB bytes") {

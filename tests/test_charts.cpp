@@ -358,7 +358,7 @@ TEST_CASE("slabs of genus 10 and 23 bake watertight with every corner, determini
   const std::vector<ChartBake> a = bakeCharts(mesh, o, 3000), b = bakeCharts(mesh, o, 3000);
   REQUIRE(a.size() == b.size());
   for (size_t c = 0; c < a.size(); ++c) {
-    REQUIRE(a[c].image.n == b[c].image.n);
+    REQUIRE(a[c].image.width == b[c].image.width);
     CHECK(std::memcmp(a[c].image.position.data(), b[c].image.position.data(),
                       a[c].image.position.size() * sizeof(glm::vec3)) == 0);
   }

@@ -111,7 +111,7 @@ const Scene& testScene() {
 // and more need UNSIGNED_INT indices.
 Scene flatScene(int n) {
   GeometryImage image;
-  image.n = n;
+  image.width = image.height = n;
   for (int y = 0; y < n; ++y)
     for (int x = 0; x < n; ++x) {
       image.position.emplace_back(float(x) / float(n - 1), float(y) / float(n - 1), 0.0f);

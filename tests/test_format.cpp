@@ -32,9 +32,10 @@ float unit(uint64_t& state) { return float(splitmix(state) >> 40) * (1.0f / 1677
 
 // Every field filled with data a float-typed channel could not hold: feature ids above 2^24
 // (a float would round them), 0xffffffff, negative zero and subnormal coordinates.
-GeometryImage syntheticImage(int n, uint64_t seed = 1) {
+GeometryImage syntheticImage(int width, int height, uint64_t seed) {
   GeometryImage g;
-  g.n = n;
+  g.width = width;
+  g.height = height;
   const size_t pixels = g.pixels();
   uint64_t s = seed;
   g.position.resize(pixels);
@@ -64,6 +65,7 @@ GeometryImage syntheticImage(int n, uint64_t seed = 1) {
   g.bounds = {glm::vec3(-2, 0, 0), glm::vec3(2, 1e-3f, 1e6f)};
   return g;
 }
+GeometryImage syntheticImage(int n, uint64_t seed = 1) { return syntheticImage(n, n, seed); }
 
 template <class T>
 bool sameBits(const std::vector<T>& a, const std::vector<T>& b) {
@@ -168,7 +170,7 @@ TEST_CASE("round trip keeps every array and metadata field bit-exact") {
     const std::string path = dir.file("a.gim.exr");
     writeGeometryImage(path, g);
     const GeometryImage r = readGeometryImage(path);
-    CHECK(r.n == n);
+    CHECK(r.width == n);
     CHECK(sameBits(r.position, g.position));
     CHECK(sameBits(r.uv, g.uv));
     CHECK(sameBits(r.normal, g.normal));
@@ -328,13 +330,24 @@ TEST_CASE("damaged and foreign files are refused with the file name and the prob
     rewrite(good, bad, [](OIIO::ImageSpec& s, auto&) { s.erase_attribute("gim:bboxMax"); });
     checkError(bad, ErrorKind::Format, "missing attribute gim:bboxMax");
   }
-  SUBCASE("not square") {
+  SUBCASE("a size other than gim:resolution") {
     rewrite(good, bad, [](OIIO::ImageSpec& s, auto& d) {
       s.height = s.width - 1;
       s.full_height = s.height;
       d.resize(s.image_bytes(true));
     });
-    checkError(bad, ErrorKind::Format, "not square (6 x 5)");
+    checkError(bad, ErrorKind::Format, "gim:resolution 6 x 6 does not match the image size 6 x 5");
+  }
+  SUBCASE("a square image with a v2i gim:resolution") {
+    rewrite(good, bad, [](OIIO::ImageSpec& s, auto&) {
+      const int size[2] = {6, 6};
+      s.attribute("gim:resolution", OIIO::TypeDesc(OIIO::TypeDesc::INT, OIIO::TypeDesc::VEC2), size);
+    });
+    checkError(bad, ErrorKind::Format, "gim:resolution is a v2i for a square image");
+  }
+  SUBCASE("a mistyped gim:resolution") {
+    rewrite(good, bad, [](OIIO::ImageSpec& s, auto&) { s.attribute("gim:resolution", 6.0f); });
+    checkError(bad, ErrorKind::Format, "attribute gim:resolution is not an int or a v2i");
   }
   SUBCASE("NaN position") {
     rewrite(good, bad, [](OIIO::ImageSpec& s, auto& d) {
@@ -465,7 +478,8 @@ bool sameBytes(const T& a, const T& b) {
 }
 
 void checkSameImage(const GeometryImage& r, const GeometryImage& g) {
-  CHECK(r.n == g.n);
+  CHECK(r.width == g.width);
+  CHECK(r.height == g.height);
   CHECK(sameBits(r.position, g.position));
   CHECK(sameBits(r.uv, g.uv));
   CHECK(sameBits(r.normal, g.normal));
@@ -538,14 +552,14 @@ void writeVersion1(const std::string& path, const GeometryImage& g) {
     for (const char* a : xyz) names.push_back(std::string("N").append(std::to_string(k)).append(".").append(a));
   names.push_back("flags");
   names.push_back("feature");
-  OIIO::ImageSpec spec(g.n, g.n, 31, OIIO::TypeDesc::FLOAT);
+  OIIO::ImageSpec spec(g.width, g.width, 31, OIIO::TypeDesc::FLOAT);
   spec.channelnames = names;
   spec.channelformats.assign(31, OIIO::TypeDesc::FLOAT);
   spec.channelformats[29] = spec.channelformats[30] = OIIO::TypeDesc::UINT;
   spec.attribute("compression", "zip");
   spec.attribute("DateTime", "");
   spec.attribute("gim:version", 1);
-  spec.attribute("gim:resolution", g.n);
+  spec.attribute("gim:resolution", g.width);
   spec.attribute("gim:sharpAngle", OIIO::TypeDesc::DOUBLE, &g.sharpAngleDeg);
   spec.attribute("gim:snapped", g.snapped ? 1 : 0);
   spec.attribute("gim:source", g.source);
@@ -1019,19 +1033,19 @@ TEST_CASE("damaged scene files are refused naming the file and the part, in boun
 
 namespace {
 
-// Level l + 1 of `g` by taking every other sample of every array (n = (g.n - 1) / 2 + 1).
+// Level l + 1 of `g` by taking every other sample of every array (n = (g.width - 1) / 2 + 1).
 GeometryImage everyOtherSample(const GeometryImage& g) {
   GeometryImage h = g;
-  h.n = (g.n - 1) / 2 + 1;
+  h.width = h.height = (g.width - 1) / 2 + 1;
   const size_t pixels = h.pixels();
   h.position.resize(pixels);
   h.uv.resize(pixels);
   h.normal.resize(pixels * 8);
   h.flags.resize(pixels);
   h.feature.resize(pixels);
-  for (int y = 0; y < h.n; ++y)
-    for (int x = 0; x < h.n; ++x) {
-      const size_t p = size_t(y) * size_t(h.n) + size_t(x), q = size_t(2 * y) * size_t(g.n) + size_t(2 * x);
+  for (int y = 0; y < h.width; ++y)
+    for (int x = 0; x < h.width; ++x) {
+      const size_t p = size_t(y) * size_t(h.width) + size_t(x), q = size_t(2 * y) * size_t(g.width) + size_t(2 * x);
       h.position[p] = g.position[q];
       h.uv[p] = g.uv[q];
       for (size_t k = 0; k < 8; ++k) h.normal[p * 8 + k] = g.normal[q * 8 + k];
@@ -1154,13 +1168,13 @@ TEST_CASE("a chart's LOD chain round-trips bit-exactly: every level's arrays and
     checkSameChain(r.charts[c].lod, s.charts[c].lod);
   }
   REQUIRE(r.charts[1].lod.levels.size() == 2);
-  CHECK(r.charts[1].lod.levels[0].n == 17);
-  CHECK(r.charts[1].lod.levels[1].n == 9);
+  CHECK(r.charts[1].lod.levels[0].width == 17);
+  CHECK(r.charts[1].lod.levels[1].width == 9);
   CHECK(r.charts[1].lod.bounds.size() == 192);
   CHECK(r.charts[1].lod.tile(2, 7, 7).radius == 191 * 0.125f);
   CHECK(std::signbit(r.charts[1].lod.bounds[0].center.x));
   CHECK(r.charts[1].lod.bounds[0].error == std::numeric_limits<float>::denorm_min());
-  CHECK(r.charts[2].lod.levels[1].n == 3);
+  CHECK(r.charts[2].lod.levels[1].width == 3);
   CHECK(r.charts[2].lod.bounds.size() == 12);
 }
 
@@ -1256,7 +1270,7 @@ TEST_CASE("the writer refuses a LOD chain that does not fit its chart, naming th
   Scene s = chainScene();
   SUBCASE("a level of the wrong size") {
     s.charts[1].lod.levels[1] = syntheticImage(8, 3);
-    checkWriteError(path, s, "chart 1: LOD chain: level 2 has size 8, not 9");
+    checkWriteError(path, s, "chart 1: LOD chain: level 2 has size 8 x 8, not 9");
   }
   SUBCASE("tile bounds missing") {
     s.charts[2].lod.bounds.pop_back();
@@ -1477,7 +1491,8 @@ Scene compactScene() {
 // `r` decodes `g` within the compact bounds: positions within 1e-5 of the chart box diagonal,
 // normals within 0.01 deg, the same octants sharing a normal, uv, flags, feature and metadata exact.
 void checkCompactImage(const GeometryImage& r, const GeometryImage& g, double diagonal) {
-  REQUIRE(r.n == g.n);
+  REQUIRE(r.width == g.width);
+  REQUIRE(r.height == g.height);
   CHECK(sameBits(r.uv, g.uv));
   CHECK(sameBits(r.flags, g.flags));
   CHECK(sameBits(r.feature, g.feature));
@@ -1555,6 +1570,48 @@ TEST_CASE("compact files round-trip within the packing's bounds, with the same o
   REQUIRE(in->seek_subimage(1, 0));
   CHECK(in->spec().get_string_attribute("gim:content") == "compactTable");
   CHECK(in->spec().get_string_attribute("oiio:subimagename") == "chart0.table");
+}
+
+TEST_CASE("rectangular charts round-trip in both layouts, their gim:resolution a v2i (width, height)") {
+  TempDir dir;
+  Scene s = sampleScene();
+  s.charts[0].image = syntheticImage(7, 3, 11);
+  s.charts[2].image = syntheticImage(3, 70, 12);  // 70 rows: past the reader's 64-row chunk
+  const std::string plain = dir.file("plain.gim.exr"), compact = dir.file("compact.gim.exr");
+  writeSceneFile(plain, s);
+  checkSameScene(readSceneFile(plain), s);
+  writeSceneFile(compact, s, WriteOptions{true});
+  const Scene r = readSceneFile(compact);
+  REQUIRE(r.charts.size() == s.charts.size());
+  for (size_t c = 0; c < s.charts.size(); ++c) {
+    INFO("chart " << c);
+    const GeometryImage &a = r.charts[c].image, &b = s.charts[c].image;
+    REQUIRE(a.width == b.width);
+    REQUIRE(a.height == b.height);
+    CHECK(sameBits(a.uv, b.uv));
+    CHECK(a.flags == b.flags);
+    CHECK(a.feature == b.feature);
+    double worstP = 0, worstN = 0;
+    for (size_t p = 0; p < b.pixels(); ++p) {
+      worstP = std::max(worstP, double(glm::length(glm::dvec3(a.position[p]) - glm::dvec3(b.position[p]))));
+      for (unsigned k = 0; k < 8; ++k) worstN = std::max(worstN, angleDeg(a.octantNormal(p, k), b.octantNormal(p, k)));
+    }
+    CHECK(worstP < 1e-5 * chartDiagonal(s.charts[c]));
+    CHECK(worstN < 0.01);
+  }
+  // The attribute: v2i (7, 3) on the rectangle, an int on the square chart 1 as before.
+  auto in = OIIO::ImageInput::open(plain);
+  REQUIRE(in);
+  const OIIO::ParamValue* res = in->spec().find_attribute("gim:resolution");
+  REQUIRE(res);
+  REQUIRE(res->type() == OIIO::TypeDesc(OIIO::TypeDesc::INT, OIIO::TypeDesc::VEC2));
+  CHECK(static_cast<const int*>(res->data())[0] == 7);
+  CHECK(static_cast<const int*>(res->data())[1] == 3);
+  CHECK(in->spec().width == 7);
+  CHECK(in->spec().height == 3);
+  REQUIRE(in->seek_subimage(1, 0));
+  CHECK(in->spec().find_attribute("gim:resolution")->type() == OIIO::TypeDesc::INT);
+  CHECK(in->spec().get_int_attribute("gim:resolution") == 5);
 }
 
 TEST_CASE("compact writing is deterministic and idempotent, the default layout is unchanged") {

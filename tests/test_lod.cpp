@@ -131,8 +131,8 @@ TEST_CASE("lod: a plain bake is unchanged by the chain option when no chain is a
 TEST_CASE("lod: chain of a flat disk has zero error and the sizes of its levels") {
   const Baked b = bakeChain(scenes::flatGrid(8), 65);
   REQUIRE(b.lod.levels.size() == 3);  // 33, 17, 9
-  CHECK(b.lod.levels[0].n == 33);
-  CHECK(b.lod.levels[2].n == 9);
+  CHECK(b.lod.levels[0].width == 33);
+  CHECK(b.lod.levels[2].width == 9);
   CHECK(b.lod.tiles == 8);
   CHECK(lodProblem(b.image, b.lod) == "");
   REQUIRE(b.lod.bounds.size() == 4 * 64);
@@ -154,23 +154,23 @@ TEST_CASE("lod: square torus, every level snapped on its own: closed, seams bit-
   for (size_t l = 0; l < b.lod.levelCount(); ++l) {
     const GeometryImage& img = lodLevel(b.image, b.lod, l);
     CAPTURE(l);
-    CAPTURE(img.n);
+    CAPTURE(img.width);
     const SnapStats& s = l == 0 ? b.report.snap : b.report.lodSnap[l - 1];
     const RenderMesh rec = remesh(img).mesh;
     const Welded w = weld(rec);
     CHECK(w.open == 0);
     CHECK(w.nonManifold == 0);
     const EvalResult e = evaluate(torus, rec, eo);
-    MESSAGE("level " << l << " n=" << img.n << " corners " << s.cornersSnapped << " recall " << e.sharpRecall
+    MESSAGE("level " << l << " n=" << img.width << " corners " << s.cornersSnapped << " recall " << e.sharpRecall
                      << " psnr " << e.psnr);
     // Tile borders are lines every level keeps (snap.h SnapOptions::tiles): the coarse levels
     // have fewer free samples and lose features first (measured: recall 0.997, 0.974, 0.890,
     // 0.583, 0.02 from 129 down to 9).
-    if (img.n >= 65) {
+    if (img.width >= 65) {
       CHECK(s.cornersSnapped == 8);
       CHECK(e.sharpRecall >= 0.97);
     }
-    if (img.n == 33) CHECK(e.sharpRecall >= 0.85);
+    if (img.width == 33) CHECK(e.sharpRecall >= 0.85);
   }
   // Errors: 0 at level 0, growing (not strictly) towards coarser levels on average.
   double previous = -1;
@@ -194,11 +194,11 @@ TEST_CASE("lod: figure 4 patch keeps its corners and creases at every level the 
     const GeometryImage& img = lodLevel(b.image, b.lod, l);
     const SnapStats& s = l == 0 ? b.report.snap : b.report.lodSnap[l - 1];
     const EvalResult e = evaluate(patch, remesh(img).mesh, eo);
-    MESSAGE("level " << l << " n=" << img.n << " corners " << s.cornersSnapped << "/" << s.cornersDropped
+    MESSAGE("level " << l << " n=" << img.width << " corners " << s.cornersSnapped << "/" << s.cornersDropped
                      << " recall " << e.sharpRecall);
-    if (img.n >= 17) CHECK(s.cornersDropped == 0);
-    if (img.n >= 65) CHECK(e.sharpRecall >= 0.99);
-    if (img.n == 33) CHECK(e.sharpRecall >= 0.98);
+    if (img.width >= 17) CHECK(s.cornersDropped == 0);
+    if (img.width >= 65) CHECK(e.sharpRecall >= 0.99);
+    if (img.width == 33) CHECK(e.sharpRecall >= 0.98);
   }
 }
 

@@ -83,7 +83,7 @@ TEST_CASE("the same input and options give a byte-identical file") {
   CHECK(a == b);
   // The file holds what was baked.
   const GeometryImage back = readGeometryImage((dir / "a.gim.exr").string());
-  CHECK(back.n == 33);
+  CHECK(back.width == 33);
   CHECK(back.source == "figure4");
   std::filesystem::remove_all(dir);
 }

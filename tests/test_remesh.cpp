@@ -11,13 +11,14 @@ using namespace gim;
 
 namespace {
 
-// A flat n x n image on the unit square, all normals +z, every quad split A-C.
-GeometryImage flatImage(int n) {
+// A flat w x h image on the unit square, all normals +z, every quad split A-C.
+GeometryImage flatImage(int w, int h) {
   GeometryImage img;
-  img.n = n;
-  for (int y = 0; y < n; ++y)
-    for (int x = 0; x < n; ++x) {
-      img.position.push_back(glm::vec3(float(x) / float(n - 1), float(y) / float(n - 1), 0.0f));
+  img.width = w;
+  img.height = h;
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      img.position.push_back(glm::vec3(float(x) / float(w - 1), float(y) / float(h - 1), 0.0f));
       img.uv.push_back(glm::vec2(img.position.back()));
     }
   img.normal.assign(img.pixels() * 8, glm::vec3(0, 0, 1));
@@ -25,6 +26,7 @@ GeometryImage flatImage(int n) {
   img.feature.assign(img.pixels(), kInvalid);
   return img;
 }
+GeometryImage flatImage(int n) { return flatImage(n, n); }
 
 int direction(int dx, int dy) {
   for (int k = 0; k < 8; ++k)
@@ -82,6 +84,21 @@ TEST_CASE("a flat image reconstructs to n^2 vertices and 2 (n-1)^2 triangles in 
   // Quad (0,0) then quad (1,0): A-C split gives (A, B, C), (A, C, D).
   const std::vector<uint32_t> first{0, 1, 6, 0, 6, 5, 1, 2, 7, 1, 7, 6};
   CHECK(std::vector<uint32_t>(r.mesh.indices.begin(), r.mesh.indices.begin() + 12) == first);
+}
+
+TEST_CASE("a rectangular image reconstructs row by row: w h vertices, 2 (w-1)(h-1) triangles") {
+  GeometryImage img = flatImage(4, 2);
+  img.flags[2] |= conv::kFlagDiagonalBD;  // quad (2, 0): B-D
+  const RemeshResult r = remesh(img);
+  CHECK(r.mesh.positions.size() == 8);
+  CHECK(r.droppedTriangles == 0);
+  // Pixels: row 0 = 0..3, row 1 = 4..7. Quads (0,0), (1,0) A-C; (2,0) B-D: (A, B, D), (B, C, D).
+  CHECK(r.mesh.indices == std::vector<uint32_t>{0, 1, 5, 0, 5, 4, 1, 2, 6, 1, 6, 5, 2, 3, 6, 3, 7, 6});
+  const RemeshResult tall = remesh(flatImage(2, 5));
+  CHECK(tall.mesh.positions.size() == 10);
+  CHECK(tall.mesh.indices.size() == 4 * 2 * 3);
+  CHECK(std::vector<uint32_t>(tall.mesh.indices.end() - 6, tall.mesh.indices.end()) ==
+        std::vector<uint32_t>{6, 7, 9, 6, 9, 8});  // quad (0, 3): pixels 6, 7, 9, 8
 }
 
 TEST_CASE("the diagonal bit picks the B-D split") {
@@ -144,7 +161,10 @@ TEST_CASE("remesh rejects inconsistent images") {
   img.normal.pop_back();
   CHECK_THROWS_AS(remesh(img), Error);
   img = flatImage(3);
-  img.n = 1;
+  img.width = img.height = 1;
+  CHECK_THROWS_AS(remesh(img), Error);
+  img = flatImage(3);
+  img.width = 9, img.height = 1;  // as many pixels, but a side below 2
   CHECK_THROWS_AS(remesh(img), Error);
   img = GeometryImage{};
   CHECK_THROWS_AS(remesh(img), Error);

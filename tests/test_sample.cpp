@@ -55,7 +55,7 @@ void checkNormal(const glm::vec3& got, Vec3 want) {
 }
 
 void checkOctants(const GeometryImage& img, int x, int y, const std::array<Vec3, 8>& want) {
-  const size_t p = size_t(y) * size_t(img.n) + size_t(x);
+  const size_t p = size_t(y) * size_t(img.width) + size_t(x);
   for (unsigned k = 0; k < 8; ++k) {
     CAPTURE(k);
     checkNormal(img.octantNormal(p, k), want[k]);

@@ -146,11 +146,11 @@ TEST_CASE("components of one primitive become charts of one mesh, materials per 
   CHECK(report.repair.components == 3);
   CHECK(s.structureProblem() == "");
   for (const Chart& c : s.charts) {
-    CHECK(c.image.n >= 9);
-    CHECK(((c.image.n - 1) & (c.image.n - 2)) == 0);  // 2^k + 1
+    CHECK(c.image.width >= 9);
+    CHECK(((c.image.width - 1) & (c.image.width - 2)) == 0);  // 2^k + 1
   }
   size_t cells = 0;
-  for (const Chart& c : s.charts) cells += size_t(c.image.n - 1) * size_t(c.image.n - 1);
+  for (const Chart& c : s.charts) cells += size_t(c.image.width - 1) * size_t(c.image.width - 1);
   CHECK(cells <= o.budget);
 }
 
@@ -178,7 +178,7 @@ TEST_CASE("a mesh used by three nodes is baked once, a mirrored node is kept as 
   REQUIRE(s.nodes.size() == 4);
   CHECK(s.nodes[3].scale == glm::dvec3(-1, 1, 1));
   CHECK(s.nodes[3].name == "copy 2");
-  CHECK(s.charts[0].image.n == 33);
+  CHECK(s.charts[0].image.width == 33);
   CHECK(report.charts[0].bake.corners == 8);
 }
 
@@ -366,7 +366,7 @@ TEST_CASE("a cut that needs more border samples than the budget's image has is b
   SceneBakeReport report;
   const Scene s = bakeScene(in, o, &report);
   REQUIRE(s.charts.size() == 1);
-  CHECK(s.charts[0].image.n == 17);
+  CHECK(s.charts[0].image.width == 17);
   bool noted = false;
   for (const std::string& n : report.notes)
     noted |= n.find("baked at 17x17, 289 samples, not the 9x9 it was given (resolution 9 is too small") !=
@@ -410,13 +410,14 @@ TEST_CASE("charts auto: the figure 4 patch goes back to its exact single chart, 
   REQUIRE(a.charts.size() == 1);
   REQUIRE(one.charts.size() == 1);
   const GeometryImage &x = a.charts[0].image, &y = one.charts[0].image;
-  CHECK(x.n == 33);
-  CHECK(x.n == y.n);
+  CHECK(x.width == 33);
+  CHECK(x.width == y.width);
   CHECK(x.position == y.position);
   CHECK(x.normal == y.normal);
   CHECK(x.flags == y.flags);
   REQUIRE(autoReport.charts.size() == 1);
-  CHECK(autoReport.charts[0].resolution == 33);
+  CHECK(autoReport.charts[0].width == 33);
+  CHECK(autoReport.charts[0].height == 33);
   CHECK(autoReport.charts[0].bake.corners == oneReport.charts[0].bake.corners);
   CHECK(autoReport.charts[0].bake.sharpEdges == oneReport.charts[0].bake.sharpEdges);
   CHECK(autoReport.charts[0].seconds > 0);
@@ -491,7 +492,7 @@ TEST_CASE("charts auto: a scan whose noise makes hundreds of small sharp regions
   const Scene s = bakeScene(in, o, &report);
   CHECK(s.charts.size() == 1);
   REQUIRE(!s.charts.empty());
-  CHECK(s.charts[0].image.n == 129);
+  CHECK(s.charts[0].image.width == 129);
   bool noted = false;
   for (const std::string& n : report.notes) noted |= n.find("one chart (it measures") != std::string::npos;
   CHECK(noted);

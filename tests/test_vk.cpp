@@ -66,26 +66,27 @@ void setBounds(GeometryImage& image) {
 
 // A geometry image of a piecewise-flat surface: every octant holds the face normal of the
 // triangle it lies in, so sharp creases may run along any triangle edge.
-GeometryImage facetedImage(int n, const std::function<glm::vec3(int, int)>& position,
+GeometryImage facetedImage(int w, int h, const std::function<glm::vec3(int, int)>& position,
                            const std::function<bool(int, int)>& diagonalBD) {
   GeometryImage image;
-  image.n = n;
+  image.width = w;
+  image.height = h;
   image.position.resize(image.pixels());
   image.flags.assign(image.pixels(), 0u);
   image.normal.assign(image.pixels() * 8, glm::vec3(NAN));
-  for (int y = 0; y < n; ++y)
-    for (int x = 0; x < n; ++x) image.position[size_t(y) * n + x] = position(x, y);
-  for (int y = 0; y + 1 < n; ++y)
-    for (int x = 0; x + 1 < n; ++x) {
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) image.position[image.index(x, y)] = position(x, y);
+  for (int y = 0; y + 1 < h; ++y)
+    for (int x = 0; x + 1 < w; ++x) {
       const uint32_t d = diagonalBD(x, y) ? 1u : 0u;
-      image.flags[size_t(y) * n + x] = d ? conv::kFlagDiagonalBD : 0u;
+      image.flags[image.index(x, y)] = d ? conv::kFlagDiagonalBD : 0u;
       int uses[4] = {0, 0, 0, 0};
       for (uint32_t i = 0; i < 6; ++i) uses[conv::kTriCorner[d * 6 + i]]++;
       for (uint32_t t = 0; t < 2; ++t) {
         size_t pix[3];
         for (uint32_t i = 0; i < 3; ++i) {
           const uint32_t c = conv::kTriCorner[d * 6 + t * 3 + i];
-          pix[i] = size_t(y + conv::kCornerDy[c]) * n + x + conv::kCornerDx[c];
+          pix[i] = image.index(x + conv::kCornerDx[c], y + conv::kCornerDy[c]);
         }
         glm::vec3 face = glm::cross(image.position[pix[1]] - image.position[pix[0]], image.position[pix[2]] - image.position[pix[0]]);
         face = glm::length(face) > 0.0f ? glm::normalize(face) : glm::vec3(0, 0, 1);
@@ -108,6 +109,10 @@ GeometryImage facetedImage(int n, const std::function<glm::vec3(int, int)>& posi
   }
   setBounds(image);
   return image;
+}
+GeometryImage facetedImage(int n, const std::function<glm::vec3(int, int)>& position,
+                           const std::function<bool(int, int)>& diagonalBD) {
+  return facetedImage(n, n, position, diagonalBD);
 }
 
 // A 9 x 9 tent over the unit square (crease along x = 0.5) whose top row collapses to one
@@ -195,11 +200,12 @@ GeometryImage transformed(GeometryImage image, const glm::mat4& model) {
 }
 
 // The unit square in the z = 0 plane, n x n samples, normal +z.
-GeometryImage flatSquare(int n) {
+GeometryImage flatSquare(int w, int h) {
   return facetedImage(
-      n, [&](int x, int y) { return glm::vec3(float(x) / float(n - 1), float(y) / float(n - 1), 0.0f); },
+      w, h, [&](int x, int y) { return glm::vec3(float(x) / float(w - 1), float(y) / float(h - 1), 0.0f); },
       [](int x, int y) { return (x + y) % 2 == 1; });
 }
+GeometryImage flatSquare(int n) { return flatSquare(n, n); }
 
 // Four distinct colours, texel (x, y) at index y * 2 + x: red (0, 0), green (1, 0), blue (0, 1),
 // white (1, 1). Distinct colours show a flip or a transposition of either axis.
@@ -370,7 +376,7 @@ TEST_CASE("triangle stream: corners with the same normal share the id of its fir
   // vertices); C's octants 4 and 5 match each other but none before (both triangles share id
   // 3 * 8 + 4); D's octant 6 repeats octant 3, not 0 (id 2 * 8 + 3).
   GeometryImage image;
-  image.n = 2;
+  image.width = image.height = 2;
   image.position = {glm::vec3(0, 0, 0), glm::vec3(1, 0, 0), glm::vec3(0, 1, 0), glm::vec3(1, 1, 0)};
   image.flags.assign(4, 0u);
   image.normal.assign(4 * 8, glm::vec3(0, 0, 1));
@@ -402,6 +408,30 @@ TEST_CASE("triangle stream: baked scenes equal remesh()") {
     checkStreamMatchesRemesh(bakedScene(name));
   }
   CHECK(gpu().validationMessages() == 0);
+}
+
+TEST_CASE("triangle stream: rectangular images equal remesh(), wide and tall, and render like it") {
+  // Creased along every triangle edge with mixed diagonals; 300 samples a row take the wide
+  // device id layout (idXBits 9), 3 x 300 runs more rows than a row group.
+  for (const auto& [w, h] : {std::pair{37, 5}, std::pair{300, 3}, std::pair{3, 300}, std::pair{2, 9}}) {
+    CAPTURE(w);
+    CAPTURE(h);
+    const GeometryImage image = facetedImage(
+        w, h,
+        [&](int x, int y) {
+          const float u = float(x) / float(w - 1), v = float(y) / float(h - 1);
+          return glm::vec3(u, v, 0.2f * u * v + 0.01f * float((x * 3 + y * 5) % 7) / 7.0f);
+        },
+        [](int x, int y) { return (2 * x + y) % 3 == 0; });
+    checkStreamMatchesRemesh(image);
+    CHECK(gpu().triangleStream(image).size() == size_t(w - 1) * size_t(h - 1) * 6);
+    const vk::Camera camera = vk::frame(image.bounds);
+    const vk::Image a = gpuFloat().renderGeometryImage(image, camera, small(vk::Shading::Normals));
+    const vk::Image b = gpuFloat().renderMesh(remesh(image).mesh, camera, small(vk::Shading::Normals));
+    CHECK(vk::compareImages(a, b).psnr >= 45.0);
+  }
+  CHECK(gpu().validationMessages() == 0);
+  CHECK(gpuFloat().validationMessages() == 0);
 }
 
 // 257 x 257: a tilted, crinkled sheet with mixed diagonals, creased along every triangle edge.
@@ -602,6 +632,22 @@ TEST_CASE("chart base colour: attribute images land on the chart's domain, texel
   CHECK(gpu().validationMessages() == 0);
 }
 
+TEST_CASE("chart base colour: a rectangular chart's attribute image spans its domain on both axes") {
+  // A 9 x 3 chart over the unit square: pixel (x, y) at (x / 8, y / 2) of the domain, so each
+  // axis has its own spacing; a wrong one would shift the checkerboard's quadrant borders.
+  const vk::Camera camera = topCamera();
+  const Rgba8Image colours = checkerboard(4, 2);
+  const vk::ChartHandle chart = gpu().uploadChart(flatSquare(9, 3), &colours);
+  const vk::Draw draw{chart, glm::mat4(1.0f), glm::vec4(1.0f)};
+  const vk::Image image = gpu().render({&draw, 1}, camera, small(vk::Shading::Lit));
+  int probes = 0;
+  const int worst = probeSquare(image, camera, 0.01, [&](double u, double v) { return atDomain(colours, u, v) * topLight(); }, &probes);
+  CHECK(probes > 1500);
+  CHECK(worst <= 3);
+  gpu().release(chart);
+  CHECK(gpu().validationMessages() == 0);
+}
+
 TEST_CASE("mesh texture: sampled at texcoords, the same picture as the chart's attribute image") {
   // The chart's remesh() with texcoords that put pixel (x, y) where the chart path samples it:
   // ((x / (n - 1)) * (w - 1) + 0.5) / w.
@@ -793,7 +839,7 @@ TEST_CASE("no Vulkan driver gives a clean gim::Error") {
 
 TEST_CASE("bad input is refused with InvalidArgument") {
   GeometryImage tiny;
-  tiny.n = 1;
+  tiny.width = tiny.height = 1;
   tiny.position.resize(1);
   tiny.normal.resize(8);
   tiny.flags.resize(1);

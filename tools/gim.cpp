@@ -97,8 +97,8 @@ ImageStats imageStats(const GeometryImage& img) {
     st.corner += snap == conv::kSnapCorner;
     st.edge += snap == conv::kSnapEdge;
     st.pass2 += (img.flags[p] & conv::kFlagPass2) != 0;
-    const int x = int(p % size_t(img.n)), y = int(p / size_t(img.n));
-    if (x < img.n - 1 && y < img.n - 1) st.bd += (img.flags[p] & conv::kFlagDiagonalBD) != 0;
+    const int x = int(p % size_t(img.width)), y = int(p / size_t(img.width));
+    if (x < img.width - 1 && y < img.height - 1) st.bd += (img.flags[p] & conv::kFlagDiagonalBD) != 0;
     std::set<std::tuple<float, float, float>> distinct;
     for (unsigned k = 0; k < 8; ++k) {
       const glm::vec3& nn = img.octantNormal(p, k);
@@ -112,7 +112,7 @@ ImageStats imageStats(const GeometryImage& img) {
 // Per level of a chart's LOD chain (level 0 is the chart's image): size, the bytes its part's
 // pixels take uncompressed (31 channels of 4 bytes), the largest tile error and normal error.
 struct LodLevelInfo {
-  int n = 0;
+  int n = 0;  // levels are square
   size_t samples = 0, bytes = 0;
   float maxError = 0, maxNormalErrorDeg = 0;
 };
@@ -124,7 +124,7 @@ std::vector<LodLevelInfo> lodInfo(const Chart& chart) {
   for (size_t l = 0; l < lod.levelCount(); ++l) {
     const GeometryImage& img = l == 0 ? chart.image : lod.levels[l - 1];
     LodLevelInfo li;
-    li.n = img.n;
+    li.n = img.width;
     li.samples = img.pixels();
     li.bytes = img.pixels() * 31 * 4;
     for (int j = 0; j < lod.tiles; ++j)
@@ -172,7 +172,9 @@ int runInfo(int argc, char** argv) {
       JsonObject co;
       co.count("mesh", chart.mesh);
       co.count("material", chart.material);
-      co.count("resolution", size_t(chart.image.n));
+      co.count("width", size_t(chart.image.width));
+      co.count("height", size_t(chart.image.height));
+      if (chart.image.square()) co.count("resolution", size_t(chart.image.width));
       co.count("samples", chart.image.pixels());
       co.count("cornerSamples", st.corner);
       co.count("edgeSamples", st.edge);
@@ -196,7 +198,7 @@ int runInfo(int argc, char** argv) {
       charts += (c ? ", " : "") + co.text();
       if (!json && scene.charts.size() > 1)
         std::printf("chart %zu: mesh %u '%s', material %u, %dx%d, %zu corner / %zu edge samples%s\n", c, chart.mesh,
-                    printable(scene.meshes[chart.mesh].name).c_str(), chart.material, chart.image.n, chart.image.n,
+                    printable(scene.meshes[chart.mesh].name).c_str(), chart.material, chart.image.width, chart.image.height,
                     st.corner, st.edge,
                     chart.baseColor.empty() ? "" : (", base colour " + std::to_string(chart.baseColor.width) + "x" +
                                                     std::to_string(chart.baseColor.height)).c_str());
@@ -227,7 +229,9 @@ int runInfo(int argc, char** argv) {
       // One chart: the single geometry image's details, as before scenes.
       const GeometryImage& img = scene.charts[0].image;
       const ImageStats st = imageStats(img);
-      o.count("resolution", size_t(img.n));
+      o.count("width", size_t(img.width));
+      o.count("height", size_t(img.height));
+      if (img.square()) o.count("resolution", size_t(img.width));
       o.num("sharpAngleDeg", img.sharpAngleDeg, 3);
       o.add("snapped", img.snapped ? "true" : "false");
       o.add("bboxMin", "[" + fixed(img.bounds[0].x, 6) + ", " + fixed(img.bounds[0].y, 6) + ", " + fixed(img.bounds[0].z, 6) + "]");
@@ -240,7 +244,7 @@ int runInfo(int argc, char** argv) {
       for (auto [k, v] : st.histogram) h += (h.size() > 1 ? ", " : "") + jsonString(std::to_string(k)) + ": " + std::to_string(v);
       o.add("distinctNormalsPerPixel", h + "}");
       if (!json) {
-        std::printf("geometry image %dx%d, sharp angle %g deg, %s\n", img.n, img.n, img.sharpAngleDeg,
+        std::printf("geometry image %dx%d, sharp angle %g deg, %s\n", img.width, img.height, img.sharpAngleDeg,
                     img.snapped ? "snapped grid" : "regular grid (no snap)");
         std::printf("bounds (%g, %g, %g) - (%g, %g, %g)\n", img.bounds[0].x, img.bounds[0].y, img.bounds[0].z,
                     img.bounds[1].x, img.bounds[1].y, img.bounds[1].z);

@@ -37,7 +37,7 @@ namespace {
 // octants (so remesh() welds one vertex per pixel, like a conventional indexed mesh).
 GeometryImage wavyImage(int n) {
   GeometryImage image;
-  image.n = n;
+  image.width = image.height = n;
   image.position.resize(image.pixels());
   image.normal.resize(image.pixels() * 8);
   image.flags.resize(image.pixels());

@@ -28,14 +28,16 @@ void checkInputs(const GeometryImage& image, const SurfaceMesh& disk, const std:
                  const ColorSource& src, int scale) {
   if (const std::string problem = sizeProblem(image); !problem.empty()) fail(ErrorKind::InvalidArgument, problem);
   if (image.uv.size() != image.pixels())
-    fail(ErrorKind::InvalidArgument, std::to_string(image.uv.size()) + " sample uv for n = " + std::to_string(image.n));
+    fail(ErrorKind::InvalidArgument, std::to_string(image.uv.size()) + " sample uv for " + std::to_string(image.width) +
+                                         " x " + std::to_string(image.height));
   for (size_t p = 0; p < image.uv.size(); ++p)
     if (!finite(image.uv[p]))
-      fail(ErrorKind::NonFinite, "sample (" + std::to_string(p % size_t(image.n)) + ", " +
-                                     std::to_string(p / size_t(image.n)) + ") has a non-finite uv");
+      fail(ErrorKind::NonFinite, "sample (" + std::to_string(p % size_t(image.width)) + ", " +
+                                     std::to_string(p / size_t(image.width)) + ") has a non-finite uv");
   if (scale < 1) fail(ErrorKind::InvalidArgument, "texture scale " + std::to_string(scale) + " is below 1");
-  if ((long long)scale * (image.n - 1) + 1 > kMaxWidth)
-    fail(ErrorKind::Resource, "attribute image of " + std::to_string((long long)scale * (image.n - 1) + 1) +
+  const int side = std::max(image.width, image.height);
+  if ((long long)scale * (side - 1) + 1 > kMaxWidth)
+    fail(ErrorKind::Resource, "attribute image of " + std::to_string((long long)scale * (side - 1) + 1) +
                                   " texels a side is too large (at most " + std::to_string(kMaxWidth) + ")");
   if (diskUv.size() != disk.numVertices())
     fail(ErrorKind::InvalidArgument,
@@ -161,7 +163,8 @@ public:
     buildStencils();
   }
 
-  int width() const { return scale_ * (image_.n - 1) + 1; }
+  int width() const { return scale_ * (image_.width - 1) + 1; }
+  int height() const { return scale_ * (image_.height - 1) + 1; }
   size_t numFaces() const { return faces_.size(); }
 
   // Disk faces [begin, end): corners, normal, and the source triangle under the centroid with
@@ -241,20 +244,20 @@ private:
     }
   }
 
-  // Grid quad and texel offset in it of texel index i along one axis.
-  void cell(int i, int& q, int& f) const {
+  // Grid quad and texel offset in it of texel index i along an axis of `samples` samples.
+  void cell(int i, int samples, int& q, int& f) const {
     q = i / scale_;
     f = i - q * scale_;
-    if (q >= image_.n - 1) q = image_.n - 2, f = scale_;
+    if (q >= samples - 1) q = samples - 2, f = scale_;
   }
 
   // The parameter point the reconstruction puts at texel (i, j): the regular-grid triangle of
   // its quad (by the diagonal bit), those barycentric weights on the samples' deformed uv.
   Vec2 parameterPoint(int i, int j) const {
     int x, y, fx, fy;
-    cell(i, x, fx);
-    cell(j, y, fy);
-    const size_t n = size_t(image_.n);
+    cell(i, image_.width, x, fx);
+    cell(j, image_.height, y, fy);
+    const size_t n = size_t(image_.width);
     const int d = (image_.flags[size_t(y) * n + size_t(x)] & conv::kFlagDiagonalBD) ? 1 : 0;
     const int m = scale_ + 1;
     const Stencil& st = stencils_[size_t((d * m + fy) * m + fx)];
@@ -361,7 +364,8 @@ Rgba8Image sampleBaseColor(const GeometryImage& image, const SurfaceMesh& disk, 
   });
 
   Rgba8Image out;
-  out.width = out.height = sampler.width();
+  out.width = sampler.width();
+  out.height = sampler.height();
   out.rgba.resize(size_t(out.width) * size_t(out.height) * 4);
   parallelFor(workers, size_t(out.height), [&](size_t j) {
     sampler.row(int(j), &out.rgba[j * size_t(out.width) * 4]);

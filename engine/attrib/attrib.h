@@ -7,7 +7,7 @@
 // applied to the three samples' deformed uv (GeometryImage::uv) give a parameter point, which
 // the parameterization maps to a disk face and a 3D point, which lies on one input triangle,
 // whose corner texcoords and colours give the colour. The reconstruction's TEXCOORD_0 is
-// (x, y) / (n - 1) per sample, so a viewer sampling this image with it sees the input's colours.
+// (x / (width - 1), y / (height - 1)) per sample, so a viewer sampling this image with it sees the input's colours.
 #include <span>
 #include <vector>
 
@@ -32,7 +32,8 @@ struct ColorSource {
   TextureRef ref;                              // only ref's transform is read (the texture is `texture`)
 };
 
-// The attribute image of one chart, (scale * (n - 1) + 1)^2 texels, rows from t = 0
+// The attribute image of one chart, (scale * (width - 1) + 1) x (scale * (height - 1) + 1) texels
+// for a width x height geometry image, rows from t = 0
 // (gimage/scene.h Rgba8Image). `disk` and `diskUv` are the parameterization the chart was
 // sampled from (Parameterization::mesh / ::uv); scale = texels per grid spacing (>= 1).
 // Colour = texture(ref.transform(texcoord)) * COLOR_0, without the material's factor:

@@ -474,12 +474,11 @@ size_t separateSharedDiagonals(std::vector<ChartBake>& charts) {
   size_t flips = 0;
   for (uint32_t c = 0; c < charts.size(); ++c) {
     GeometryImage& img = charts[c].image;
-    const int n = img.n;
-    const auto border = [&](int x, int y) { return (img.flags[size_t(y) * size_t(n) + size_t(x)] & conv::kFlagBoundary) != 0; };
-    const auto at = [&](int x, int y) { return img.position[size_t(y) * size_t(n) + size_t(x)]; };
-    for (int y = 0; y + 1 < n; ++y)
-      for (int x = 0; x + 1 < n; ++x) {
-        uint32_t& flags = img.flags[size_t(y) * size_t(n) + size_t(x)];
+    const auto border = [&](int x, int y) { return (img.flags[img.index(x, y)] & conv::kFlagBoundary) != 0; };
+    const auto at = [&](int x, int y) { return img.position[img.index(x, y)]; };
+    for (int y = 0; y + 1 < img.height; ++y)
+      for (int x = 0; x + 1 < img.width; ++x) {
+        uint32_t& flags = img.flags[img.index(x, y)];
         // The quad's diagonal and its other one: (A, C) and (B, D), swapped for bit B-D.
         std::array<std::array<int, 4>, 2> diagonal{{{x, y, x + 1, y + 1}, {x + 1, y, x, y + 1}}};
         if (flags & conv::kFlagDiagonalBD) std::swap(diagonal[0], diagonal[1]);

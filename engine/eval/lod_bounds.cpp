@@ -18,12 +18,12 @@ Vec3 toVec3(const glm::vec3& p) { return Vec3(p.x, p.y, p.z); }
 // The level-0 triangles of quad (x, y), degenerate ones (two bit-identical corners) left out.
 template <class Fn>
 void quadTriangles(const GeometryImage& img, int x, int y, Fn&& fn) {
-  const uint32_t d = (img.flags[size_t(y) * size_t(img.n) + size_t(x)] & conv::kFlagDiagonalBD) ? 1u : 0u;
+  const uint32_t d = (img.flags[size_t(y) * size_t(img.width) + size_t(x)] & conv::kFlagDiagonalBD) ? 1u : 0u;
   for (uint32_t t = 0; t < 2; ++t) {
     glm::vec3 p[3];
     for (uint32_t k = 0; k < 3; ++k) {
       const uint32_t c = conv::kTriCorner[d * 6 + t * 3 + k];
-      p[k] = img.position[size_t(y + conv::kCornerDy[c]) * size_t(img.n) + size_t(x + conv::kCornerDx[c])];
+      p[k] = img.position[size_t(y + conv::kCornerDy[c]) * size_t(img.width) + size_t(x + conv::kCornerDx[c])];
     }
     if (p[0] == p[1] || p[1] == p[2] || p[0] == p[2]) continue;
     fn(toVec3(p[0]), toVec3(p[1]), toVec3(p[2]));
@@ -50,18 +50,18 @@ std::vector<LodTile> lodTileBounds(const GeometryImage& finest, const LodChain& 
   if (T < 1 || chain.empty())
     throw Error(ErrorKind::InvalidArgument, "LOD bounds: the chain has no levels or tiles");
   std::vector<LodTile> bounds(L * size_t(T) * size_t(T));
-  const int q0 = (finest.n - 1) / T;
+  const int q0 = (finest.width - 1) / T;
 
   for (size_t l = 0; l < L; ++l) {
     const GeometryImage& img = lodLevel(finest, chain, l);
-    const int q = (img.n - 1) / T;
+    const int q = (img.width - 1) / T;
     // Spheres.
     for (int j = 0; j < T; ++j)
       for (int i = 0; i < T; ++i) {
         glm::vec3 lo(INFINITY), hi(-INFINITY);
         for (int y = j * q; y <= (j + 1) * q; ++y)
           for (int x = i * q; x <= (i + 1) * q; ++x) {
-            const glm::vec3& p = img.position[size_t(y) * size_t(img.n) + size_t(x)];
+            const glm::vec3& p = img.position[size_t(y) * size_t(img.width) + size_t(x)];
             lo = glm::min(lo, p);
             hi = glm::max(hi, p);
           }
@@ -70,7 +70,7 @@ std::vector<LodTile> lodTileBounds(const GeometryImage& finest, const LodChain& 
         float r2 = 0;
         for (int y = j * q; y <= (j + 1) * q; ++y)
           for (int x = i * q; x <= (i + 1) * q; ++x) {
-            const glm::vec3 d = img.position[size_t(y) * size_t(img.n) + size_t(x)] - b.center;
+            const glm::vec3 d = img.position[size_t(y) * size_t(img.width) + size_t(x)] - b.center;
             r2 = std::max(r2, glm::dot(d, d));
           }
         b.radius = std::sqrt(r2);
@@ -91,7 +91,7 @@ std::vector<LodTile> lodTileBounds(const GeometryImage& finest, const LodChain& 
       normal[t] = unitNormal(corner[3 * t], corner[3 * t + 1], corner[3 * t + 2]);
     }
     const eval::Bvh bvh(boxes);
-    const double spacing = glm::length(toVec3(img.bounds[1]) - toVec3(img.bounds[0])) / double(img.n - 1);
+    const double spacing = glm::length(toVec3(img.bounds[1]) - toVec3(img.bounds[0])) / double(img.width - 1);
     const auto distance2 = [&](const Vec3& p) {
       return [&corner, p](uint32_t t) {
         return eval::pointTriangleDistance2(p, corner[3 * t], corner[3 * t + 1], corner[3 * t + 2]);
@@ -103,7 +103,7 @@ std::vector<LodTile> lodTileBounds(const GeometryImage& finest, const LodChain& 
         double error2 = 0, cosMin = 1;
         for (int y = j * q0; y <= (j + 1) * q0; ++y)
           for (int x = i * q0; x <= (i + 1) * q0; ++x) {
-            const Vec3 p = toVec3(finest.position[size_t(y) * size_t(finest.n) + size_t(x)]);
+            const Vec3 p = toVec3(finest.position[size_t(y) * size_t(finest.width) + size_t(x)]);
             const eval::Nearest near = bvh.nearest(p, distance2(p), hint);
             hint = near.primitive;
             error2 = std::max(error2, near.distance2);

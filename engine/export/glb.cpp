@@ -120,12 +120,13 @@ Json materialJson(const Material& m, size_t index, const std::string& path, int 
 }
 
 // TEXCOORD_0 of every vertex (export.h): the attribute texel of its pixel's grid position.
-std::vector<glm::vec2> chartTexcoords(const RemeshResult& r, int n, const Rgba8Image& image) {
+std::vector<glm::vec2> chartTexcoords(const RemeshResult& r, const GeometryImage& chart, const Rgba8Image& image) {
   std::vector<glm::vec2> uv(r.vertexOctantId.size());
   const double w = image.width, h = image.height;
   for (size_t v = 0; v < uv.size(); ++v) {
     const uint32_t pixel = r.vertexOctantId[v] / 8;
-    const double s = double(pixel % uint32_t(n)) / double(n - 1), t = double(pixel / uint32_t(n)) / double(n - 1);
+    const uint32_t cw = uint32_t(chart.width);
+    const double s = double(pixel % cw) / double(cw - 1), t = double(pixel / cw) / double(chart.height - 1);
     uv[v] = glm::vec2(float((s * (w - 1) + 0.5) / w), float((t * (h - 1) + 0.5) / h));
   }
   return uv;
@@ -183,7 +184,7 @@ std::string encodeScene(const std::string& path, const Scene& scene) {
           throw Error(ErrorKind::InvalidArgument, path + ": chart " + std::to_string(c) + ": base colour image of " +
                                                       std::to_string(image.width) + " x " + std::to_string(image.height) +
                                                       " has " + std::to_string(image.rgba.size()) + " bytes");
-        texcoords = chartTexcoords(r, chart.image.n, image);
+        texcoords = chartTexcoords(r, chart.image, image);
         material = int(materials.size());
         materials.push_back(materialJson(scene.materials[chart.material], chart.material, path, int(textured.size())));
         textured.push_back(&image);

@@ -114,6 +114,8 @@ int tableHeight(uint64_t entries) {
 CompactImage encodeCompact(const GeometryImage& image, const Quantization& q) {
   const size_t pixels = image.pixels();
   CompactImage c;
+  c.width = image.width;
+  c.height = image.height;
   c.uv = image.uv;
   c.sample.resize(pixels);
   c.normal.resize(pixels);
@@ -160,7 +162,7 @@ CompactImage encodeCompact(const GeometryImage& image, const Quantization& q) {
 }
 
 std::string decodeCompact(const CompactImage& s, const Quantization& q, GeometryImage& image) {
-  const int n = image.n;
+  const int n = image.width;  // for pixel names
   const size_t pixels = image.pixels();
   const uint64_t entries = uint64_t(s.normals) + s.features;
   if (s.table.size() < entries)

@@ -29,8 +29,9 @@ struct Quantization {
 };
 Quantization chooseQuantization(const Chart& chart);
 
-// One encoded image, the arrays of its compact part (n x n each) and its table.
+// One encoded image, the arrays of its compact part (width x height each) and its table.
 struct CompactImage {
+  int width = 0, height = 0;
   std::vector<uint32_t> posXY, posZ;       // quantized: qx | qy << 16, qz
   std::vector<glm::vec3> position;         // float32: the positions as they are
   std::vector<glm::vec2> uv;
@@ -46,7 +47,7 @@ CompactImage encodeCompact(const GeometryImage& image, const Quantization& q);
 int tableWidth(uint64_t entries);
 int tableHeight(uint64_t entries);
 
-// Fills image.position, uv, normal, flags and feature (n x n; image.n set) from the stored
+// Fills image.position, uv, normal, flags and feature (width x height, both set) from the stored
 // arrays; "" or the first problem ("pixel (3, 4): octant 5 uses normal 4 ...", "the samples use
 // 12 extra normals, gim:normals says 11 (table size mismatch)").
 std::string decodeCompact(const CompactImage& stored, const Quantization& q, GeometryImage& image);

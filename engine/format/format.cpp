@@ -375,13 +375,17 @@ std::vector<Part> readHeaders(const std::string& path, File& f, size_t& charts) 
         size_t back = parts.size() - 1;
         while (parts[back].kind != PartKind::Geometry && parts[back].kind != PartKind::LodLevel) --back;
         const Part& finer = parts[back];
-        const int n = finer.geometry.image.n, want = (n - 1) / 2 + 1;
+        const GeometryImage& fine = finer.geometry.image;
+        if (!fine.square())
+          formatError(p.where, "level " + std::to_string(p.level - 1) + " is " + std::to_string(fine.width) + " x " +
+                                   std::to_string(fine.height) + ": level-of-detail chains are square");
+        const int n = fine.width, want = (n - 1) / 2 + 1;
         if (n < 3 || (n - 1) % 2 != 0)
           formatError(p.where, "level " + std::to_string(p.level - 1) + " is " + std::to_string(n) + " x " +
                                    std::to_string(n) + ", which has no coarser level (n - 1 is not even)");
-        if (p.geometry.image.n != want)
-          formatError(p.where, "level " + std::to_string(p.level) + " is " + std::to_string(p.geometry.image.n) +
-                                   " x " + std::to_string(p.geometry.image.n) + ", expected " + std::to_string(want) +
+        if (p.geometry.image.width != want || p.geometry.image.height != want)
+          formatError(p.where, "level " + std::to_string(p.level) + " is " + std::to_string(p.geometry.image.width) +
+                                   " x " + std::to_string(p.geometry.image.height) + ", expected " + std::to_string(want) +
                                    " x " + std::to_string(want) + " (half of level " + std::to_string(p.level - 1) +
                                    "'s " + std::to_string(n) + ")");
         break;

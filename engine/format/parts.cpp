@@ -217,9 +217,10 @@ std::optional<PartKind> kindOfContent(const std::string& content) {
 }
 
 std::string geometryProblem(const GeometryImage& image) {
-  const int n = image.n;
+  const int n = image.width;
   if (std::string problem = sizeProblem(image, true); !problem.empty()) return problem;
-  if (std::string problem = sizeLimitProblem(n, n, kGeometryPixelBytes); !problem.empty()) return problem;
+  if (std::string problem = sizeLimitProblem(image.width, image.height, kGeometryPixelBytes); !problem.empty())
+    return problem;
   const size_t pixels = image.pixels();
   if (!isValid(image.bounds)) return "bounding box is not finite or its minimum exceeds its maximum";
   if (!std::isfinite(image.sharpAngleDeg)) return "sharp angle is not finite";
@@ -262,10 +263,10 @@ std::string baseColorProblem(const Rgba8Image& image) {
 
 namespace {
 
-// The geometry channels of an n x n part.
-OIIO::ImageSpec geometryChannelSpec(int n) {
+// The geometry channels of a part of the image's size.
+OIIO::ImageSpec geometryChannelSpec(const GeometryImage& image) {
   const auto& list = geometryChannels();
-  OIIO::ImageSpec spec(n, n, int(list.size()), OIIO::TypeDesc::FLOAT);
+  OIIO::ImageSpec spec(image.width, image.height, int(list.size()), OIIO::TypeDesc::FLOAT);
   spec.channelnames.clear();
   spec.channelformats.clear();
   for (const ChannelDesc& c : list) {
@@ -275,9 +276,15 @@ OIIO::ImageSpec geometryChannelSpec(int n) {
   return spec;
 }
 
-// The image's own metadata: resolution, sharp angle, snapped, source, bounding box.
+// The image's own metadata: resolution (an int n for a square image, as files before rectangles
+// had it; a v2i (width, height) for a rectangle), sharp angle, snapped, source, bounding box.
 void imageAttributes(OIIO::ImageSpec& spec, const GeometryImage& image) {
-  spec.attribute("gim:resolution", image.n);
+  if (image.square()) {
+    spec.attribute("gim:resolution", image.width);
+  } else {
+    const int size[2] = {image.width, image.height};
+    spec.attribute("gim:resolution", OIIO::TypeDesc(OIIO::TypeDesc::INT, OIIO::TypeDesc::VEC2), size);
+  }
   const double angle = image.sharpAngleDeg;
   spec.attribute("gim:sharpAngle", OIIO::TypeDesc::DOUBLE, &angle);
   spec.attribute("gim:snapped", image.snapped ? 1 : 0);
@@ -290,7 +297,7 @@ void imageAttributes(OIIO::ImageSpec& spec, const GeometryImage& image) {
 }  // namespace
 
 OIIO::ImageSpec geometrySpec(const Chart& chart, uint32_t index) {
-  OIIO::ImageSpec spec = geometryChannelSpec(chart.image.n);
+  OIIO::ImageSpec spec = geometryChannelSpec(chart.image);
   commonAttributes(spec, PartKind::Geometry, index, "chart" + std::to_string(index));
   spec.attribute("gim:mesh", int(chart.mesh));
   spec.attribute("gim:material", int(chart.material));
@@ -299,7 +306,7 @@ OIIO::ImageSpec geometrySpec(const Chart& chart, uint32_t index) {
 }
 
 OIIO::ImageSpec lodLevelSpec(const GeometryImage& image, uint32_t chart, int level) {
-  OIIO::ImageSpec spec = geometryChannelSpec(image.n);
+  OIIO::ImageSpec spec = geometryChannelSpec(image);
   commonAttributes(spec, PartKind::LodLevel, chart, "chart" + std::to_string(chart) + ".lod" + std::to_string(level));
   spec.attribute("gim:level", level);
   imageAttributes(spec, image);
@@ -332,7 +339,7 @@ OIIO::ImageSpec baseColorSpec(const Rgba8Image& image, uint32_t chart) {
 void writeGeometryPixels(OIIO::ImageOutput& out, const GeometryImage& image, const std::string& where) {
   // Every channel is 4 bytes (float or uint32), interleaved per pixel in list order.
   const auto& list = geometryChannels();
-  writePixels(out, image.n, image.n, list.size() * 4, where, [&](size_t p, unsigned char* dst) {
+  writePixels(out, image.width, image.height, list.size() * 4, where, [&](size_t p, unsigned char* dst) {
     for (size_t c = 0; c < list.size(); ++c) {
       if (list[c].isUint)
         std::memcpy(dst + c * 4, &uintSlot(image, list[c], p), 4);
@@ -468,9 +475,8 @@ void makeCompact(OIIO::ImageSpec& spec, const CompactImage& c, const Quantizatio
 
 void writeCompactPixels(OIIO::ImageOutput& out, const CompactImage& c, const Quantization& q,
                         const std::string& where) {
-  const int n = int(std::lround(std::sqrt(double(c.sample.size()))));
   const size_t words = q.quantized ? 6 : 7;
-  writePixels(out, n, n, words * 4, where, [&](size_t p, unsigned char* dst) {
+  writePixels(out, c.width, c.height, words * 4, where, [&](size_t p, unsigned char* dst) {
     size_t o = 0;
     const auto put = [&](const void* v) { std::memcpy(dst + o, v, 4), o += 4; };
     if (q.quantized) {
@@ -521,6 +527,8 @@ void readCompactPixels(OIIO::ImageInput& in, int part, const OIIO::ImageSpec& sp
   const std::vector<size_t> offset = channelOffsets(spec, ch.names, ch.types, where);
   const size_t pixels = image.pixels();
   CompactImage c;
+  c.width = image.width;
+  c.height = image.height;
   if (q.quantized) {
     c.posXY.resize(pixels);
     c.posZ.resize(pixels);
@@ -557,17 +565,27 @@ void readCompactPixels(OIIO::ImageInput& in, int part, const OIIO::ImageSpec& sp
 }
 
 GeometryHeader readGeometryHeader(const OIIO::ImageSpec& spec, bool legacy, const std::string& where) {
-  if (spec.width != spec.height)
-    formatError(where, "not square (" + std::to_string(spec.width) + " x " + std::to_string(spec.height) + ")");
-  const int n = spec.width;
-  if (n < 2) formatError(where, "resolution " + std::to_string(n) + " is below 2");
-  const int resolution = intAttribute(spec, "gim:resolution", where);
-  if (resolution != n)
-    formatError(where, "gim:resolution " + std::to_string(resolution) + " does not match the image size " +
-                           std::to_string(n));
+  const std::string size = std::to_string(spec.width) + " x " + std::to_string(spec.height);
+  if (spec.width < 2 || spec.height < 2) formatError(where, "image size " + size + " is below 2");
+  const OIIO::ParamValue* res = spec.find_attribute("gim:resolution");
+  if (!res) formatError(where, "missing attribute gim:resolution");
+  int width = 0, height = 0;
+  if (res->type() == OIIO::TypeDesc::INT) {
+    width = height = res->get<int>();
+  } else if (res->type() == OIIO::TypeDesc(OIIO::TypeDesc::INT, OIIO::TypeDesc::VEC2)) {
+    const int* v = static_cast<const int*>(res->data());
+    width = v[0], height = v[1];
+    if (width == height) formatError(where, "gim:resolution is a v2i for a square image (an int n is its form)");
+  } else {
+    formatError(where, "attribute gim:resolution is not an int or a v2i");
+  }
+  if (width != spec.width || height != spec.height)
+    formatError(where, "gim:resolution " + std::to_string(width) + " x " + std::to_string(height) +
+                           " does not match the image size " + size);
   GeometryHeader header;
   GeometryImage& image = header.image;
-  image.n = n;
+  image.width = spec.width;
+  image.height = spec.height;
   if (!legacy) {
     header.mesh = intAttribute(spec, "gim:mesh", where);
     header.material = intAttribute(spec, "gim:material", where);

@@ -25,12 +25,13 @@ bool isValid(const Bounds& b) {
 }
 
 bool GeometryImage::diagonalBD(int x, int y) const {
-  if (x < 0 || y < 0 || x >= n || y >= n) return false;
-  return (flags[size_t(y) * size_t(n) + size_t(x)] & conv::kFlagDiagonalBD) != 0;
+  if (x < 0 || y < 0 || x >= width || y >= height) return false;
+  return (flags[index(x, y)] & conv::kFlagDiagonalBD) != 0;
 }
 
 std::string sizeProblem(const GeometryImage& image, bool full) {
-  if (image.n < 2) return "image size " + std::to_string(image.n) + " is below 2";
+  const std::string size = std::to_string(image.width) + " x " + std::to_string(image.height);
+  if (image.width < 2 || image.height < 2) return "image size " + size + " is below 2";
   const size_t np = image.pixels();
   if (image.position.size() != np || image.normal.size() != np * conv::kOctants || image.flags.size() != np ||
       (full && (image.uv.size() != np || image.feature.size() != np)))
@@ -38,7 +39,7 @@ std::string sizeProblem(const GeometryImage& image, bool full) {
            " normals, " + std::to_string(image.flags.size()) + " flags" +
            (full ? ", " + std::to_string(image.uv.size()) + " uv, " + std::to_string(image.feature.size()) + " features"
                  : std::string()) +
-           " for n = " + std::to_string(image.n);
+           " for " + size;
   return {};
 }
 

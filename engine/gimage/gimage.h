@@ -22,13 +22,16 @@ Bounds merge(const Bounds& a, const Bounds& b);
 // Both corners finite and min <= max on every axis.
 bool isValid(const Bounds& b);
 
+// A chart's image is width x height samples (a square one from the paper's single-chart method,
+// a rectangle of the chart's own aspect from a multi-chart bake). Its uv domain is [0,1]^2 either
+// way: sample (x, y) of the regular grid sits at (x / (width - 1), y / (height - 1)).
 struct GeometryImage {
-  int n = 0;                              // n x n pixels, pixel (x, y) at index y * n + x
-  std::vector<glm::vec3> position;        // n * n
-  std::vector<glm::vec2> uv;              // n * n: the (deformed) sample positions
-  std::vector<glm::vec3> normal;          // n * n * 8: [pixel * 8 + octant], unit length
-  std::vector<uint32_t> flags;            // n * n: gim_conventions.h kFlag* bits
-  std::vector<uint32_t> feature;          // n * n: snapped vertex / edge index, or kInvalid
+  int width = 0, height = 0;              // pixel (x, y) at index y * width + x
+  std::vector<glm::vec3> position;        // width * height
+  std::vector<glm::vec2> uv;              // width * height: the (deformed) sample positions
+  std::vector<glm::vec3> normal;          // width * height * 8: [pixel * 8 + octant], unit length
+  std::vector<uint32_t> flags;            // width * height: gim_conventions.h kFlag* bits
+  std::vector<uint32_t> feature;          // width * height: snapped vertex / edge index, or kInvalid
 
   // Metadata.
   double sharpAngleDeg = 30.0;
@@ -36,15 +39,17 @@ struct GeometryImage {
   std::string source;                     // input file name
   Bounds bounds{};                        // bounding box of position (updateBounds())
 
-  size_t pixels() const { return size_t(n) * size_t(n); }
+  size_t pixels() const { return size_t(width) * size_t(height); }
+  size_t index(int x, int y) const { return size_t(y) * size_t(width) + size_t(x); }
+  bool square() const { return width == height; }
   const glm::vec3& octantNormal(size_t pixel, unsigned octant) const { return normal[pixel * 8 + octant]; }
   bool diagonalBD(int x, int y) const;    // quad (x, y)
   void updateBounds() { bounds = boundsOf(position); }
 };
 
-// The size checks every consumer shares: "" when n >= 2 and position, normal (8 per pixel) and
-// flags match n x n (uv and feature too when `full`), else the first problem in a few words
-// ("image size 1 is below 2", "arrays have 3 positions, ... for n = 4").
+// The size checks every consumer shares: "" when width, height >= 2 and position, normal (8 per
+// pixel) and flags match width x height (uv and feature too when `full`), else the first problem
+// in a few words ("image size 1 x 5 is below 2", "arrays have 3 positions, ... for 4 x 4").
 std::string sizeProblem(const GeometryImage& image, bool full = false);
 
 // A mesh with one normal per triangle corner, for writers and the renderer (a normal per corner

@@ -140,13 +140,17 @@ namespace gim {
 std::string lodProblem(const GeometryImage& image, const LodChain& lod) {
   if (lod.levels.empty())
     return lod.tiles == 0 && lod.bounds.empty() ? "" : "a chain without levels has tiles or bounds";
-  int n = image.n;
+  // The atlas, the tiles and the stitching between levels are laid out for square charts.
+  if (!image.square())
+    return "a chain needs a square chart, not " + std::to_string(image.width) + " x " + std::to_string(image.height);
+  int n = image.width;
   for (size_t l = 0; l < lod.levels.size(); ++l) {
     if (n < 3 || (n - 1) % 2 != 0) return "level " + std::to_string(l) + " of size " + std::to_string(n) + " has no half";
     n = (n - 1) / 2 + 1;
     const GeometryImage& level = lod.levels[l];
-    if (level.n != n)
-      return "level " + std::to_string(l + 1) + " has size " + std::to_string(level.n) + ", not " + std::to_string(n);
+    if (level.width != n || level.height != n)
+      return "level " + std::to_string(l + 1) + " has size " + std::to_string(level.width) + " x " +
+             std::to_string(level.height) + ", not " + std::to_string(n);
     if (const std::string p = sizeProblem(level); !p.empty()) return "level " + std::to_string(l + 1) + ": " + p;
   }
   const int t = lod.tiles;

@@ -41,7 +41,8 @@ struct Material {
 // A chart's level-of-detail chain (docs/lod.md, engine/lod): coarser geometry images of the
 // same cut and parameterization, each snapped and sampled on its own, and per level and tile
 // the bounds the GPU selection reads. Level 0 is Chart::image (n0 = 2^k + 1); level l (1..L-1)
-// is levels[l - 1], of n_l = (n0 - 1) / 2^l + 1 samples per side. The chart is split into
+// is levels[l - 1], of n_l = (n0 - 1) / 2^l + 1 samples per side (chains are square: lodProblem
+// refuses a rectangular chart). The chart is split into
 // tiles x tiles tiles, the same at every level: tile (i, j) covers the level's quads
 // [i q, (i + 1) q) x [j q, (j + 1) q), q = (n_l - 1) / tiles; tile corners lie on samples of
 // every level, and so do the end points of every cut path on the border.

@@ -28,7 +28,7 @@ void appendBits(std::vector<uint32_t>& key, const glm::vec3& p) {
 
 // Quads per tile side at `level`.
 int tileQuads(const GeometryImage& finest, const LodChain& chain, size_t level) {
-  return (lodLevel(finest, chain, level).n - 1) / chain.tiles;
+  return (lodLevel(finest, chain, level).width - 1) / chain.tiles;
 }
 
 void checkChain(const GeometryImage& finest, const LodChain& chain, const char* what) {
@@ -73,7 +73,7 @@ LodTopology lodTopology(const GeometryImage& finest, const LodChain& chain) {
   for (uint32_t e = 0; e < edges; ++e) out.edgeGroup[e] = e;
   const auto sample = [&](size_t level, int x, int y) -> const glm::vec3& {
     const GeometryImage& img = lodLevel(finest, chain, level);
-    return img.position[size_t(y) * size_t(img.n) + size_t(x)];
+    return img.position[size_t(y) * size_t(img.width) + size_t(x)];
   };
 
   // Border corners: grouped by their positions at every level.
@@ -194,7 +194,7 @@ std::vector<LodCorner> lodStream(const GeometryImage& finest, const LodChain& ch
   };
   const auto positionOf = [&](const LodCorner& v) -> const glm::vec3& {
     const GeometryImage& img = lodLevel(finest, chain, v.level);
-    return img.position[size_t(v.y) * size_t(img.n) + v.x];
+    return img.position[size_t(v.y) * size_t(img.width) + v.x];
   };
 
   std::vector<LodCorner> out;
@@ -206,7 +206,7 @@ std::vector<LodCorner> lodStream(const GeometryImage& finest, const LodChain& ch
       for (int qy = 0; qy < q; ++qy)
         for (int qx = 0; qx < q; ++qx) {
           const int x = ti * q + qx, y = tj * q + qy;
-          const uint32_t d = (img.flags[size_t(y) * size_t(img.n) + size_t(x)] & conv::kFlagDiagonalBD) ? 1u : 0u;
+          const uint32_t d = (img.flags[size_t(y) * size_t(img.width) + size_t(x)] & conv::kFlagDiagonalBD) ? 1u : 0u;
           for (uint32_t t = 0; t < 2; ++t) {
             LodCorner tri[3];
             for (uint32_t k = 0; k < 3; ++k) {
@@ -230,10 +230,10 @@ RenderMesh lodMesh(const GeometryImage& finest, const LodChain& chain, std::span
   mesh.indices.reserve(stream.size());
   for (const LodCorner& v : stream) {
     const GeometryImage& img = lodLevel(finest, chain, v.level);
-    if (v.x >= uint32_t(img.n) || v.y >= uint32_t(img.n) || v.octant >= conv::kOctants)
+    if (v.x >= uint32_t(img.width) || v.y >= uint32_t(img.height) || v.octant >= conv::kOctants)
       throw Error(ErrorKind::InvalidArgument, "LOD mesh: corner (" + std::to_string(v.x) + ", " + std::to_string(v.y) +
                                                   ") of level " + std::to_string(v.level) + " is outside it");
-    const size_t pixel = size_t(v.y) * size_t(img.n) + v.x;
+    const size_t pixel = size_t(v.y) * size_t(img.width) + v.x;
     mesh.indices.push_back(uint32_t(mesh.positions.size()));
     mesh.positions.push_back(img.position[pixel]);
     mesh.normals.push_back(img.octantNormal(pixel, v.octant));

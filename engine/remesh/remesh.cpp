@@ -20,14 +20,14 @@ void checkImage(const GeometryImage& image) {
   const auto fail = [](const std::string& what) { throw Error(ErrorKind::InvalidArgument, "remesh: " + what); };
   if (const std::string problem = sizeProblem(image); !problem.empty()) fail(problem);
   if (image.pixels() > (size_t(1) << (32 - conv::kOctantBits)))
-    fail("image of " + std::to_string(image.n) + " x " + std::to_string(image.n) + " pixels is too large");
+    fail("image of " + std::to_string(image.width) + " x " + std::to_string(image.height) + " pixels is too large");
 }
 
 }  // namespace
 
 RemeshResult remesh(const GeometryImage& image) {
   checkImage(image);
-  const size_t n = size_t(image.n);
+  const size_t w = size_t(image.width), h = size_t(image.height);
   const size_t np = image.pixels();
   RemeshResult r;
   std::vector<uint32_t> vertexOf(np * conv::kOctants);
@@ -47,17 +47,17 @@ RemeshResult remesh(const GeometryImage& image) {
     }
   }
 
-  r.mesh.indices.reserve((n - 1) * (n - 1) * 6);
-  for (size_t y = 0; y + 1 < n; ++y) {
-    for (size_t x = 0; x + 1 < n; ++x) {
-      const uint32_t d = (image.flags[y * n + x] & conv::kFlagDiagonalBD) ? 1u : 0u;
+  r.mesh.indices.reserve((w - 1) * (h - 1) * 6);
+  for (size_t y = 0; y + 1 < h; ++y) {
+    for (size_t x = 0; x + 1 < w; ++x) {
+      const uint32_t d = (image.flags[y * w + x] & conv::kFlagDiagonalBD) ? 1u : 0u;
       for (uint32_t t = 0; t < 2; ++t) {
         size_t pix[3];
         uint32_t vid[3];
         for (uint32_t i = 0; i < 3; ++i) {
           const uint32_t entry = d * 6 + t * 3 + i;
           const uint32_t corner = conv::kTriCorner[entry];
-          pix[i] = (y + size_t(conv::kCornerDy[corner])) * n + x + size_t(conv::kCornerDx[corner]);
+          pix[i] = (y + size_t(conv::kCornerDy[corner])) * w + x + size_t(conv::kCornerDx[corner]);
           vid[i] = vertexOf[pix[i] * conv::kOctants + conv::kTriOctant[entry]];
         }
         const glm::vec3 &p0 = image.position[pix[0]], &p1 = image.position[pix[1]], &p2 = image.position[pix[2]];

@@ -457,7 +457,7 @@ GeometryImage sampleGeometryImage(const SurfaceMesh& mesh, const Features& featu
   const int n = grid.n;
   const size_t np = grid.uv.size();
   GeometryImage img;
-  img.n = n;
+  img.width = img.height = n;  // square grids (SampleGrid is n x n)
   // Filled in pixel order with push_back: each large array is written once.
   img.position.reserve(np);
   img.uv.reserve(np);

@@ -406,7 +406,8 @@ Scene bakeScene(const InputScene& input, const SceneBakeOptions& options, SceneB
         for (size_t c = 0; c < baked.size(); ++c) {
           ChartReport r = cr;
           r.faces = baked[c].faceOf.size();
-          r.resolution = baked[c].image.n;
+          r.width = baked[c].image.width;
+          r.height = baked[c].image.height;
           r.bake = std::move(baked[c].report);
           r.seconds = perChart;
           Chart chart;
@@ -435,7 +436,7 @@ Scene bakeScene(const InputScene& input, const SceneBakeOptions& options, SceneB
     if (keptSingle) {
       image = std::move(*keptSingle);
       cr.bake = singleReport;
-      cr.resolution = resolution[j];
+      cr.width = cr.height = resolution[j];
       ok = true;
     }
     // A cut mesh may need more border samples than a small grid has: retry once at double size.
@@ -450,7 +451,7 @@ Scene bakeScene(const InputScene& input, const SceneBakeOptions& options, SceneB
       try {
         const SurfaceMesh mesh = withFourBoundaryVertices(job.comp.mesh);
         image = bake(mesh, bo, &cr.bake, {}, &param, &lod);
-        cr.resolution = n;
+        cr.width = cr.height = n;
         ok = true;
         if (n != resolution[j]) {
           const std::string r = std::to_string(resolution[j]), d = std::to_string(n);
@@ -510,7 +511,7 @@ Scene bakeScene(const InputScene& input, const SceneBakeOptions& options, SceneB
     if (progress) {
       char buf[160];
       std::snprintf(buf, sizeof buf, "chart %zu/%zu: %zu faces, %dx%d%s, %.3f s", j + 1, jobs.size(), cr.faces,
-                    cr.resolution, cr.resolution, cr.textured ? ", base colour" : "", cr.seconds);
+                    cr.width, cr.height, cr.textured ? ", base colour" : "", cr.seconds);
       progress(where + ": " + buf);
     }
     report.charts.push_back(std::move(cr));

@@ -65,7 +65,7 @@ struct SceneBakeOptions {
 struct ChartReport {
   uint32_t mesh = 0, primitive = 0, component = 0;
   size_t faces = 0;
-  int resolution = 0;
+  int width = 0, height = 0;     // the chart's image
   size_t normalSeams = 0;        // edges made sharp because the input split its normals there
   bool textured = false;         // has a base-colour attribute image
   BakeReport bake;

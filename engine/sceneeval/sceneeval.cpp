@@ -79,7 +79,7 @@ ColoredSurface coloredSurface(const Scene& scene) {
       if (c >= scene.charts.size()) continue;
       const Chart& chart = scene.charts[c];
       const RemeshResult& r = charts[c];
-      const int n = chart.image.n;
+      const uint32_t cw = uint32_t(chart.image.width), ch = uint32_t(chart.image.height);
       const Rgba8Image& img = chart.baseColor;
       const glm::vec4 factor = chart.material < scene.materials.size() ? scene.materials[chart.material].baseColorFactor : glm::vec4(1);
       for (size_t t = 0; t + 2 < r.mesh.indices.size(); t += 3) {
@@ -87,7 +87,7 @@ ColoredSurface coloredSurface(const Scene& scene) {
           const uint32_t v = r.mesh.indices[t + size_t(flip && k ? 3 - k : k)];
           s.corners.push_back(Vec3(inst.world * glm::dvec4(glm::dvec3(r.mesh.positions[v]), 1.0)));
           const uint32_t pixel = r.vertexOctantId[v] >> 3;
-          const double gs = double(pixel % uint32_t(n)) / double(n - 1), gt = double(pixel / uint32_t(n)) / double(n - 1);
+          const double gs = double(pixel % cw) / double(cw - 1), gt = double(pixel / cw) / double(ch - 1);
           // The attribute image's texel centres at i / (w - 1) of the domain, glTF's at (i + 0.5) / w.
           s.texcoords.push_back(img.empty() ? glm::vec2(0)
                                             : glm::vec2((gs * (img.width - 1) + 0.5) / img.width,

@@ -20,7 +20,7 @@ uint32_t groups(uint32_t count, uint32_t size) { return (count + size - 1) / siz
 
 GpuLodDraw createLodDraw(const UploadContext& c, const GpuChart& chart, uint32_t chartId, uint32_t workgroupsPerTile) {
   const Device& device = c.device;
-  const size_t T = chart.tiles, q0 = (chart.n - 1) / chart.tiles;
+  const size_t T = chart.tiles, q0 = (chart.width - 1) / chart.tiles;
   const VkBufferUsageFlags storage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
   GpuLodDraw d;
   d.chart = chartId;
@@ -130,8 +130,8 @@ uint32_t readLodIndexCount(const GpuLodDraw& d, const GpuChart& chart) {
 
 LodCorner decodeLodId(uint32_t id, const GpuChart& chart) {
   const uint32_t x = conv::deviceIdX(id, chart.xBits), y = conv::deviceIdY(id, chart.xBits);
-  const uint32_t level = conv::lodAtlasLevel(x, y, chart.n, chart.levels);
-  return LodCorner{level, x - conv::lodAtlasX(chart.n, level), y - conv::lodAtlasY(chart.n, level),
+  const uint32_t level = conv::lodAtlasLevel(x, y, chart.width, chart.levels);
+  return LodCorner{level, x - conv::lodAtlasX(chart.width, level), y - conv::lodAtlasY(chart.width, level),
                    conv::deviceIdOctant(id, chart.xBits)};
 }
 

@@ -24,13 +24,13 @@ struct Push {
   glm::vec4 model[3]{};         // rows of the affine model matrix
   glm::vec4 normalMatrix[3]{};  // rows of its inverse transpose
   glm::vec4 baseColorFactor{1.0f};
-  uint32_t n = 0;
+  uint32_t size = 0;  // geometry image width | height << 16 (0 for a mesh draw)
   uint32_t mode = 0;
   uint32_t idXBits = 0;
   uint32_t flags = 0;
 };
 static_assert(sizeof(Push) == 128 && offsetof(Push, normalMatrix) == 48 && offsetof(Push, baseColorFactor) == 96 &&
-                  offsetof(Push, n) == 112 && offsetof(Push, flags) == 124,
+                  offsetof(Push, size) == 112 && offsetof(Push, flags) == 124,
               "Push must match shaders/gim_bindings.glsl (std430, at most 128 bytes)");
 
 // Mirrors the Frame uniform block of shaders/gim_bindings.glsl.

@@ -100,7 +100,7 @@ Push drawPush(const glm::mat4& model, const glm::vec4& factor, const std::string
 
 Resolved resolveChart(const GpuChart& chart, const glm::mat4& model, const glm::vec4& factor, const std::string& what) {
   Resolved r{&chart, nullptr, drawPush(model, factor, what)};
-  r.push.n = chart.n;
+  r.push.size = pushSize(chart);
   r.push.idXBits = chart.xBits;
   r.push.flags = (chart.textured ? GIM_DRAW_TEXTURED : 0u) | (chart.levels << GIM_DRAW_LEVELS_SHIFT);
   return r;
@@ -539,14 +539,14 @@ Image Renderer::renderMesh(const RenderMesh& mesh, const Rgba8Image* texture, co
 std::vector<uint32_t> Renderer::triangleStream(const GeometryImage& image) {
   const GpuChart chart = vk::uploadChart(impl_->context(), image, nullptr);
   std::vector<uint32_t> stream = readStream(impl_->context(), chart);
-  for (uint32_t& id : stream) id = fromDeviceId(id, chart.n, chart.xBits);
+  for (uint32_t& id : stream) id = fromDeviceId(id, chart.width, chart.xBits);
   return stream;
 }
 
 std::vector<uint32_t> Renderer::triangleStream(ChartHandle handle) {
   const GpuChart& chart = impl_->chart(handle, "triangleStream");
   std::vector<uint32_t> stream = readStream(impl_->context(), chart);
-  for (uint32_t& id : stream) id = fromDeviceId(id, chart.n, chart.xBits);
+  for (uint32_t& id : stream) id = fromDeviceId(id, chart.width, chart.xBits);
   return stream;
 }
 

@@ -26,13 +26,14 @@ constexpr int kMaxColorImageSize = 16384;
 void checkImage(const GeometryImage& image) {
   if (const std::string problem = sizeProblem(image); !problem.empty())
     throw Error(ErrorKind::InvalidArgument, "geometry image: " + problem);
-  if (uint32_t(image.n) > kMaxImageSize)
-    throw Error(ErrorKind::Resource, "geometry image " + std::to_string(image.n) + "x" + std::to_string(image.n) + " is too large to render");
+  if (uint32_t(image.width) > kMaxImageSize || uint32_t(image.height) > kMaxImageSize)
+    throw Error(ErrorKind::Resource, "geometry image " + std::to_string(image.width) + "x" + std::to_string(image.height) +
+                                         " is too large to render");
   for (size_t p = 0; p < image.pixels(); ++p) {
     const glm::vec3& v = image.position[p];
     if (!std::isfinite(v.x) || !std::isfinite(v.y) || !std::isfinite(v.z))
-      throw Error(ErrorKind::InvalidArgument, "geometry image: position of pixel (" + std::to_string(p % size_t(image.n)) +
-                                                  ", " + std::to_string(p / size_t(image.n)) + ") is not finite");
+      throw Error(ErrorKind::InvalidArgument, "geometry image: position of pixel (" + std::to_string(p % size_t(image.width)) +
+                                                  ", " + std::to_string(p / size_t(image.width)) + ") is not finite");
   }
 }
 
@@ -228,13 +229,14 @@ ChartStaging stageChart(const Device& device, const std::vector<const GeometryIm
   std::memcpy(&s.table[0], &layout.lo, sizeof(glm::vec3));
   std::memcpy(&s.table[4], &layout.hi, sizeof(glm::vec3));
   s.table[8] = (layout.quantized ? GIM_TABLE_QUANTIZED : 0u) | (layout.compact ? GIM_TABLE_COMPACT : 0u);
-  const uint32_t n0 = uint32_t(levels[0]->n);
+  const uint32_t n0 = uint32_t(levels[0]->width);  // a chain's levels are square
   for (uint32_t l = 0; l < levels.size(); ++l) {
     const GeometryImage& image = *levels[l];
-    const size_t n = size_t(image.n), ox = conv::lodAtlasX(n0, l), oy = conv::lodAtlasY(n0, l);
-    for (size_t y = 0; y < n; ++y)
-      for (size_t x = 0; x < n; ++x) {
-        const size_t p = y * n + x, a = (oy + y) * width + ox + x;
+    const size_t iw = size_t(image.width), ih = size_t(image.height);
+    const size_t ox = conv::lodAtlasX(n0, l), oy = conv::lodAtlasY(n0, l);
+    for (size_t y = 0; y < ih; ++y)
+      for (size_t x = 0; x < iw; ++x) {
+        const size_t p = y * iw + x, a = (oy + y) * width + ox + x;
         const glm::vec3& v = image.position[p];
         if (layout.quantized) {
           const uint64_t w = positionWords(v, layout);
@@ -278,13 +280,13 @@ ChartStaging stageChart(const Device& device, const std::vector<const GeometryIm
 // The triangle stream: count, scan rows, scan over rows (+ indirect command), emit.
 void recordStream(const UploadContext& c, VkCommandBuffer cmd, const GpuChart& chart, VkQueryPool queries) {
   const Pipelines& p = c.pipelines;
-  const uint32_t n = chart.n;
+  const uint32_t w = chart.width, h = chart.height;
   Push push{};
-  push.n = n;
+  push.size = pushSize(chart);
   push.idXBits = chart.xBits;
   vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, p.layout, GIM_SET_CHART, 1, &chart.chartSet, 0, nullptr);
   vkCmdPushConstants(cmd, p.layout, kAllStages, 0, sizeof(Push), &push);
-  const uint32_t quadGroups = (n - 1 + GIM_GROUP_2D - 1) / GIM_GROUP_2D, pixelGroups = (n + GIM_GROUP_2D - 1) / GIM_GROUP_2D;
+  const auto groups = [](uint32_t count, uint32_t size) { return (count + size - 1) / size; };
   const VkPipelineStageFlags compute = VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT;
   const VkAccessFlags rw = VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT;
   if (queries) {
@@ -292,16 +294,16 @@ void recordStream(const UploadContext& c, VkCommandBuffer cmd, const GpuChart& c
     vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, queries, 0);
   }
   vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, p.streamCount);
-  vkCmdDispatch(cmd, pixelGroups, pixelGroups, 1);
+  vkCmdDispatch(cmd, groups(w, GIM_GROUP_2D), groups(h, GIM_GROUP_2D), 1);
   memoryBarrier(cmd, VK_ACCESS_SHADER_WRITE_BIT, rw, compute, compute);
   vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, p.streamRows);
-  vkCmdDispatch(cmd, (n - 1 + GIM_GROUP_ROWS - 1) / GIM_GROUP_ROWS, 1, 1);
+  vkCmdDispatch(cmd, groups(h - 1, GIM_GROUP_ROWS), 1, 1);
   memoryBarrier(cmd, VK_ACCESS_SHADER_WRITE_BIT, rw, compute, compute);
   vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, p.streamTotal);
   vkCmdDispatch(cmd, 1, 1, 1);
   memoryBarrier(cmd, VK_ACCESS_SHADER_WRITE_BIT, rw, compute, compute);
   vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, p.streamEmit);
-  vkCmdDispatch(cmd, quadGroups, quadGroups, 1);
+  vkCmdDispatch(cmd, groups(w - 1, GIM_GROUP_2D), groups(h - 1, GIM_GROUP_2D), 1);
   if (queries) vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, queries, 1);
   memoryBarrier(cmd, VK_ACCESS_SHADER_WRITE_BIT,
                 VK_ACCESS_INDEX_READ_BIT | VK_ACCESS_INDIRECT_COMMAND_READ_BIT | VK_ACCESS_TRANSFER_READ_BIT, compute,
@@ -356,9 +358,9 @@ uint32_t idXBits(uint32_t n) {
   return bits;
 }
 
-uint32_t fromDeviceId(uint32_t id, uint32_t n, uint32_t xBits) {
+uint32_t fromDeviceId(uint32_t id, uint32_t width, uint32_t xBits) {
   const uint32_t x = conv::deviceIdX(id, xBits), y = conv::deviceIdY(id, xBits);
-  return ((y * n + x) << conv::kOctantBits) | conv::deviceIdOctant(id, xBits);
+  return ((y * width + x) << conv::kOctantBits) | conv::deviceIdOctant(id, xBits);
 }
 
 Texture uploadColorImage(const UploadContext& c, const Rgba8Image& image, const char* what) {
@@ -391,16 +393,23 @@ GpuChart uploadChart(const UploadContext& c, const GeometryImage& image, const R
   }
   if (baseColor) checkColorImage(*baseColor, "chart base colour image");
   const Device& device = c.device;
-  const uint32_t n = uint32_t(image.n);
   GpuChart chart;
-  chart.n = n;
+  chart.width = uint32_t(image.width);
+  chart.height = uint32_t(image.height);
+  const uint32_t quads = (chart.width - 1) * (chart.height - 1);
   chart.levels = uint32_t(levels.size());
   chart.tiles = lod ? uint32_t(lod->tiles) : 0u;
-  chart.atlasWidth = lod ? n + conv::lodLevelSize(n, 1) : n;
-  chart.atlasHeight = std::max(n, conv::lodAtlasY(n, chart.levels));
+  if (lod) {  // square (lodProblem): the atlas of its levels
+    const uint32_t n = chart.width;
+    chart.atlasWidth = n + conv::lodLevelSize(n, 1);
+    chart.atlasHeight = std::max(n, conv::lodAtlasY(n, chart.levels));
+  } else {
+    chart.atlasWidth = chart.width;
+    chart.atlasHeight = chart.height;
+  }
   chart.xBits = idXBits(chart.atlasWidth);
   checkIndexRange(chart.atlasWidth, chart.atlasHeight, device);
-  chart.maxTriangles = size_t(n - 1) * (n - 1) * 2;
+  chart.maxTriangles = size_t(quads) * 2;
   chart.textured = baseColor != nullptr;
   const uint32_t w = chart.atlasWidth, h = chart.atlasHeight;
   const VkImageUsageFlags usage = VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT;
@@ -417,8 +426,8 @@ GpuChart uploadChart(const UploadContext& c, const GeometryImage& image, const R
     chart.baseColor = createTexture(device, uint32_t(baseColor->width), uint32_t(baseColor->height), 1, kBaseColorFormat,
                                     usage, VK_IMAGE_ASPECT_COLOR_BIT);
   const VkBufferUsageFlags storage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
-  chart.quadInfo = createBuffer(device, size_t(n - 1) * (n - 1) * 4, storage, false);
-  chart.rowInfo = createBuffer(device, size_t(n - 1) * 4, storage, false);
+  chart.quadInfo = createBuffer(device, size_t(quads) * 4, storage, false);
+  chart.rowInfo = createBuffer(device, size_t(chart.height - 1) * 4, storage, false);
   chart.stream = createBuffer(device, chart.maxTriangles * 3 * 4,
                               storage | VK_BUFFER_USAGE_INDEX_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT, false);
   chart.indirect = createBuffer(device, sizeof(VkDrawIndexedIndirectCommand),

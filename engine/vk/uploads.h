@@ -28,7 +28,7 @@ struct UploadContext {
 // its levels (gim_conventions.h lodAtlasX/Y), level 0 at (0, 0), so the level-0 stream passes
 // and the full draw read the atlas as they read a plain image.
 struct GpuChart {
-  uint32_t n = 0;                          // n0, the size of level 0
+  uint32_t width = 0, height = 0;          // of level 0 (square with a chain: n0 x n0)
   uint32_t levels = 1, tiles = 0;          // of the chain (1, 0 without one)
   uint32_t atlasWidth = 0, atlasHeight = 0;
   uint32_t xBits = 0;                      // idXBits(atlasWidth)
@@ -55,8 +55,11 @@ struct GpuMesh {
 
 // Bits of x in the device-side vertex ids (renderer.cpp explains the layout).
 uint32_t idXBits(uint32_t n);
-// Device-side id of level 0 -> gim_conventions.h id ((pixel << kOctantBits) | octant).
-uint32_t fromDeviceId(uint32_t id, uint32_t n, uint32_t xBits);
+// Device-side id of level 0 (`width` samples a row) -> gim_conventions.h id
+// ((pixel << kOctantBits) | octant).
+uint32_t fromDeviceId(uint32_t id, uint32_t width, uint32_t xBits);
+// The push constants' size word of a chart (gim_bindings.glsl imageWidth / imageHeight).
+inline uint32_t pushSize(const GpuChart& chart) { return chart.width | (chart.height << 16); }
 
 // Throws gim::Error(InvalidArgument) for a malformed image or base colour image (sizes, a
 // non-finite position) and gim::Error(Resource) where the device's index range is too small.

@@ -95,7 +95,7 @@ std::string fileBytes(const fs::path& p) {
 
 GeometryImage image(int n, float z) {
   GeometryImage g;
-  g.n = n;
+  g.width = g.height = n;
   for (int y = 0; y < n; ++y)
     for (int x = 0; x < n; ++x) {
       const float u = float(x) / float(n - 1), v = float(y) / float(n - 1);

@@ -191,7 +191,7 @@ int runBake(int argc, char** argv) {
     if (!one)
       std::printf("chart %zu: mesh %u primitive %u component %u: %dx%d, %zu faces, %zu sharp edges (%zu from normals), "
                   "%zu corners, %zu corner + %zu edge samples, %zu corners dropped, %zu flipped%s\n",
-                  i, c.mesh, c.primitive, c.component, c.resolution, c.resolution, b.faces, b.sharpEdges, c.normalSeams,
+                  i, c.mesh, c.primitive, c.component, c.width, c.height, b.faces, b.sharpEdges, c.normalSeams,
                   b.corners, b.snap.cornersSnapped, b.snap.edgePass1 + b.snap.edgePass2, b.snap.cornersDropped, b.flipped,
                   c.textured ? ", base colour" : "");
     if (!one) continue;
@@ -215,10 +215,10 @@ int runBake(int argc, char** argv) {
     if (options.snap)
       std::printf("snapping %dx%d: %zu corner samples (%zu corners dropped), %zu + %zu edge samples (pass 1 + 2), "
                   "%zu moves refused (fold), %zu moved with their mate across a seam\n",
-                  c.resolution, c.resolution, b.snap.cornersSnapped, b.snap.cornersDropped, b.snap.edgePass1,
+                  c.width, c.height, b.snap.cornersSnapped, b.snap.cornersDropped, b.snap.edgePass1,
                   b.snap.edgePass2, b.snap.refusedFold, b.snap.mateMoves);
     else
-      std::printf("no snapping: regular %dx%d grid, one interpolated normal per sample\n", c.resolution, c.resolution);
+      std::printf("no snapping: regular %dx%d grid, one interpolated normal per sample\n", c.width, c.height);
     std::printf("sampling: %zu corner / %zu edge samples, %zu fell back to the vertex normal, %zu feature diagonals\n",
                 b.sample.cornerSamples, b.sample.edgeSamples, b.sample.fallbackSamples, b.sample.featureDiagonals);
     const LodChain& chain = baked.charts[0].lod;
@@ -231,7 +231,7 @@ int runBake(int argc, char** argv) {
       }
       std::printf("lod level %zu %dx%d: %zu corner (%zu dropped) + %zu edge samples, tile error <= %.6g, normal error <= "
                   "%.2f deg\n",
-                  l, chain.levels[l - 1].n, chain.levels[l - 1].n, s.cornersSnapped, s.cornersDropped,
+                  l, chain.levels[l - 1].width, chain.levels[l - 1].height, s.cornersSnapped, s.cornersDropped,
                   s.edgePass1 + s.edgePass2, double(error), double(normal));
     }
   }
