@@ -55,6 +55,10 @@ PY
 "$gim" bake "$src/scenes/square_torus.obj" -o "$tmp/torus_1.gim.exr" --budget 4225 --charts 1 --quiet && "$gim" info "$tmp/torus_1.gim.exr" --json | python3 -c 'import json,sys; d=json.load(sys.stdin); assert d["charts"] == 1, d["charts"]' && ok || bad "bake --charts 1"
 "$gim" eval "$src/scenes/square_torus.obj" "$tmp/torus_mc.gim.exr" --json --samples 5000 | python3 -c 'import json,sys; d=json.loads(sys.stdin.read().strip().splitlines()[-1]); assert d["openEdges"] == 0 and d["nonManifoldEdges"] == 0 and d["sharpRecall"] > 0.999, d' && ok || bad "--charts auto reconstructs watertight"
 "$gim" bake "$src/scenes/square_torus.obj" -o "$tmp/x.gim.exr" --charts 3 >/dev/null 2>&1 && bad "--charts 3 accepted" || ok
+# --rectangles (experimental): W x H charts, reported by info, watertight, rendered and remeshed.
+"$gim" bake "$src/scenes/square_torus.obj" -o "$tmp/torus_r.gim.exr" --budget 4225 --rectangles --quiet && "$gim" info "$tmp/torus_r.gim.exr" --json | python3 -c 'import json,sys; d=json.load(sys.stdin); r=[c for c in d["chartList"] if c["width"] != c["height"]]; assert r and all("resolution" not in c for c in r), d["chartList"]' && ok || bad "bake --rectangles makes W x H charts"
+"$gim" eval "$src/scenes/square_torus.obj" "$tmp/torus_r.gim.exr" --json --samples 5000 | python3 -c 'import json,sys; d=json.loads(sys.stdin.read().strip().splitlines()[-1]); assert d["openEdges"] == 0 and d["nonManifoldEdges"] == 0 and d["sharpRecall"] > 0.999, d' && ok || bad "--rectangles reconstructs watertight"
+"$gim" remesh "$tmp/torus_r.gim.exr" -o "$tmp/torus_r.glb" >/dev/null && ok || bad "remesh of rectangular charts"
 
 # Determinism: same input and options, same bytes.
 "$gim" bake "$src/scenes/open_box.obj" -o "$tmp/box2.gim.exr" --resolution 33 --quiet && cmp -s "$tmp/box.gim.exr" "$tmp/box2.gim.exr" && ok || bad "bake is not byte-identical"
@@ -125,6 +129,7 @@ if "$gim" --help | grep -q "render IN"; then
   commands="$commands render"
   "$gim" render "$tmp/box.gim.exr" -o "$tmp/box.png" --width 128 --height 128 --validate >"$tmp/log" 2>&1 && [ -s "$tmp/box.png" ] && ok || { bad "render a geometry image"; cat "$tmp/log"; }
   "$gim" render "$tmp/box.obj" -o "$tmp/mesh.png" --width 128 --height 128 --shading normals --wireframe >/dev/null 2>&1 && [ -s "$tmp/mesh.png" ] && ok || bad "render a mesh"
+  "$gim" render "$tmp/torus_r.gim.exr" -o "$tmp/torus_r.png" --width 128 --height 128 --validate >"$tmp/log" 2>&1 && [ -s "$tmp/torus_r.png" ] && ok || { bad "render rectangular charts"; cat "$tmp/log"; }
   expect_error "$gim" render "$tmp/box.gim.exr" -o "$tmp/r.png" --shading glossy
   expect_error "$gim" render "$tmp/fake.gim.exr" -o "$tmp/r.png"
   VK_ICD_FILENAMES=/nonexistent.json VK_DRIVER_FILES=/nonexistent.json expect_error "$gim" render "$tmp/box.gim.exr" -o "$tmp/r.png"

@@ -276,7 +276,12 @@ TEST_CASE("vertex colours: a linear ramp through a deformed grid with both diago
     std::vector<glm::vec4> colors;
     for (const Triangle& t : tris)
       for (uint32_t v : t) colors.push_back(glm::vec4(ramp(Vec2(points[v]))));
-    const Rgba8Image out = sampleBaseColor(image, param.mesh, param.uv, sourceOf(points, tris, {}, colors), scale);
+    // A rectangle's parameter domain is [0,1] x [0, (h - 1) / (w - 1)] (square cells), its image
+    // uv that over the extent: the disk's uv scaled alike maps image uv (s, t) to the point (s, t).
+    const Vec2 extent = Vec2(w - 1, h - 1) / double(std::max(w, h) - 1);
+    std::vector<Vec2> diskUv = param.uv;
+    for (Vec2& u : diskUv) u *= extent;
+    const Rgba8Image out = sampleBaseColor(image, param.mesh, diskUv, sourceOf(points, tris, {}, colors), scale);
     REQUIRE(out.width == scale * (w - 1) + 1);
     REQUIRE(out.height == scale * (h - 1) + 1);
     double maxError = 0, maxFlipped = 0;

@@ -78,9 +78,11 @@ struct Outcome {
   size_t samples = 0, droppedCorners = 0, flippedParam = 0;
 };
 
-Outcome bakeAndEvaluate(const SurfaceMesh& mesh, size_t samples, ChartSet* set = nullptr) {
+Outcome bakeAndEvaluate(const SurfaceMesh& mesh, size_t samples, ChartSet* set = nullptr, bool rectangles = false,
+                        std::vector<ChartBake>* out = nullptr) {
   BakeOptions o;
-  const std::vector<ChartBake> charts = bakeCharts(mesh, o, samples, set);
+  o.rectangles = rectangles;
+  std::vector<ChartBake> charts = bakeCharts(mesh, o, samples, set);
   Outcome r;
   for (const ChartBake& c : charts) {
     r.samples += c.image.pixels();
@@ -90,6 +92,7 @@ Outcome bakeAndEvaluate(const SurfaceMesh& mesh, size_t samples, ChartSet* set =
   EvalOptions eo;
   eo.samplesPerMesh = 20000;
   r.eval = evaluate(mesh, remeshCharts(charts), eo);
+  if (out) *out = std::move(charts);
   return r;
 }
 
@@ -136,6 +139,34 @@ TEST_CASE("the wedge: 5 face charts, 9 border paths, an exact watertight reconst
   CHECK(r.eval.flippedShare == 0.0);
   CHECK(r.samples >= 800);
   CHECK(r.samples <= 1089);  // every chart a disk: never over the budget
+}
+
+TEST_CASE("rectangles (experimental): the wedge's faces bake on W x H images of their border's samples, exactly") {
+  // The wedge's faces (cut into convex pieces) keep their square's 4(n - 1) border spacings; a
+  // chart whose corners land on more convex border points of a w x h rectangle (within a tenth
+  // fewer samples than n x n) takes it. Planar faces on their planes: exact, watertight.
+  const SurfaceMesh mesh = wedge();
+  ChartSet squareSet, rectSet;
+  std::vector<ChartBake> squares, rects;
+  const Outcome a = bakeAndEvaluate(mesh, 1089, &squareSet, false, &squares);
+  const Outcome r = bakeAndEvaluate(mesh, 1089, &rectSet, true, &rects);
+  checkWatertight(r);
+  CHECK(r.eval.psnr > 140);
+  CHECK(r.eval.flippedShare == 0.0);
+  REQUIRE(rects.size() == squares.size());
+  size_t rectangles = 0;
+  for (size_t c = 0; c < rects.size(); ++c) {
+    CAPTURE(c);
+    const GeometryImage &g = rects[c].image, &q = squares[c].image;
+    CHECK(q.square());
+    // The same border: 2 (w - 1) + 2 (h - 1) = 4 (n - 1), at most a tenth fewer samples.
+    CHECK((g.width - 1) + (g.height - 1) == 2 * (q.width - 1));
+    CHECK(double(g.pixels()) >= 0.9 * double(q.pixels()));
+    rectangles += !g.square();
+  }
+  CHECK(rectangles >= 1);
+  CHECK(r.samples < a.samples);
+  MESSAGE(rectangles << " of " << rects.size() << " charts rectangular, " << r.samples << " samples (squares " << a.samples << ")");
 }
 
 TEST_CASE("mergeCharts: a sliver merges into its neighbour, its crease inside with nodes at both ends") {

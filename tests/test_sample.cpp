@@ -20,7 +20,7 @@ namespace {
 // A regular grid whose samples are then snapped by hand, independent of the snap module.
 SampleGrid handGrid(int n) {
   SampleGrid g;
-  g.n = n;
+  g.width = g.height = n;
   for (int y = 0; y < n; ++y)
     for (int x = 0; x < n; ++x) g.uv.push_back(g.regular(x, y));
   g.kind.assign(g.uv.size(), SnapKind::None);

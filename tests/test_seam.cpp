@@ -51,8 +51,8 @@ Checked bakeAndCheck(const SurfaceMesh& mesh, int n, bool snap, size_t evalSampl
   for (uint32_t p = 0; p < report.seams.mate.size(); ++p) {
     const uint32_t q = report.seams.mate[p];
     if (q == kInvalid) continue;
-    const auto [x, y] = borderPixel(n, p);
-    const auto [qx, qy] = borderPixel(n, q);
+    const auto [x, y] = borderPixel(GridShape::square(n), p);
+    const auto [qx, qy] = borderPixel(GridShape::square(n), q);
     const size_t a = size_t(y) * n + x, b = size_t(qy) * n + qx;
     if (!sameBits(image.position[a], image.position[b])) ++c.mateMismatches;
     // Both plain (not snapped): one normal each, joined across the seam into the same one.

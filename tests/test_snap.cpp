@@ -17,8 +17,8 @@ namespace {
 double cross(Vec2 a, Vec2 b) { return a.x * b.y - a.y * b.x; }
 
 bool allQuadsConvex(const SampleGrid& g) {
-  for (int y = 0; y + 1 < g.n; ++y)
-    for (int x = 0; x + 1 < g.n; ++x) {
+  for (int y = 0; y + 1 < g.width; ++y)
+    for (int x = 0; x + 1 < g.width; ++x) {
       const Vec2 q[4] = {g.uv[g.index(x, y)], g.uv[g.index(x + 1, y)], g.uv[g.index(x + 1, y + 1)], g.uv[g.index(x, y + 1)]};
       for (int i = 0; i < 4; ++i)
         if (!(cross(q[(i + 1) % 4] - q[i], q[(i + 2) % 4] - q[(i + 1) % 4]) > 0.0)) return false;
@@ -27,7 +27,7 @@ bool allQuadsConvex(const SampleGrid& g) {
 }
 
 bool boundaryOnSides(const SampleGrid& g) {
-  const int m = g.n - 1;
+  const int m = g.width - 1;
   for (int i = 0; i <= m; ++i) {
     if (g.uv[g.index(i, 0)].y != 0.0 || g.uv[g.index(i, m)].y != 1.0) return false;
     if (g.uv[g.index(0, i)].x != 0.0 || g.uv[g.index(m, i)].x != 1.0) return false;
@@ -43,11 +43,11 @@ size_t bruteCrossings(const SurfaceMesh& mesh, const Features& f, const std::vec
   for (uint32_t e = 0; e < mesh.numEdges(); ++e) {
     if (!f.isSharp(Edge(e))) continue;
     Vec2 a = uv[mesh.fromVertex(mesh.halfedge(Edge(e), 0)).idx], b = uv[mesh.toVertex(mesh.halfedge(Edge(e), 0)).idx];
-    for (int y = 0; y < g.n; ++y)
-      for (int x = 0; x < g.n; ++x)
+    for (int y = 0; y < g.width; ++y)
+      for (int x = 0; x < g.width; ++x)
         for (int dir = 0; dir < 2; ++dir) {
           int x2 = x + (dir == 0), y2 = y + (dir == 1);
-          if (x2 >= g.n || y2 >= g.n) continue;
+          if (x2 >= g.width || y2 >= g.width) continue;
           Vec2 s = g.uv[g.index(x, y)], t = g.uv[g.index(x2, y2)];
           double den = cross(b - a, t - s);
           // Parallel (a grid edge along a ridge whose samples both snapped onto it): no crossing.
@@ -154,10 +154,10 @@ struct Figure4 {
 
 // Checks that exactly the expected samples moved, where, and to what.
 void checkGrid(const Figure4& f, const SampleGrid& g, const std::vector<Expected>& moved) {
-  std::vector<int> expectedAt(size_t(g.n) * size_t(g.n), -1);
+  std::vector<int> expectedAt(size_t(g.width) * size_t(g.width), -1);
   for (size_t i = 0; i < moved.size(); ++i) expectedAt[g.index(moved[i].x, moved[i].y)] = int(i);
-  for (int y = 0; y < g.n; ++y)
-    for (int x = 0; x < g.n; ++x) {
+  for (int y = 0; y < g.width; ++y)
+    for (int x = 0; x < g.width; ++x) {
       CAPTURE(x);
       CAPTURE(y);
       size_t s = g.index(x, y);
@@ -348,8 +348,8 @@ size_t foldedOnSquare(const SurfaceMesh& square, const std::vector<Vec2>& uv, co
     return (q.x - p.x) * (r.y - p.y) - (q.y - p.y) * (r.x - p.x) > 0;
   };
   size_t count = 0;
-  for (int y = 0; y + 1 < g.n; ++y)
-    for (int x = 0; x + 1 < g.n; ++x) {
+  for (int y = 0; y + 1 < g.width; ++y)
+    for (int x = 0; x + 1 < g.width; ++x) {
       const size_t a = g.index(x, y), b = g.index(x + 1, y), c = g.index(x + 1, y + 1), d = g.index(x, y + 1);
       count += !(ccw(a, b, c) && ccw(a, c, d)) && !(ccw(a, b, d) && ccw(b, c, d));
     }
@@ -371,8 +371,8 @@ SurfaceMesh bent(const SurfaceMesh& square, Vec3 (*lift)(Vec2)) {
 
 void checkUntangled(const SampleGrid& before, const SampleGrid& after) {
   for (size_t s = 0; s < after.uv.size(); ++s) {
-    const int x = int(s) % after.n, y = int(s) / after.n;
-    if (x == 0 || y == 0 || x == after.n - 1 || y == after.n - 1) CHECK(after.uv[s] == before.uv[s]);  // the border stays
+    const int x = int(s) % after.width, y = int(s) / after.width;
+    if (x == 0 || y == 0 || x == after.width - 1 || y == after.width - 1) CHECK(after.uv[s] == before.uv[s]);  // the border stays
     if (before.kind[s] != SnapKind::None) CHECK(after.uv[s] == before.uv[s]);                          // so do snapped samples
     CHECK(after.uv[s].x >= 0);
     CHECK(after.uv[s].x <= 1);
@@ -671,7 +671,7 @@ TEST_CASE("tile lattice (LOD chains): lattice corners stay, line samples move on
   CHECK(plain.uv[plain.index(2, 4)] == Vec2(0.27, 0.53));
   // Tiles that do not divide the grid are refused.
   o.tiles = 3;
-  CHECK_THROWS_WITH_AS(alignGrid(u.mesh, u.features, u.uv, 9, o), "alignGrid: 3 tiles do not divide 8 quads", Error);
+  CHECK_THROWS_WITH_AS(alignGrid(u.mesh, u.features, u.uv, 9, o), "alignGrid: 3 tiles do not divide 8 x 8 quads", Error);
 }
 
 TEST_CASE("determinism: two runs give identical grids") {

@@ -31,6 +31,7 @@
 #include "lod/lod.h"
 #include "remesh/remesh.h"
 #include "scenes/scenes.h"
+#include "scenes/solids.h"
 #include "vk/check.h"
 #include "vk/golden.h"
 #include "vk/renderer.h"
@@ -432,6 +433,22 @@ TEST_CASE("triangle stream: rectangular images equal remesh(), wide and tall, an
   }
   CHECK(gpu().validationMessages() == 0);
   CHECK(gpuFloat().validationMessages() == 0);
+}
+
+TEST_CASE("triangle stream: the rectangular charts of a baked slab equal remesh() (bake --rectangles)") {
+  BakeOptions options;
+  options.rectangles = true;
+  const std::vector<ChartBake> charts = bakeCharts(scenes::holedSlab(2), options, 2048);
+  size_t rectangles = 0;
+  for (const ChartBake& c : charts) {
+    if (c.image.square()) continue;
+    ++rectangles;
+    CAPTURE(c.image.width);
+    CAPTURE(c.image.height);
+    checkStreamMatchesRemesh(c.image);
+  }
+  CHECK(rectangles >= 1);
+  CHECK(gpu().validationMessages() == 0);
 }
 
 // 257 x 257: a tilted, crinkled sheet with mixed diagonals, creased along every triangle edge.

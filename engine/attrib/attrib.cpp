@@ -155,7 +155,8 @@ public:
   Sampler(const GeometryImage& image, const SurfaceMesh& disk, const std::vector<Vec2>& diskUv,
           const ColorSource& src, int scale)
       : image_(image), disk_(disk), diskUv_(diskUv), src_(src), scale_(scale), locator_(disk, diskUv),
-        surface_(src), faces_(disk.numFaces()) {
+        surface_(src), faces_(disk.numFaces()),
+        extent_(Vec2(image.width - 1, image.height - 1) / double(std::max(image.width, image.height) - 1)) {
     const Vec2 o = transformTexcoord(src.ref, Vec2(0, 0));
     texOrigin_ = o;
     texU_ = transformTexcoord(src.ref, Vec2(1, 0)) - o;
@@ -263,7 +264,7 @@ private:
     const Stencil& st = stencils_[size_t((d * m + fy) * m + fx)];
     Vec2 p(0.0);
     for (int k = 0; k < 3; ++k) p += st.w[k] * Vec2(image_.uv[(size_t(y + st.dy[k])) * n + size_t(x + st.dx[k])]);
-    return p;
+    return p * extent_;
   }
 
   // p's weights in face f when p lies strictly inside it (every sub-area positive).
@@ -332,6 +333,7 @@ private:
   UvLocator locator_;
   SourceSurface surface_;
   std::vector<FaceInfo> faces_;
+  Vec2 extent_;  // the parameter domain of a rectangular chart (snap/snap.h GridShape): the image uv times this
   std::vector<Stencil> stencils_;
   Vec2 texOrigin_, texU_, texV_;  // the texture transform as an affine map
 };

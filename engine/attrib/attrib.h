@@ -4,7 +4,7 @@
 // (i, j) / (width - 1) in [0,1]^2 and holds the input's colour at the surface point that the
 // reconstruction (engine/remesh, paper §3.3) puts there: the regular-grid quad containing (s, t),
 // its triangle by the diagonal bit (gim_conventions.h kTriCorner), barycentric weights there
-// applied to the three samples' deformed uv (GeometryImage::uv) give a parameter point, which
+// applied to the three samples' deformed uv (GeometryImage::uv, times a rectangle's extent) give a parameter point, which
 // the parameterization maps to a disk face and a 3D point, which lies on one input triangle,
 // whose corner texcoords and colours give the colour. The reconstruction's TEXCOORD_0 is
 // (x / (width - 1), y / (height - 1)) per sample, so a viewer sampling this image with it sees the input's colours.

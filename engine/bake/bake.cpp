@@ -136,6 +136,7 @@ GeometryImage bakeCut(const SurfaceMesh& input, const BakeOptions& options, Bake
 
   // A chain lays the cut nodes out on the tiles' grid, so that every level has samples there.
   int layoutN = options.resolution;
+  const bool rectangle = border && !lod && options.rectangles;
   SeamLayout layout;
   if (lod) {
     for (int tiles = kLodTiles;; tiles *= 2) {
@@ -148,9 +149,9 @@ GeometryImage bakeCut(const SurfaceMesh& input, const BakeOptions& options, Bake
       }
     }
   } else {
-    layout = layoutSeams(input, inputFeatures, cutAlong(input, graph), layoutN, border);
+    layout = layoutSeams(input, inputFeatures, cutAlong(input, graph), layoutN, border, rectangle);
   }
-  Parameterization param = parameterizeWithBoundary(layout.disk, layout.boundaryUv, options.param);
+  Parameterization param = parameterizeWithBoundary(layout.disk, layout.boundaryUv, options.param, layout.shape().extent());
   watch.lap("parameterize");
 
   report.stretchBeforeAugment = param.stretchFinal;
@@ -163,11 +164,12 @@ GeometryImage bakeCut(const SurfaceMesh& input, const BakeOptions& options, Bake
     if (!augmentCut(input, inputFeatures, trial, worst)) break;
     SeamLayout trialLayout;
     try {
-      trialLayout = layoutSeams(input, inputFeatures, cutAlong(input, trial), layoutN, border);
+      trialLayout = layoutSeams(input, inputFeatures, cutAlong(input, trial), layoutN, border, rectangle);
     } catch (const Error&) {
       break;  // too many segments for the border at this resolution
     }
-    Parameterization trialParam = parameterizeWithBoundary(trialLayout.disk, trialLayout.boundaryUv, options.param);
+    Parameterization trialParam =
+        parameterizeWithBoundary(trialLayout.disk, trialLayout.boundaryUv, options.param, trialLayout.shape().extent());
     if (!(trialParam.stretchFinal < param.stretchFinal) || countFlipped(trialParam.mesh, trialParam.uv) != 0) break;
     graph = std::move(trial);
     layout = std::move(trialLayout);
@@ -199,8 +201,8 @@ GeometryImage bakeCut(const SurfaceMesh& input, const BakeOptions& options, Bake
   SeamInfo& seams = level0.seams;
   SnapOptions snapOptions;
   snapOptions.tiles = lod ? layoutN - 1 : 0;  // tile borders: the same curves at every level
-  const SampleGrid grid = options.snap ? alignGrid(mesh, features, param.uv, options.resolution, snapOptions, &seams)
-                                       : regularGrid(options.resolution);
+  const SampleGrid grid = options.snap ? alignGrid(mesh, features, param.uv, level0.shape(), snapOptions, &seams)
+                                       : regularGrid(level0.shape());
   report.snap = grid.stats;
   finishSeams(input, level0, grid, seams);
   watch.lap("snap");

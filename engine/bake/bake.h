@@ -28,6 +28,11 @@ struct BakeOptions {
   // Level-of-detail chain (gimage/scene.h LodChain): 1 none, K > 1 at most K levels, 0 every level
   // down to lod.h kLodMinSize. Needs resolution = 2^k + 1 >= 9.
   int levels = 1;
+  // Experimental (gim bake --rectangles): a multi-chart chart (bakeCharts, no LOD chain) on a
+  // w x h rectangle with the 4(n - 1) spacings of its border (seam/seam.h layoutSeams), its
+  // corners on the chart's most convex border points, at most a tenth fewer samples than n x n.
+  // Measured (docs/charts.md) it folds less and loses PSNR: off by default.
+  bool rectangles = false;
   std::string source;                 // recorded in the file's metadata
 };
 

@@ -230,26 +230,30 @@ Parameterization parameterizeDisk(const SurfaceMesh& mesh, const ParamOptions& o
 }
 
 Parameterization parameterizeWithBoundary(const SurfaceMesh& mesh, const std::vector<Vec2>& boundaryUv,
-                                          const ParamOptions& options) {
+                                          const ParamOptions& options, Vec2 extent) {
   const std::vector<Vertex> ring = ccwBoundary(mesh, param_detail::diskBoundary(mesh));
   if (boundaryUv.size() != mesh.numVertices())
     throw Error(ErrorKind::InvalidArgument, "boundary uv has " + std::to_string(boundaryUv.size()) + " entries for " +
                                                 std::to_string(mesh.numVertices()) + " vertices");
   constexpr double tol = 1e-9;
   auto sideMaskOf = [&](Vec2 p) {
-    return uint8_t((std::abs(p.y) <= tol ? 1 : 0) | (std::abs(p.x - 1) <= tol ? 2 : 0) |
-                   (std::abs(p.y - 1) <= tol ? 4 : 0) | (std::abs(p.x) <= tol ? 8 : 0));
+    return uint8_t((std::abs(p.y) <= tol ? 1 : 0) | (std::abs(p.x - extent.x) <= tol ? 2 : 0) |
+                   (std::abs(p.y - extent.y) <= tol ? 4 : 0) | (std::abs(p.x) <= tol ? 8 : 0));
   };
+  if (!(extent.x > 0 && extent.y > 0 && extent.x <= 1 && extent.y <= 1))
+    throw Error(ErrorKind::InvalidArgument, "rectangle extent (" + std::to_string(extent.x) + ", " +
+                                                std::to_string(extent.y) + ") is not in (0, 1]");
+  const std::string domain = extent == Vec2(1.0) ? "the unit square's border" : "the rectangle's border";
   Parameterization result;
   double area2 = 0;
   for (size_t i = 0; i < ring.size(); ++i) {
     const Vec2 p = boundaryUv[ring[i].idx], q = boundaryUv[ring[(i + 1) % ring.size()].idx];
-    if (!std::isfinite(p.x) || !std::isfinite(p.y) || p.x < -tol || p.x > 1 + tol || p.y < -tol || p.y > 1 + tol ||
-        sideMaskOf(p) == 0)
+    if (!std::isfinite(p.x) || !std::isfinite(p.y) || p.x < -tol || p.x > extent.x + tol || p.y < -tol ||
+        p.y > extent.y + tol || sideMaskOf(p) == 0)
       throw Error(ErrorKind::InvalidArgument, "boundary uv of " + vertexName(ring[i]) + " (" + std::to_string(p.x) +
-                                                  ", " + std::to_string(p.y) + ") is not on the unit square's border");
+                                                  ", " + std::to_string(p.y) + ") is not on " + domain);
     area2 += p.x * q.y - p.y * q.x;
-    const Vec2 corner[4] = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
+    const Vec2 corner[4] = {{0, 0}, {extent.x, 0}, extent, {0, extent.y}};
     for (size_t k = 0; k < 4; ++k)
       if (p == corner[k]) result.squareCorners[k] = ring[i];
   }

@@ -58,8 +58,10 @@ Parameterization parameterizeDisk(const SurfaceMesh& mesh, const ParamOptions& o
 // one side). The entry point the cutting stage uses for seamless boundaries. result.mesh = mesh;
 // result.squareCorners[k] is the boundary vertex whose uv is exactly that square corner, invalid
 // where none is. Throws gim::Error(InvalidArgument) for a boundary that breaks these rules.
+// `extent`: the rectangle [0, extent.x] x [0, extent.y] instead of the unit square (a chart on a
+// rectangular grid of square cells, snap/snap.h GridShape), each side in (0, 1].
 Parameterization parameterizeWithBoundary(const SurfaceMesh& mesh, const std::vector<Vec2>& boundaryUv,
-                                          const ParamOptions& options = {});
+                                          const ParamOptions& options = {}, Vec2 extent = Vec2(1.0));
 
 // Sander et al. 2001 L2 stretch, normalized so that 1 is an isometry up to global scale:
 // sqrt( sum_f A3(f) * L2(f)^2 / sum_f A3(f) ) * sqrt( sum A2 / sum A3 ). Infinity when a

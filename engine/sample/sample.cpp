@@ -63,11 +63,11 @@ Vec3 normalizeOr(Vec3 n, Vec3 fallback) {
 
 Ring makeRing(const SampleGrid& grid, int x, int y) {
   Ring r;
-  const int n = grid.n;
+  const int W = grid.width, H = grid.height;
   r.center = grid.uv[grid.index(x, y)];
   for (int k = 0; k < 8; ++k) {
     const int nx = x + kDirDx[k], ny = y + kDirDy[k];
-    if (nx < 0 || ny < 0 || nx >= n || ny >= n) continue;
+    if (nx < 0 || ny < 0 || nx >= W || ny >= H) continue;
     r.has[k] = true;
     r.index[k] = grid.index(nx, ny);
     r.pos[k] = grid.uv[r.index[k]];
@@ -78,9 +78,9 @@ Ring makeRing(const SampleGrid& grid, int x, int y) {
     const int q = k / 2;
     const int qx = (q == 0 || q == 3) ? x : x - 1;
     const int qy = (q == 0 || q == 1) ? y : y - 1;
-    r.used[k] = qx >= 0 && qy >= 0 && qx < n - 1 && qy < n - 1;
+    r.used[k] = qx >= 0 && qy >= 0 && qx < W - 1 && qy < H - 1;
   }
-  r.border = x == 0 || y == 0 || x == n - 1 || y == n - 1;
+  r.border = x == 0 || y == 0 || x == W - 1 || y == H - 1;
   return r;
 }
 
@@ -339,7 +339,7 @@ uint32_t findRoot(std::vector<uint32_t>& parent, uint32_t a) {
 
 // Paper §3.2, last paragraph: the octants of border samples are joined across the seam.
 size_t joinAcrossSeams(const SampleGrid& grid, const SeamInfo& seam, GeometryImage& img) {
-  const int n = grid.n;
+  const GridShape shape = grid.shape();
   const uint32_t border = uint32_t(seam.ahead.size());
   struct Run {
     uint32_t p;
@@ -350,7 +350,7 @@ size_t joinAcrossSeams(const SampleGrid& grid, const SeamInfo& seam, GeometryIma
   std::vector<Ring> rings(border);
   for (uint32_t p = 0; p < border; ++p) {
     firstRun[p] = uint32_t(runs.size());
-    const auto [x, y] = borderPixel(n, p);
+    const auto [x, y] = borderPixel(shape, p);
     rings[p] = makeRing(grid, x, y);
     int first = 0, count = 0;
     usedRun(rings[p], first, count);
@@ -380,7 +380,7 @@ size_t joinAcrossSeams(const SampleGrid& grid, const SeamInfo& seam, GeometryIma
   std::vector<Vec3> sum(runs.size(), Vec3(0));
   std::vector<uint32_t> members(runs.size(), 0);
   for (uint32_t i = 0; i < runs.size(); ++i) {
-    const auto [x, y] = borderPixel(n, runs[i].p);
+    const auto [x, y] = borderPixel(shape, runs[i].p);
     const uint32_t r = findRoot(parent, i);
     sum[r] += Vec3(img.normal[grid.index(x, y) * 8 + size_t(runs[i].first)]);
     ++members[r];
@@ -388,13 +388,13 @@ size_t joinAcrossSeams(const SampleGrid& grid, const SeamInfo& seam, GeometryIma
   for (uint32_t i = 0; i < runs.size(); ++i) {
     const uint32_t r = findRoot(parent, i);
     if (members[r] < 2) continue;
-    const auto [x, y] = borderPixel(n, runs[i].p);
+    const auto [x, y] = borderPixel(shape, runs[i].p);
     const size_t pixel = grid.index(x, y);
     const glm::vec3 joined(normalizeOr(sum[r], Vec3(img.normal[pixel * 8 + size_t(runs[i].first)])));
     for (int d = 0; d < runs[i].count; ++d) img.normal[pixel * 8 + size_t((runs[i].first + d) % 8)] = joined;
   }
   for (uint32_t p = 0; p < border; ++p) {
-    const auto [x, y] = borderPixel(n, p);
+    const auto [x, y] = borderPixel(shape, p);
     const size_t pixel = grid.index(x, y);
     Octants o;
     for (int k = 0; k < 8; ++k) o[k] = Vec3(img.normal[pixel * 8 + size_t(k)]);
@@ -405,7 +405,7 @@ size_t joinAcrossSeams(const SampleGrid& grid, const SeamInfo& seam, GeometryIma
 }
 
 void checkSeam(const SurfaceMesh& mesh, const SampleGrid& grid, const SeamInfo& seam) {
-  const size_t border = 4 * size_t(grid.n - 1);
+  const size_t border = grid.shape().perimeter();
   if (seam.ahead.size() != border || seam.aheadSharp.size() != border || seam.position.size() != border)
     throw Error(ErrorKind::InvalidArgument, "sampleGeometryImage: seam info has " + std::to_string(seam.ahead.size()) +
                                                 " ahead, " + std::to_string(seam.aheadSharp.size()) + " sharp and " +
@@ -422,11 +422,12 @@ void checkSeam(const SurfaceMesh& mesh, const SampleGrid& grid, const SeamInfo& 
 void checkInputs(const SurfaceMesh& mesh, const Features& features, const std::vector<Vec2>& uv,
                  const SampleGrid& grid) {
   const auto fail = [](const std::string& what) { throw Error(ErrorKind::InvalidArgument, "sampleGeometryImage: " + what); };
-  if (grid.n < 2) fail("grid size " + std::to_string(grid.n) + " is below 2");
-  const size_t n2 = size_t(grid.n) * size_t(grid.n);
+  const std::string size = std::to_string(grid.width) + " x " + std::to_string(grid.height);
+  if (grid.width < 2 || grid.height < 2) fail("grid size " + size + " is below 2");
+  const size_t n2 = size_t(grid.width) * size_t(grid.height);
   if (grid.uv.size() != n2 || grid.kind.size() != n2 || grid.feature.size() != n2)
     fail("grid arrays have " + std::to_string(grid.uv.size()) + " uv, " + std::to_string(grid.kind.size()) +
-         " kinds, " + std::to_string(grid.feature.size()) + " features for n = " + std::to_string(grid.n) + " (" +
+         " kinds, " + std::to_string(grid.feature.size()) + " features for " + size + " (" +
          std::to_string(n2) + " expected)");
   if (!grid.pass.empty() && grid.pass.size() != n2)
     fail("grid has " + std::to_string(grid.pass.size()) + " pass entries (" + std::to_string(n2) + " expected)");
@@ -454,10 +455,13 @@ GeometryImage sampleGeometryImage(const SurfaceMesh& mesh, const Features& featu
   else
     for (uint32_t v = 0; v < mesh.numVertices(); ++v) c.vertexNormal[v] = mesh.vertexNormal(Vertex(v));
 
-  const int n = grid.n;
+  const int W = grid.width, H = grid.height;
+  const GridShape shape = grid.shape();
+  const Vec2 extent = shape.extent();  // the stored uv is the domain's, scaled to [0,1]^2
   const size_t np = grid.uv.size();
   GeometryImage img;
-  img.width = img.height = n;  // square grids (SampleGrid is n x n)
+  img.width = W;
+  img.height = H;
   // Filled in pixel order with push_back: each large array is written once.
   img.position.reserve(np);
   img.uv.reserve(np);
@@ -469,8 +473,8 @@ GeometryImage sampleGeometryImage(const SurfaceMesh& mesh, const Features& featu
   std::vector<uint8_t> mask(np, 0);  // directions reached through a neighbour snapped on the chain
   const UvLocator locator(mesh, uv);
 
-  for (int y = 0; y < n; ++y) {
-    for (int x = 0; x < n; ++x) {
+  for (int y = 0; y < H; ++y) {
+    for (int x = 0; x < W; ++x) {
       const size_t s = grid.index(x, y);
       const Vec2 p = grid.uv[s];
       SnapKind kind = sharpNormals ? grid.kind[s] : SnapKind::None;
@@ -529,16 +533,16 @@ GeometryImage sampleGeometryImage(const SurfaceMesh& mesh, const Features& featu
       }
 
       if (seam) {
-        const uint32_t bp = borderPosition(n, x, y);
+        const uint32_t bp = borderPosition(shape, x, y);
         if (bp != kInvalid) pos = seam->position[bp];
       }
       img.position.push_back(glm::vec3(pos));
-      img.uv.push_back(glm::vec2(p));
+      img.uv.push_back(glm::vec2(p / extent));
       img.feature.push_back(featureOut);
       for (const Vec3& nk : o) img.normal.push_back(glm::vec3(nk));
       uint32_t fl = uint32_t(kind) << conv::kFlagSnapShift;
       if (kind != SnapKind::None && !grid.pass.empty() && grid.pass[s] == 3) fl |= conv::kFlagPass2;
-      if (x == 0 || y == 0 || x == n - 1 || y == n - 1) fl |= conv::kFlagBoundary;
+      if (x == 0 || y == 0 || x == W - 1 || y == H - 1) fl |= conv::kFlagBoundary;
       img.flags.push_back(fl);
     }
   }
@@ -556,24 +560,24 @@ GeometryImage sampleGeometryImage(const SurfaceMesh& mesh, const Features& featu
   for (uint32_t v = 0; v < mesh.numVertices(); ++v) {
     if (!mesh.isBoundary(Vertex(v))) continue;
     const Vec2 t = uv[v];
-    const int k = t == Vec2(0, 0) ? 0 : t == Vec2(1, 0) ? 1 : t == Vec2(1, 1) ? 2 : t == Vec2(0, 1) ? 3 : -1;
+    const int k = t == Vec2(0, 0) ? 0 : t == Vec2(extent.x, 0) ? 1 : t == extent ? 2 : t == Vec2(0, extent.y) ? 3 : -1;
     if (k < 0) continue;
     // On a cut seam the corner's quad meets its mate's across the seam, not a neighbour's: only
     // a corner whose two border edges lie on the input boundary (a chart border) is concerned.
     if (seam) {
-      const uint32_t M = 4 * uint32_t(n - 1), p = uint32_t(k) * uint32_t(n - 1);
+      const uint32_t M = shape.perimeter(), p = shape.corner(k);
       if (seam->ahead[p] != kInvalid || seam->ahead[(p + M - 1) % M] != kInvalid) continue;
     }
     flatCorner[size_t(k)] = mesh.angleSum(Vertex(v)) >= std::numbers::pi - 1e-3;
   }
-  for (int y = 0; y + 1 < n; ++y) {
-    for (int x = 0; x + 1 < n; ++x) {
+  for (int y = 0; y + 1 < H; ++y) {
+    for (int x = 0; x + 1 < W; ++x) {
       const size_t a = grid.index(x, y), b = grid.index(x + 1, y), cc = grid.index(x + 1, y + 1),
                    d = grid.index(x, y + 1);
       const bool ac = (mask[a] >> 1 & 1u) || (mask[cc] >> 5 & 1u);
       const bool bd = (mask[b] >> 3 & 1u) || (mask[d] >> 7 & 1u);
       bool useBD;
-      const int corner = x == 0 && y == 0 ? 0 : x + 2 == n && y == 0 ? 1 : x + 2 == n && y + 2 == n ? 2 : x == 0 && y + 2 == n ? 3 : -1;
+      const int corner = x == 0 && y == 0 ? 0 : x + 2 == W && y == 0 ? 1 : x + 2 == W && y + 2 == H ? 2 : x == 0 && y + 2 == H ? 3 : -1;
       if (ac != bd) {
         useBD = bd;
         ++st.featureDiagonals;

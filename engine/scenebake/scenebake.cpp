@@ -326,6 +326,7 @@ Scene bakeScene(const InputScene& input, const SceneBakeOptions& options, SceneB
     bo.userEdges = job.userEdges;
     bo.param = options.param;
     bo.cutAugmentations = options.cutAugmentations;
+    bo.rectangles = options.rectangles;
     bo.source = input.source;
     const std::string where = prim.label + (jobs.size() > 1 ? " component " + std::to_string(job.component) : "");
     const InputMaterial* material =

@@ -57,6 +57,7 @@ struct SceneBakeOptions {
   // 150 dB a tie; sharp recall by 0.005; flipped share by 1e-4) and loses none by more than
   // 3 dB, 0.05 or 2e-3, keep the single chart (with a note). No LOD chain.
   int charts = 1;
+  bool rectangles = false;       // charts auto: BakeOptions::rectangles (experimental)
   // Extra sharp edges given by their end points (exact positions in the mesh's space): only for
   // an input of one chart; a pair that is not an edge of it is an error.
   std::vector<std::pair<Vec3, Vec3>> userEdges;

@@ -16,10 +16,10 @@ uint64_t directed(uint32_t a, uint32_t b) { return uint64_t(a) << 32 | b; }
 uint64_t undirected(uint32_t a, uint32_t b) { return directed(std::min(a, b), std::max(a, b)); }
 
 // Same tolerance as parameterizeWithBoundary, so that both agree on which side a vertex is on.
-uint8_t sideMask(Vec2 p) {
+uint8_t sideMask(Vec2 p, Vec2 extent) {
   constexpr double tol = 1e-9;
-  return uint8_t((std::abs(p.y) <= tol ? 1 : 0) | (std::abs(p.x - 1) <= tol ? 2 : 0) |
-                 (std::abs(p.y - 1) <= tol ? 4 : 0) | (std::abs(p.x) <= tol ? 8 : 0));
+  return uint8_t((std::abs(p.y) <= tol ? 1 : 0) | (std::abs(p.x - extent.x) <= tol ? 2 : 0) |
+                 (std::abs(p.y - extent.y) <= tol ? 4 : 0) | (std::abs(p.x) <= tol ? 8 : 0));
 }
 
 // Whole numbers of spacings per segment, proportional to length, summing to `total`: a pair's
@@ -124,11 +124,11 @@ Vec3 pointOnPath(const SurfaceMesh& input, const SeamSegment& c, double f) {
   return a < b ? pa + t * (pb - pa) : pb + (1.0 - t) * (pa - pb);
 }
 
-// Border positions of `out` (n, segments set): their segment, mate, the sample across the seam
+// Border positions of `out` (size, segments set): their segment, mate, the sample across the seam
 // ahead, what may not move.
 void fillBorder(SeamLayout& out) {
-  const int n = out.n;
-  const uint32_t M = 4 * uint32_t(n - 1);
+  const GridShape shape = out.shape();
+  const uint32_t M = shape.perimeter();
   const uint32_t S = uint32_t(out.segments.size());
   SeamInfo& info = out.seams;
   out.segmentOf.resize(M);
@@ -144,25 +144,33 @@ void fillBorder(SeamLayout& out) {
         info.ahead[p] = across;
         if (p != s.start) info.mate[p] = across;
       }
-      if (p == s.start || p % uint32_t(n - 1) == 0 || s.prescribed) info.fixed[p] = 1;
+      if (p == s.start || shape.isCorner(p) || s.prescribed) info.fixed[p] = 1;
     }
   }
-  for (uint32_t corner = 0; corner < M; corner += uint32_t(n - 1))
-    if (info.mate[corner] != kInvalid) info.fixed[info.mate[corner]] = 1;
+  for (int k = 0; k < 4; ++k)
+    if (const uint32_t corner = shape.corner(k); info.mate[corner] != kInvalid) info.fixed[info.mate[corner]] = 1;
 }
 
 // The ring position to start from (uv (0,0)) for a chart whose whole boundary is chart border
-// paths (no cut): of the nodes, the one that puts the four square corners on the most convex
-// border points. A square corner on a reflex point of the border (a chart's L turn, or the
-// inner side of a neighbour's corner) folds its corner quad over the neighbour's; with the
+// paths (no cut), and the rectangle's width: of the nodes, the one that puts the four corners on
+// the most convex border points. A corner on a reflex point of the border (a chart's L turn, or
+// the inner side of a neighbour's corner) folds its corner quad over the neighbour's; with the
 // lowest node as the start that happened wherever a chart had fewer than four convex nodes.
 // The score of a start: the sum of the chart's interior angles at the four corner samples (pi
-// inside an edge), reflex ones counted 10 more. Ties: `fallback`, then the lowest vertex.
+// inside an edge), reflex ones counted 10 more. A square has its sides n - 1; with `rectangle`
+// the width side w - 1 may be any of [P / 10, P / 2 - P / 10] spacings (P the perimeter, sides
+// at most 4 : 1, at least 2 spacings): the corners then find the chart's own where its opposite
+// sides have equal spacings. Ties: the side closest to a square's, `fallback`, the lowest vertex.
+struct StartChoice {
+  size_t start;
+  GridShape shape;
+};
 template <class Orig>
-size_t convexStart(const SurfaceMesh& disk, const std::vector<uint32_t>& ring, const std::vector<uint32_t>& mate,
-                   const std::vector<uint8_t>& nodeVertex, const Orig& orig, const ChartBorder& border, int n,
-                   size_t fallback) {
+StartChoice convexStart(const SurfaceMesh& disk, const std::vector<uint32_t>& ring, const std::vector<uint32_t>& mate,
+                        const std::vector<uint8_t>& nodeVertex, const Orig& orig, const ChartBorder& border, int n,
+                        bool rectangle, size_t fallbackStart) {
   const size_t L = ring.size();
+  const StartChoice fallback{fallbackStart, GridShape::square(n)};
   for (uint32_t m : mate)
     if (m != kInvalid) return fallback;
   std::unordered_map<uint64_t, uint32_t> pathOf;
@@ -201,22 +209,35 @@ size_t convexStart(const SurfaceMesh& disk, const std::vector<uint32_t>& ring, c
     total += bp.spacings;
     segments.push_back(std::move(seg));
   }
-  const uint32_t side = uint32_t(n - 1);
+  const uint32_t side = uint32_t(n - 1), half = 2 * side;
   if (segments.empty() || total != 4 * side) return fallback;
   std::vector<double> angles;  // per border sample, from the first segment's start
   for (const Segment& seg : segments) angles.insert(angles.end(), seg.angle.begin(), seg.angle.end());
-  size_t best = fallback;
+  // A rectangle of the same perimeter holds fewer samples than the square, (n^2 - d^2) for sides
+  // n - 1 +- d: at most a tenth fewer.
+  uint32_t d = 0;
+  while (rectangle && d + 1 < side && double((side + 1) * (side + 1) - (d + 1) * (d + 1)) >= 0.9 * double((side + 1) * (side + 1))) ++d;
+  const uint32_t lo = side - d, hi = side + d;
+  StartChoice best = fallback;
   double bestScore = std::numeric_limits<double>::infinity();
-  for (size_t i = 0, at = 0; i < segments.size(); at += segments[i].angle.size(), ++i) {
-    double score = 0;
-    for (uint32_t c = 0; c < 4; ++c) {
-      const double a = angles[(at + c * side) % angles.size()];
-      score += a + (a > std::numbers::pi + 1e-3 ? 10.0 : 0.0);
+  uint32_t bestOff = 0;
+  for (uint32_t w = lo; w <= hi; ++w) {
+    const uint32_t off = w > side ? w - side : side - w;  // distance from the square
+    for (size_t i = 0, at = 0; i < segments.size(); at += segments[i].angle.size(), ++i) {
+      double score = 0;
+      for (uint32_t c : {0u, w, half, half + w}) {
+        const double a = angles[(at + c) % angles.size()];
+        score += a + (a > std::numbers::pi + 1e-3 ? 10.0 : 0.0);
+      }
+      const size_t j = segments[i].start;
+      const bool tie = std::abs(score - bestScore) <= 1e-9;
+      const bool better =
+          score < bestScore - 1e-9 ||
+          (tie && (off < bestOff ||
+                   (off == bestOff && (j == fallbackStart ||
+                                       (best.start != fallbackStart && orig(ring[j]) < orig(ring[best.start]))))));
+      if (better) best = {j, {int(w) + 1, int(half - w) + 1}}, bestScore = std::min(score, bestScore), bestOff = off;
     }
-    const size_t j = segments[i].start;
-    const bool better = score < bestScore - 1e-9 ||
-                        (std::abs(score - bestScore) <= 1e-9 && (j == fallback || (best != fallback && orig(ring[j]) < orig(ring[best]))));
-    if (better) best = j, bestScore = std::min(score, bestScore);
   }
   return best;
 }
@@ -234,7 +255,7 @@ Vec3 seamPoint(const SurfaceMesh& input, const SeamLayout& layout, uint32_t segm
 }
 
 SeamLayout layoutSeams(const SurfaceMesh& input, const Features& features, const CutMesh& cut, int n,
-                       const ChartBorder* border) {
+                       const ChartBorder* border, bool rectangle) {
   if (n < 3) throw Error(ErrorKind::InvalidArgument, "seam layout: resolution " + std::to_string(n) + " is below 3");
   const SurfaceMesh& disk = cut.disk;
   if (cut.original.size() != disk.numVertices() || cut.mate.size() != disk.numHalfedges() ||
@@ -287,7 +308,12 @@ SeamLayout layoutSeams(const SurfaceMesh& input, const Features& features, const
   for (size_t j = 0; j < L; ++j)
     if ((!anyNode || nodeVertex[orig(ring0[j])]) && (r0 == L || orig(ring0[j]) < orig(ring0[r0]))) r0 = j;
   if (!anyNode) nodeVertex[orig(ring0[r0])] = 1;
-  if (border && anyNode) r0 = convexStart(disk, ring0, mate0, nodeVertex, orig, *border, n, r0);
+  GridShape shape = GridShape::square(n);
+  if (border && anyNode) {
+    const StartChoice choice = convexStart(disk, ring0, mate0, nodeVertex, orig, *border, n, rectangle, r0);
+    r0 = choice.start;
+    shape = choice.shape;
+  }
 
   std::vector<uint32_t> ring(L), ringMate(L);
   for (size_t j = 0; j < L; ++j) {
@@ -297,7 +323,8 @@ SeamLayout layoutSeams(const SurfaceMesh& input, const Features& features, const
   }
 
   SeamLayout out;
-  out.n = n;
+  out.width = shape.width;
+  out.height = shape.height;
   // Segments: ring edges between consecutive node copies.
   std::vector<size_t> first;  // ring index of each segment's first vertex; first.back() == L
   for (size_t j = 0; j < L; ++j)
@@ -307,7 +334,7 @@ SeamLayout layoutSeams(const SurfaceMesh& input, const Features& features, const
   std::vector<uint32_t> segOfEdge(L);
   for (size_t i = 0; i < S; ++i)
     for (size_t j = first[i]; j < first[i + 1]; ++j) segOfEdge[j] = uint32_t(i);
-  const uint32_t M = 4 * uint32_t(n - 1);
+  const uint32_t M = shape.perimeter();  // 4 (n - 1) either way
   out.segments.resize(S);
   const auto edgeLength = [&](size_t j) {
     return glm::length(disk.position(Vertex(ring[(j + 1) % L])) - disk.position(Vertex(ring[j])));
@@ -468,7 +495,8 @@ SeamLayout layoutSeams(const SurfaceMesh& input, const Features& features, const
   // Square corners onto vertices: snap a vertex within 1e-7 spacings, else split the edge.
   std::vector<uint32_t> ringSeg(L);
   for (size_t j = 0; j < L; ++j) ringSeg[j] = segOfEdge[j];
-  for (uint32_t corner = 0; corner < M; corner += uint32_t(n - 1)) {
+  for (int k = 0; k < 4; ++k) {
+    const uint32_t corner = shape.corner(k);
     const size_t R = ring.size();
     size_t j = 0;
     while (j + 1 < R && coord[j + 1] <= corner) ++j;
@@ -500,8 +528,8 @@ SeamLayout layoutSeams(const SurfaceMesh& input, const Features& features, const
   std::vector<uint8_t> mask(soup.points.size(), 0);
   out.boundaryUv.assign(soup.points.size(), Vec2(0.0));
   for (size_t j = 0; j < R; ++j) {
-    out.boundaryUv[ring[j]] = perimeterPoint(n, coord[j]);
-    mask[ring[j]] = sideMask(out.boundaryUv[ring[j]]);
+    out.boundaryUv[ring[j]] = perimeterPoint(shape, coord[j]);
+    mask[ring[j]] = sideMask(out.boundaryUv[ring[j]], shape.extent());
   }
   std::vector<std::pair<uint32_t, uint32_t>> toSplit;
   for (const Triangle& t : soup.tris)
@@ -545,12 +573,13 @@ SeamLayout layoutSeams(const SurfaceMesh& input, const Features& features, const
 }
 
 SeamLayout refineLayout(const SeamLayout& coarse, int n) {
-  if (coarse.n < 3 || n < coarse.n || (n - 1) % (coarse.n - 1) != 0)
-    throw Error(ErrorKind::InvalidArgument, "seam layout: cannot refine a layout of size " + std::to_string(coarse.n) +
-                                                " to size " + std::to_string(n));
-  const uint32_t f = uint32_t((n - 1) / (coarse.n - 1));
+  const int c = coarse.width;
+  if (coarse.width != coarse.height || c < 3 || n < c || (n - 1) % (c - 1) != 0)
+    throw Error(ErrorKind::InvalidArgument, "seam layout: cannot refine a layout of size " + std::to_string(coarse.width) +
+                                                " x " + std::to_string(coarse.height) + " to size " + std::to_string(n));
+  const uint32_t f = uint32_t((n - 1) / (c - 1));
   SeamLayout out = coarse;
-  out.n = n;
+  out.width = out.height = n;
   for (SeamSegment& s : out.segments) {
     s.start *= f;
     s.spacings *= f;
@@ -563,23 +592,24 @@ SeamLayout refineLayout(const SeamLayout& coarse, int n) {
 }
 
 void finishSeams(const SurfaceMesh& input, const SeamLayout& layout, const SampleGrid& grid, SeamInfo& seams) {
-  const int n = layout.n;
-  const uint32_t M = 4 * uint32_t(n - 1);
-  if (grid.n != n || grid.uv.size() != size_t(n) * size_t(n))
-    throw Error(ErrorKind::InvalidArgument, "finishSeams: grid of size " + std::to_string(grid.n) +
-                                                " for a seam layout of size " + std::to_string(n));
+  const GridShape shape = layout.shape();
+  const uint32_t M = shape.perimeter();
+  if (!(grid.shape() == shape) || grid.uv.size() != size_t(shape.width) * size_t(shape.height))
+    throw Error(ErrorKind::InvalidArgument, "finishSeams: grid of size " + std::to_string(grid.width) + " x " +
+                                                std::to_string(grid.height) + " for a seam layout of size " +
+                                                std::to_string(shape.width) + " x " + std::to_string(shape.height));
   if (seams.mate.size() != M || layout.segmentOf.size() != M)
     throw Error(ErrorKind::InvalidArgument, "finishSeams: seam info is not of this layout");
   seams.position.assign(M, Vec3(0));
   seams.aheadSharp.assign(M, 0);
   const size_t R = layout.ringCoordinate.size();
   for (uint32_t p = 0; p < M; ++p) {
-    const auto [x, y] = borderPixel(n, p);
+    const auto [x, y] = borderPixel(shape, p);
     const uint32_t i = layout.segmentOf[p];
     const SeamSegment& s = layout.segments[i];
     // Unmoved samples sit at whole spacings: mates then compute bit-identical points themselves.
     const Vec2 uv = grid.uv[grid.index(x, y)];
-    const double c = p == s.start || uv == grid.regular(x, y) ? double(p) : perimeterCoordinate(n, x, y, uv);
+    const double c = p == s.start || uv == grid.regular(x, y) ? double(p) : perimeterCoordinate(shape, x, y, uv);
     const uint32_t m = seams.mate[p];
     seams.position[p] = m != kInvalid && m < p ? seams.position[m] : seamPoint(input, layout, i, c - s.start);
     const size_t j = size_t(std::upper_bound(layout.ringCoordinate.begin(), layout.ringCoordinate.end(), c) -

@@ -59,7 +59,8 @@ struct ChartBorder {
 };
 
 struct SeamLayout {
-  int n = 0;
+  int width = 0, height = 0;        // the grid: n x n, or with `rectangle` the chart's own
+  GridShape shape() const { return {width, height}; }
   SurfaceMesh disk;                 // the cut mesh after the splits: what later stages work on
   std::vector<Vec2> boundaryUv;     // per disk vertex: its uv on the square's border (0 inside)
   std::vector<uint32_t> original;   // per disk vertex: the input vertex it copies, kInvalid if new
@@ -90,20 +91,23 @@ struct SeamLayout {
 // (least sum of the chart's interior angles there, pi inside an edge, a reflex one counted 10
 // more; ties: the lowest vertex). A square corner on a reflex point folded its corner quad over
 // the neighbouring chart's.
+// `rectangle` (with `border`, for a chart with no cut): the same 4(n - 1) border spacings on a
+// w x h rectangle, w + h = 2n, its width chosen with the start (convexStart in seam.cpp) so that
+// the corners land on the chart's most convex border points; layout.width / height say which.
 SeamLayout layoutSeams(const SurfaceMesh& input, const Features& features, const CutMesh& cut, int n,
-                       const ChartBorder* border = nullptr);
+                       const ChartBorder* border = nullptr, bool rectangle = false);
 
 // The 3D point of segment `segment` at offset `along` (grid spacings from its start, clamped to
 // [0, spacings]), interpolated on the input edge under it from its lower-index vertex. Mates at
 // mirrored offsets (along + along' = spacings) with integer offsets give bit-identical points.
 Vec3 seamPoint(const SurfaceMesh& input, const SeamLayout& layout, uint32_t segment, double along);
 
-// `coarse` on an n x n grid, (n - 1) a multiple of (coarse.n - 1): the same disk, uv and cut
+// `coarse` (square) on an n x n grid, (n - 1) a multiple of (coarse's n - 1): the same disk, uv and cut
 // nodes (segment starts and spacings, ring coordinates scaled), the border arrays for n. What a
 // level-of-detail chain bakes every level with. Throws gim::Error(InvalidArgument) otherwise.
 SeamLayout refineLayout(const SeamLayout& coarse, int n);
 
-// After snapping (grid.n == layout.n): fills seams.position (mates copied from the lower border
+// After snapping (grid of the layout's shape): fills seams.position (mates copied from the lower border
 // position, so they are bit-identical even when snapping moved them) and seams.aheadSharp.
 void finishSeams(const SurfaceMesh& input, const SeamLayout& layout, const SampleGrid& grid, SeamInfo& seams);
 

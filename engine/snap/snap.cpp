@@ -58,8 +58,8 @@ int intersect(Vec2 a, Vec2 b, Vec2 s, Vec2 t, double out[2], bool& collinear) {
 // Largest displacement (per coordinate) of any sample from its regular position.
 double gridReach(const SampleGrid& g) {
   double reach = 0.0;
-  for (int y = 0; y < g.n; ++y)
-    for (int x = 0; x < g.n; ++x) {
+  for (int y = 0; y < g.height; ++y)
+    for (int x = 0; x < g.width; ++x) {
       Vec2 d = glm::abs(g.uv[g.index(x, y)] - g.regular(x, y));
       reach = std::max(reach, std::max(d.x, d.y));
     }
@@ -70,14 +70,14 @@ double gridReach(const SampleGrid& g) {
 // farther than `reach` from its regular position.
 template <class F>
 void gridEdgesNear(const SampleGrid& g, Vec2 lo, Vec2 hi, double reach, F&& f) {
-  const double m = g.n - 1;
-  auto first = [&](double c) { return int(std::clamp(std::floor((c - reach) * m) - 1.0, 0.0, m)); };
-  auto last = [&](double c) { return int(std::clamp(std::floor((c + reach) * m) + 1.0, 0.0, m)); };
-  const int x0 = first(lo.x), x1 = last(hi.x), y0 = first(lo.y), y1 = last(hi.y);
+  const double m = g.shape().cells();
+  auto first = [&](double c, int side) { return int(std::clamp(std::floor((c - reach) * m) - 1.0, 0.0, double(side - 1))); };
+  auto last = [&](double c, int side) { return int(std::clamp(std::floor((c + reach) * m) + 1.0, 0.0, double(side - 1))); };
+  const int x0 = first(lo.x, g.width), x1 = last(hi.x, g.width), y0 = first(lo.y, g.height), y1 = last(hi.y, g.height);
   for (int y = y0; y <= y1; ++y)
     for (int x = x0; x <= x1; ++x) {
-      if (x + 1 < g.n) f(g.index(x, y), g.index(x + 1, y));
-      if (y + 1 < g.n) f(g.index(x, y), g.index(x, y + 1));
+      if (x + 1 < g.width) f(g.index(x, y), g.index(x + 1, y));
+      if (y + 1 < g.height) f(g.index(x, y), g.index(x, y + 1));
     }
 }
 
@@ -87,8 +87,8 @@ void gridEdgesNear(const SampleGrid& g, Vec2 lo, Vec2 hi, double reach, F&& f) {
 // box; each intersection is reported by the one piece whose parameter range holds it.
 template <class F>
 void intersectGrid(const SampleGrid& g, Vec2 a, Vec2 b, double reach, F&& f) {
-  Vec2 cells = glm::abs(b - a) * double(g.n - 1);
-  const int pieces = int(std::clamp(std::ceil(std::max(cells.x, cells.y)), 1.0, double(4 * g.n)));
+  Vec2 cells = glm::abs(b - a) * double(g.shape().cells());
+  const int pieces = int(std::clamp(std::ceil(std::max(cells.x, cells.y)), 1.0, double(4 * std::max(g.width, g.height))));
   for (int i = 0; i < pieces; ++i) {
     const double t0 = double(i) / pieces, t1 = double(i + 1) / pieces;
     const bool lastPiece = i + 1 == pieces;
@@ -114,11 +114,12 @@ class Aligner {
 public:
   Aligner(const SurfaceMesh& mesh, const Features& features, const std::vector<Vec2>& uv, SampleGrid& grid,
           const SeamInfo* seam, int tiles)
-      : mesh_(mesh), features_(features), uv_(uv), g_(grid), n_(grid.n), seam_(seam),
-        tiled_(tiles > 0), line_(tiles > 0 ? (n_ - 1) / tiles : n_ - 1), fixed_(size_t(n_) * size_t(n_), 0) {
-    for (uint32_t s : {index(0, 0), index(n_ - 1, 0), index(0, n_ - 1), index(n_ - 1, n_ - 1)}) fixed_[s] = 1;
-    for (int y = 0; y < n_; y += line_)
-      for (int x = 0; x < n_; x += line_) fixed_[index(x, y)] = 1;
+      : mesh_(mesh), features_(features), uv_(uv), g_(grid), w_(grid.width), h_(grid.height), seam_(seam),
+        tiled_(tiles > 0), lineX_(tiles > 0 ? (w_ - 1) / tiles : w_ - 1), lineY_(tiles > 0 ? (h_ - 1) / tiles : h_ - 1),
+        fixed_(size_t(w_) * size_t(h_), 0) {
+    for (uint32_t s : {index(0, 0), index(w_ - 1, 0), index(0, h_ - 1), index(w_ - 1, h_ - 1)}) fixed_[s] = 1;
+    for (int y = 0; y < h_; y += lineY_)
+      for (int x = 0; x < w_; x += lineX_) fixed_[index(x, y)] = 1;
     if (!seam_) return;
     for (uint32_t p = 0; p < seam_->fixed.size(); ++p)
       if (seam_->fixed[p]) fixed_[pixelIndex(p)] = 1;
@@ -133,11 +134,11 @@ public:
 
 private:
   uint32_t index(int x, int y) const { return uint32_t(g_.index(x, y)); }
-  int xOf(uint32_t s) const { return int(s % uint32_t(n_)); }
-  int yOf(uint32_t s) const { return int(s / uint32_t(n_)); }
+  int xOf(uint32_t s) const { return int(s % uint32_t(w_)); }
+  int yOf(uint32_t s) const { return int(s / uint32_t(w_)); }
   bool isImageCorner(uint32_t s) const {
     int x = xOf(s), y = yOf(s);
-    return (x == 0 || x == n_ - 1) && (y == 0 || y == n_ - 1);
+    return (x == 0 || x == w_ - 1) && (y == 0 || y == h_ - 1);
   }
 
   // Whether sample s may be moved to p: not fixed, and a sample on a line (the square's sides,
@@ -145,19 +146,19 @@ private:
   bool canTake(uint32_t s, Vec2 p) const {
     if (fixed_[s]) return false;
     int x = xOf(s), y = yOf(s);
-    if (x % line_ == 0 && std::abs(p.x - g_.regular(x, y).x) >= kOnSide) return false;
-    if (y % line_ == 0 && std::abs(p.y - g_.regular(x, y).y) >= kOnSide) return false;
+    if (x % lineX_ == 0 && std::abs(p.x - g_.regular(x, y).x) >= kOnSide) return false;
+    if (y % lineY_ == 0 && std::abs(p.y - g_.regular(x, y).y) >= kOnSide) return false;
     return true;
   }
   Vec2 ontoSide(uint32_t s, Vec2 p) const {
     int x = xOf(s), y = yOf(s);
-    if (x % line_ == 0) p.x = g_.regular(x, y).x;
-    if (y % line_ == 0) p.y = g_.regular(x, y).y;
+    if (x % lineX_ == 0) p.x = g_.regular(x, y).x;
+    if (y % lineY_ == 0) p.y = g_.regular(x, y).y;
     return p;
   }
 
   bool quadConvex(int x, int y) const {
-    if (x < 0 || y < 0 || x >= n_ - 1 || y >= n_ - 1) return true;
+    if (x < 0 || y < 0 || x >= w_ - 1 || y >= h_ - 1) return true;
     const Vec2 q[4] = {g_.uv[index(x, y)], g_.uv[index(x + 1, y)], g_.uv[index(x + 1, y + 1)], g_.uv[index(x, y + 1)]};
     for (int i = 0; i < 4; ++i)
       if (!(cross(q[(i + 1) % 4] - q[i], q[(i + 2) % 4] - q[(i + 1) % 4]) > kConvex)) return false;
@@ -168,22 +169,23 @@ private:
     return quadConvex(x - 1, y - 1) && quadConvex(x, y - 1) && quadConvex(x - 1, y) && quadConvex(x, y);
   }
   uint32_t pixelIndex(uint32_t p) const {
-    const std::array<int, 2> xy = borderPixel(n_, p);
+    const std::array<int, 2> xy = borderPixel(g_.shape(), p);
     return index(xy[0], xy[1]);
   }
   // The sample across the seam from s, kInvalid when there is none.
   uint32_t mateOf(uint32_t s) const {
     if (!seam_) return kInvalid;
-    const uint32_t p = borderPosition(n_, xOf(s), yOf(s));
+    const uint32_t p = borderPosition(g_.shape(), xOf(s), yOf(s));
     if (p == kInvalid || seam_->mate[p] == kInvalid) return kInvalid;
     return pixelIndex(seam_->mate[p]);
   }
   double borderCoordinate(Vec2 q) const {
-    const double m = n_ - 1;
+    const double m = g_.shape().cells(), w = w_ - 1, h = h_ - 1;
+    const Vec2 e = g_.shape().extent();
     if (std::abs(q.y) <= kOnSide) return q.x * m;
-    if (std::abs(q.x - 1.0) <= kOnSide) return m + q.y * m;
-    if (std::abs(q.y - 1.0) <= kOnSide) return 2 * m + (1.0 - q.x) * m;
-    return 3 * m + (1.0 - q.y) * m;
+    if (std::abs(q.x - e.x) <= kOnSide) return w + q.y * m;
+    if (std::abs(q.y - e.y) <= kOnSide) return (w + h) + (e.x - q.x) * m;
+    return (2 * w + h) + (e.y - q.y) * m;
   }
   // What a mate moved to `q` snaps to: the corner or (lowest) sharp edge of the mesh vertex there.
   void snapMateTo(uint32_t m, Vec2 q, uint8_t pass) {
@@ -219,9 +221,10 @@ private:
     g_.uv[s] = p;
     Vec2 q(0), oldMate(0);
     if (m != kInvalid) {
-      const uint32_t ps = borderPosition(n_, xOf(s), yOf(s)), pm = borderPosition(n_, xOf(m), yOf(m));
-      const double along = perimeterCoordinate(n_, xOf(s), yOf(s), p) - double(ps);
-      q = ontoSide(m, perimeterPoint(n_, double(pm) - along));
+      const GridShape shape = g_.shape();
+      const uint32_t ps = borderPosition(shape, xOf(s), yOf(s)), pm = borderPosition(shape, xOf(m), yOf(m));
+      const double along = perimeterCoordinate(shape, xOf(s), yOf(s), p) - double(ps);
+      q = ontoSide(m, perimeterPoint(shape, double(pm) - along));
       oldMate = g_.uv[m];
       g_.uv[m] = q;
     }
@@ -245,10 +248,10 @@ private:
   const Features& features_;
   const std::vector<Vec2>& uv_;
   SampleGrid& g_;
-  int n_;
+  int w_, h_;
   const SeamInfo* seam_;
   bool tiled_;
-  int line_;                    // samples with x or y a multiple of this lie on a line (sides, tile lattice)
+  int lineX_, lineY_;           // samples with x (y) a multiple of this lie on a line (sides, tile lattice)
   std::vector<uint8_t> fixed_;  // image and lattice corners, seam-fixed samples, snapped samples, moved mates
   std::vector<std::pair<double, uint32_t>> borderVertices_;  // (perimeter coordinate, vertex)
 };
@@ -259,15 +262,15 @@ void Aligner::corners() {
     uint32_t vertex;
   };
   std::vector<std::pair<uint32_t, Claim>> claims;  // (sample, corner)
-  const double m = n_ - 1;
+  const double m = g_.shape().cells();
   for (Vertex v : features_.corners) {
     Vec2 q = uv_[v.idx];
     // The closest regular sample: one of the four around q (ties: lowest sample index).
-    int x0 = int(std::clamp(std::floor(q.x * m), 0.0, m)), y0 = int(std::clamp(std::floor(q.y * m), 0.0, m));
+    int x0 = int(std::clamp(std::floor(q.x * m), 0.0, double(w_ - 1))), y0 = int(std::clamp(std::floor(q.y * m), 0.0, double(h_ - 1)));
     uint32_t best = kInvalid;
     double bestDist = 0.0;
-    for (int y = y0; y <= std::min(y0 + 1, n_ - 1); ++y) {
-      for (int x = x0; x <= std::min(x0 + 1, n_ - 1); ++x) {
+    for (int y = y0; y <= std::min(y0 + 1, h_ - 1); ++y) {
+      for (int x = x0; x <= std::min(x0 + 1, w_ - 1); ++x) {
         double d = glm::distance(q, g_.regular(x, y));
         uint32_t s = index(x, y);
         if (best == kInvalid || d < bestDist || (d == bestDist && s < best)) best = s, bestDist = d;
@@ -277,8 +280,8 @@ void Aligner::corners() {
     // it lies: a corner just inside the border), the closest of the four that may.
     if (isImageCorner(best) || !canTake(best, q)) {
       best = kInvalid;
-      for (int y = y0; y <= std::min(y0 + 1, n_ - 1); ++y)
-        for (int x = x0; x <= std::min(x0 + 1, n_ - 1); ++x) {
+      for (int y = y0; y <= std::min(y0 + 1, h_ - 1); ++y)
+        for (int x = x0; x <= std::min(x0 + 1, w_ - 1); ++x) {
           const uint32_t s = index(x, y);
           if (isImageCorner(s) || !canTake(s, q)) continue;
           const double d = glm::distance(q, g_.regular(x, y));
@@ -345,7 +348,7 @@ void Aligner::edgePass(uint8_t pass) {
     Vec2 p;
     uint32_t edge;
   };
-  std::vector<uint32_t> slot(size_t(n_) * size_t(n_), kInvalid);
+  std::vector<uint32_t> slot(size_t(w_) * size_t(h_), kInvalid);
   std::vector<std::pair<uint32_t, Best>> best;  // (sample, its closest intersection)
   auto offer = [&](uint32_t s, const Hit& hit) {
     if (!canTake(s, hit.p)) return;
@@ -384,74 +387,85 @@ void Aligner::edgePass(uint8_t pass) {
   }
 }
 
-void checkGridSize(int n) {
-  if (n < 2) throw Error(ErrorKind::InvalidArgument, "grid size " + std::to_string(n) + " is too small (at least 2)");
-  if (n > kMaxN)
-    throw Error(ErrorKind::Resource, "grid size " + std::to_string(n) + " is too large (at most " + std::to_string(kMaxN) + ")");
+void checkGridSize(GridShape shape) {
+  for (int n : {shape.width, shape.height}) {
+    if (n < 2) throw Error(ErrorKind::InvalidArgument, "grid size " + std::to_string(n) + " is too small (at least 2)");
+    if (n > kMaxN)
+      throw Error(ErrorKind::Resource, "grid size " + std::to_string(n) + " is too large (at most " + std::to_string(kMaxN) + ")");
+  }
 }
 
 }  // namespace
 
-std::array<int, 2> borderPixel(int n, uint32_t p) {
-  const int m = n - 1, side = int(p / uint32_t(m)), t = int(p % uint32_t(m));
-  switch (side) {
-    case 0: return {t, 0};
-    case 1: return {m, t};
-    case 2: return {m - t, m};
-    default: return {0, m - t};
-  }
+std::array<int, 2> borderPixel(GridShape shape, uint32_t p) {
+  const int w = shape.width - 1, h = shape.height - 1, t = int(p);
+  if (t < w) return {t, 0};
+  if (t < w + h) return {w, t - w};
+  if (t < 2 * w + h) return {w - (t - w - h), h};
+  return {0, h - (t - 2 * w - h)};
 }
 
-uint32_t borderPosition(int n, int x, int y) {
-  const int m = n - 1;
-  if (y == 0 && x < m) return uint32_t(x);
-  if (x == m && y < m) return uint32_t(m + y);
-  if (y == m && x > 0) return uint32_t(2 * m + (m - x));
-  if (x == 0 && y > 0) return uint32_t(3 * m + (m - y));
+uint32_t borderPosition(GridShape shape, int x, int y) {
+  const int w = shape.width - 1, h = shape.height - 1;
+  if (y == 0 && x < w) return uint32_t(x);
+  if (x == w && y < h) return uint32_t(w + y);
+  if (y == h && x > 0) return uint32_t(w + h + (w - x));
+  if (x == 0 && y > 0) return uint32_t(2 * w + h + (h - y));
   return kInvalid;
 }
 
-double perimeterCoordinate(int n, int x, int y, Vec2 uv) {
-  const double m = n - 1;
-  switch (borderPosition(n, x, y) / uint32_t(n - 1)) {
-    case 0: return uv.x * m;
-    case 1: return m + uv.y * m;
-    case 2: return 2 * m + (1.0 - uv.x) * m;
-    default: return 3 * m + (1.0 - uv.y) * m;
-  }
+// The expressions reduce to the square's (m = n - 1, extent 1) bit for bit.
+double perimeterCoordinate(GridShape shape, int x, int y, Vec2 uv) {
+  const double m = shape.cells(), w = shape.width - 1, h = shape.height - 1;
+  const Vec2 e = shape.extent();
+  const uint32_t p = borderPosition(shape, x, y);
+  if (p < shape.corner(1)) return uv.x * m;
+  if (p < shape.corner(2)) return w + uv.y * m;
+  if (p < shape.corner(3)) return (w + h) + (e.x - uv.x) * m;
+  return (2 * w + h) + (e.y - uv.y) * m;
 }
 
-Vec2 perimeterPoint(int n, double c) {
-  const double m = n - 1;
-  const int side = int(std::clamp(std::floor(c / m), 0.0, 3.0));
-  const double t = (c - side * m) / m;
-  switch (side) {
-    case 0: return {t, 0.0};
-    case 1: return {1.0, t};
-    case 2: return {1.0 - t, 1.0};
-    default: return {0.0, 1.0 - t};
+Vec2 perimeterPoint(GridShape shape, double c) {
+  const double m = shape.cells(), w = shape.width - 1, h = shape.height - 1;
+  const Vec2 e = shape.extent();
+  if (shape.width == shape.height) {
+    // The square: the side from floor(c / m), as before rectangles (a point a rounding step
+    // short of a corner lands on the next side, at the corner).
+    const int side = int(std::clamp(std::floor(c / m), 0.0, 3.0));
+    const double t = (c - side * m) / m;
+    switch (side) {
+      case 0: return {t, 0.0};
+      case 1: return {1.0, t};
+      case 2: return {1.0 - t, 1.0};
+      default: return {0.0, 1.0 - t};
+    }
   }
+  if (c < w) return {std::max(c, 0.0) / m, 0.0};
+  if (c < w + h) return {e.x, (c - w) / m};
+  if (c < 2 * w + h) return {e.x - (c - w - h) / m, e.y};
+  return {0.0, e.y - (c - 2 * w - h) / m};
 }
 
-SampleGrid regularGrid(int n) {
-  checkGridSize(n);
+SampleGrid regularGrid(GridShape shape) {
+  checkGridSize(shape);
   SampleGrid g;
-  g.n = n;
-  const size_t count = size_t(n) * size_t(n);
+  g.width = shape.width;
+  g.height = shape.height;
+  const size_t count = size_t(g.width) * size_t(g.height);
   g.uv.resize(count);
-  for (int y = 0; y < n; ++y)
-    for (int x = 0; x < n; ++x) g.uv[g.index(x, y)] = g.regular(x, y);
+  for (int y = 0; y < g.height; ++y)
+    for (int x = 0; x < g.width; ++x) g.uv[g.index(x, y)] = g.regular(x, y);
   g.kind.assign(count, SnapKind::None);
   g.feature.assign(count, kInvalid);
   g.pass.assign(count, 0);
   return g;
 }
 
-SampleGrid alignGrid(const SurfaceMesh& mesh, const Features& features, const std::vector<Vec2>& uv, int n,
+SampleGrid alignGrid(const SurfaceMesh& mesh, const Features& features, const std::vector<Vec2>& uv, GridShape shape,
                      const SnapOptions& options, const SeamInfo* seam) {
-  checkGridSize(n);
+  checkGridSize(shape);
   if (seam) {
-    const size_t border = 4 * size_t(n - 1);
+    const size_t border = shape.perimeter();
     if (seam->mate.size() != border || seam->fixed.size() != border)
       throw Error(ErrorKind::InvalidArgument, "alignGrid: seam info has " + std::to_string(seam->mate.size()) +
                                                   " mates and " + std::to_string(seam->fixed.size()) +
@@ -469,10 +483,10 @@ SampleGrid alignGrid(const SurfaceMesh& mesh, const Features& features, const st
     if (!std::isfinite(uv[v].x) || !std::isfinite(uv[v].y))
       throw Error(ErrorKind::NonFinite, "alignGrid: vertex " + std::to_string(v) + ": non-finite uv");
 
-  SampleGrid grid = regularGrid(n);
-  if (options.tiles < 0 || (options.tiles > 0 && (n - 1) % options.tiles != 0))
+  SampleGrid grid = regularGrid(shape);
+  if (options.tiles < 0 || (options.tiles > 0 && ((shape.width - 1) % options.tiles != 0 || (shape.height - 1) % options.tiles != 0)))
     throw Error(ErrorKind::InvalidArgument, "alignGrid: " + std::to_string(options.tiles) + " tiles do not divide " +
-                                                std::to_string(n - 1) + " quads");
+                                                std::to_string(shape.width - 1) + " x " + std::to_string(shape.height - 1) + " quads");
   Aligner aligner(mesh, features, uv, grid, seam, options.tiles);
   if (options.corners) aligner.corners();
   if (options.pass1) aligner.edgePass(2);
@@ -486,8 +500,8 @@ size_t untangleGrid(const SurfaceMesh& mesh, const Features& features, const std
   if (uv.size() != mesh.numVertices())
     throw Error(ErrorKind::InvalidArgument, "untangleGrid: " + std::to_string(uv.size()) + " uv for " +
                                                 std::to_string(mesh.numVertices()) + " vertices");
-  const int n = grid.n;
-  if (n < 3) return 0;
+  const int W = grid.width, H = grid.height;
+  if (W < 3 || H < 3) return 0;
   const Vec3 flat = mesh.flatNormal();
   const bool planar = flat != Vec3(0);
 
@@ -653,18 +667,18 @@ size_t untangleGrid(const SurfaceMesh& mesh, const Features& features, const std
   };
   const auto around = [&](int x, int y) {  // the quads of sample (x, y)
     Score score;
-    for (int qy = std::max(0, y - 1); qy <= std::min(n - 2, y); ++qy)
-      for (int qx = std::max(0, x - 1); qx <= std::min(n - 2, x); ++qx) quad(qx, qy, score);
+    for (int qy = std::max(0, y - 1); qy <= std::min(H - 2, y); ++qy)
+      for (int qx = std::max(0, x - 1); qx <= std::min(W - 2, x); ++qx) quad(qx, qy, score);
     return score;
   };
   const auto free = [&](int x, int y) {
-    return x > 0 && y > 0 && x < n - 1 && y < n - 1 && grid.kind[grid.index(x, y)] == SnapKind::None;
+    return x > 0 && y > 0 && x < W - 1 && y < H - 1 && grid.kind[grid.index(x, y)] == SnapKind::None;
   };
   size_t moves = 0;
   const auto totalFolds = [&] {
     Score score;
-    for (int y = 0; y + 1 < n; ++y)
-      for (int x = 0; x + 1 < n; ++x) quad(x, y, score);
+    for (int y = 0; y + 1 < H; ++y)
+      for (int x = 0; x + 1 < W; ++x) quad(x, y, score);
     return score.folds;
   };
   // A planar mesh without creases inside: where the grid folds, its free samples are placed
@@ -676,14 +690,14 @@ size_t untangleGrid(const SurfaceMesh& mesh, const Features& features, const std
     if (before > 0) {
       std::vector<int> unknown(grid.uv.size(), -1);
       int count = 0;
-      for (int y = 1; y + 1 < n; ++y)
-        for (int x = 1; x + 1 < n; ++x)
+      for (int y = 1; y + 1 < H; ++y)
+        for (int x = 1; x + 1 < W; ++x)
           if (free(x, y)) unknown[grid.index(x, y)] = count++;
       Eigen::SparseMatrix<double> A(count, count);
       Eigen::MatrixXd b = Eigen::MatrixXd::Zero(count, 2);
       std::vector<Eigen::Triplet<double>> entries;
-      for (int y = 1; y + 1 < n; ++y)
-        for (int x = 1; x + 1 < n; ++x) {
+      for (int y = 1; y + 1 < H; ++y)
+        for (int x = 1; x + 1 < W; ++x) {
           const int i = unknown[grid.index(x, y)];
           if (i < 0) continue;
           entries.emplace_back(i, i, 4.0);
@@ -726,8 +740,8 @@ size_t untangleGrid(const SurfaceMesh& mesh, const Features& features, const std
   for (int round = 0; round < 64; ++round) {
     std::fill(candidate.begin(), candidate.end(), uint8_t(0));
     bool any = false;
-    for (int y = 0; y + 1 < n; ++y)
-      for (int x = 0; x + 1 < n; ++x) {
+    for (int y = 0; y + 1 < H; ++y)
+      for (int x = 0; x + 1 < W; ++x) {
         Score score;
         quad(x, y, score);
         if (score.folds == 0) continue;
@@ -738,8 +752,8 @@ size_t untangleGrid(const SurfaceMesh& mesh, const Features& features, const std
       }
     if (!any) break;
     bool moved = false;
-    for (int y = 1; y + 1 < n; ++y)
-      for (int x = 1; x + 1 < n; ++x) {
+    for (int y = 1; y + 1 < H; ++y)
+      for (int x = 1; x + 1 < W; ++x) {
         const size_t s = grid.index(x, y);
         if (!candidate[s]) continue;
         const Place from = at[s];
@@ -788,8 +802,8 @@ size_t untangleGrid(const SurfaceMesh& mesh, const Features& features, const std
 size_t countUncapturedCrossings(const SurfaceMesh& mesh, const Features& features, const std::vector<Vec2>& uv,
                                 const SampleGrid& grid, double tolerance) {
   checkFeaturesMatch(mesh, features, "countUncapturedCrossings");
-  if (uv.size() != mesh.numVertices() || grid.n < 2 ||
-      grid.uv.size() != size_t(grid.n) * size_t(grid.n))
+  if (uv.size() != mesh.numVertices() || grid.width < 2 || grid.height < 2 ||
+      grid.uv.size() != size_t(grid.width) * size_t(grid.height))
     throw Error(ErrorKind::InvalidArgument, "countUncapturedCrossings: mismatched mesh, uv, features or grid");
   const double reach = gridReach(grid);
   size_t count = 0;

@@ -31,6 +31,7 @@
 //    strictly convex in uv (every corner cross product > 1e-14, so both triangulations keep
 //    positive area) is refused: the sample stays, unsnapped and unmarked, counted in refusedFold.
 // Cost: O(n^2 + sum over sharp edges of their uv length in grid cells, at least 1).
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <vector>
@@ -69,9 +70,9 @@ struct SnapStats {
 };
 
 // The seams of a disk cut from a closed mesh (or one of higher genus), as the grid's border sees
-// them. Border position p in [0, 4(n-1)) numbers the border samples counter-clockwise from
-// pixel (0, 0) (borderPixel). The seam module fills it; snapping reads mate and fixed, sampling
-// the rest. Every array has 4(n-1) entries except vertexNormal.
+// them. Border position p in [0, 2(w-1) + 2(h-1)) numbers the border samples counter-clockwise
+// from pixel (0, 0) (borderPixel). The seam module fills it; snapping reads mate and fixed,
+// sampling the rest. Every array has one entry per border position except vertexNormal.
 struct SeamInfo {
   // The border position on the other side of the seam at the same 3D point, kInvalid for cut
   // nodes (several copies) and samples on an input boundary.
@@ -86,36 +87,61 @@ struct SeamInfo {
   std::vector<Vec3> vertexNormal;    // per mesh vertex: normals of the uncut mesh; empty: the mesh's own
 };
 
+// A grid of width x height samples (a square n x n one for the paper's single chart). Its cells
+// are square in the parameter domain: sample (x, y) of the regular grid sits at
+// (x, y) / (max(width, height) - 1), so the domain is [0, extent.x] x [0, extent.y] with
+// extent = (width - 1, height - 1) / (max - 1), the unit square for a square grid. A geometry
+// image stores uv / extent, in [0,1]^2 (engine/sample).
+struct GridShape {
+  int width = 0, height = 0;
+  static GridShape square(int n) { return {n, n}; }
+  int cells() const { return std::max(width, height) - 1; }  // spacings along the longer side
+  Vec2 extent() const { return Vec2(width - 1, height - 1) / double(cells()); }
+  uint32_t perimeter() const { return 2 * uint32_t(width - 1) + 2 * uint32_t(height - 1); }
+  // The perimeter positions of the domain's corners counter-clockwise from (0, 0): k = 0 .. 3.
+  uint32_t corner(int k) const {
+    const uint32_t w = uint32_t(width - 1), h = uint32_t(height - 1);
+    return k == 0 ? 0 : k == 1 ? w : k == 2 ? w + h : 2 * w + h;
+  }
+  bool isCorner(uint32_t p) const { return p == 0 || p == corner(1) || p == corner(2) || p == corner(3); }
+  bool operator==(const GridShape&) const = default;
+};
+
 // Border position <-> pixel: p = x on the bottom row, then up the right column, left along the
 // top row and down the left column. borderPosition returns kInvalid for an inner pixel.
-std::array<int, 2> borderPixel(int n, uint32_t p);
-uint32_t borderPosition(int n, int x, int y);
+std::array<int, 2> borderPixel(GridShape shape, uint32_t p);
+uint32_t borderPosition(GridShape shape, int x, int y);
 // Perimeter coordinate (in grid spacings, 0 at uv (0,0), counter-clockwise) of a point `uv` on
-// the side of border pixel (x, y) that its position p belongs to (side floor(p / (n-1))), and back.
-double perimeterCoordinate(int n, int x, int y, Vec2 uv);
-Vec2 perimeterPoint(int n, double coordinate);
+// the side of border pixel (x, y) that its position p belongs to, and back.
+double perimeterCoordinate(GridShape shape, int x, int y, Vec2 uv);
+Vec2 perimeterPoint(GridShape shape, double coordinate);
 
 struct SampleGrid {
-  int n = 0;                     // n x n samples; sample (x, y) has index y * n + x
+  int width = 0, height = 0;     // sample (x, y) has index y * width + x
   std::vector<Vec2> uv;          // sample positions in the parameter domain
   std::vector<SnapKind> kind;    // what each sample snapped to
   std::vector<uint32_t> feature; // corner: vertex index; edge: edge index; else kInvalid
   std::vector<uint8_t> pass;     // 0 = not moved, 1 = corner, 2 = edge pass 1, 3 = edge pass 2
   SnapStats stats;
-
-  size_t index(int x, int y) const { return size_t(y) * size_t(n) + size_t(x); }
-  Vec2 regular(int x, int y) const { return Vec2(x, y) / double(n - 1); }
+  GridShape shape() const { return {width, height}; }
+  size_t index(int x, int y) const { return size_t(y) * size_t(width) + size_t(x); }
+  Vec2 regular(int x, int y) const { return Vec2(x, y) / double(std::max(width, height) - 1); }
 };
 
-// The regular n x n grid (no snapping): the Gu et al. 2002 baseline.
-SampleGrid regularGrid(int n);
+// The regular grid (no snapping): the Gu et al. 2002 baseline.
+SampleGrid regularGrid(GridShape shape);
+inline SampleGrid regularGrid(int n) { return regularGrid(GridShape::square(n)); }
 
 // Deforms the regular grid. `uv` is the per-vertex parameterization in [0,1]^2. Throws
 // gim::Error: n < 2 or pass2 without pass1 (InvalidArgument), n > 32768 (Resource), uv or
 // features not of this mesh (InvalidArgument), non-finite uv (NonFinite). Deterministic.
 // With `seam`, also throws gim::Error(InvalidArgument) when its arrays do not have 4(n-1) entries.
 SampleGrid alignGrid(const SurfaceMesh& mesh, const Features& features, const std::vector<Vec2>& uv,
-                     int n, const SnapOptions& options = {}, const SeamInfo* seam = nullptr);
+                     GridShape shape, const SnapOptions& options = {}, const SeamInfo* seam = nullptr);
+inline SampleGrid alignGrid(const SurfaceMesh& mesh, const Features& features, const std::vector<Vec2>& uv, int n,
+                            const SnapOptions& options = {}, const SeamInfo* seam = nullptr) {
+  return alignGrid(mesh, features, uv, GridShape::square(n), options, seam);
+}
 
 // Pass 4 (ours, not the paper's). A regular grid mapped through a map far from affine (a face
 // with notches mapped onto the square, a fillet beside a snapped crease) folds: grid triangles

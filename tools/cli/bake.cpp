@@ -20,7 +20,7 @@ namespace {
 constexpr const char* kBakeUsage =
     "gim bake IN -o OUT.gim.exr [--budget S] [--resolution N] [--sharp-angle DEG] [--sharp auto|angle|normals|both] "
     "[--sharp-from-normals] [--sharp-edges FILE] [--no-snap] [--texture-scale K] [--scene K] [--stretch-iterations K] "
-    "[--cut-augmentations K] [--lod] [--levels K] [--compact] [--charts auto|1] [--quiet]";
+    "[--cut-augmentations K] [--lod] [--levels K] [--compact] [--charts auto|1] [--rectangles] [--quiet]";
 
 constexpr const char* kBakeHelp =
     "Bakes a mesh (.obj .off .ply) or a glTF 2.0 scene (.gltf .glb) into geometry images whose sampling\n"
@@ -53,6 +53,9 @@ constexpr const char* kBakeHelp =
     "                         better (PSNR, recall, folds) and for textured or coloured primitives;\n"
     "                         1: one square chart per component, the paper's method, and the default\n"
     "                         with --resolution, --lod or --levels\n"
+    "  --rectangles           experimental, charts auto: each chart a W x H image of its border's\n"
+    "                         samples, corners on its most convex points (docs/charts.md: folds less,\n"
+    "                         about 1 dB lower PSNR today)\n"
     "  --compact              compact geometry parts (file version 3): each sample's distinct normals\n"
     "                         only, octahedral 2 x 16 bits, positions 16 bits per axis in the chart's box\n"
     "                         where that errs less than 1e-5 of its diagonal (else float32)\n"
@@ -75,6 +78,7 @@ int runBake(int argc, char** argv) {
   }
   const bool quiet = args.flag("quiet");
   const bool compact = args.flag("compact");
+  const bool rectangles = args.flag("rectangles");
   SceneBakeOptions options;
   options.resolution = args.integer("resolution", 0);
   const double budget = args.real("budget", double(options.budget));
@@ -92,6 +96,7 @@ int runBake(int argc, char** argv) {
   const std::string output = args.str("output");
   const std::string charts = args.str("charts");
   const bool resolutionGiven = options.resolution != 0;
+  options.rectangles = rectangles;
   args.finish(1, 1, kBakeUsage);
   if (output.empty()) throw Error(ErrorKind::InvalidArgument, "missing -o OUT.gim.exr (usage: " + std::string(kBakeUsage) + ")");
   if (!isSceneFileName(output)) throw Error(ErrorKind::InvalidArgument, "output '" + output + "' must end in .gim.exr");
