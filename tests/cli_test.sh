@@ -59,6 +59,7 @@ PY
 "$gim" bake "$src/scenes/square_torus.obj" -o "$tmp/torus_r.gim.exr" --budget 4225 --rectangles --quiet && "$gim" info "$tmp/torus_r.gim.exr" --json | python3 -c 'import json,sys; d=json.load(sys.stdin); r=[c for c in d["chartList"] if c["width"] != c["height"]]; assert r and all("resolution" not in c for c in r), d["chartList"]' && ok || bad "bake --rectangles makes W x H charts"
 "$gim" eval "$src/scenes/square_torus.obj" "$tmp/torus_r.gim.exr" --json --samples 5000 | python3 -c 'import json,sys; d=json.loads(sys.stdin.read().strip().splitlines()[-1]); assert d["openEdges"] == 0 and d["nonManifoldEdges"] == 0 and d["sharpRecall"] > 0.999, d' && ok || bad "--rectangles reconstructs watertight"
 "$gim" remesh "$tmp/torus_r.gim.exr" -o "$tmp/torus_r.glb" >/dev/null && ok || bad "remesh of rectangular charts"
+expect_error "$gim" bake "$src/scenes/square_torus.obj" -o "$tmp/x.gim.exr" --rectangles --resolution 33
 
 # Determinism: same input and options, same bytes.
 "$gim" bake "$src/scenes/open_box.obj" -o "$tmp/box2.gim.exr" --resolution 33 --quiet && cmp -s "$tmp/box.gim.exr" "$tmp/box2.gim.exr" && ok || bad "bake is not byte-identical"

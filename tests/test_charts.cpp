@@ -390,6 +390,7 @@ TEST_CASE("slabs of genus 10 and 23 bake watertight with every corner, determini
   REQUIRE(a.size() == b.size());
   for (size_t c = 0; c < a.size(); ++c) {
     REQUIRE(a[c].image.width == b[c].image.width);
+    REQUIRE(a[c].image.height == b[c].image.height);
     CHECK(std::memcmp(a[c].image.position.data(), b[c].image.position.data(),
                       a[c].image.position.size() * sizeof(glm::vec3)) == 0);
   }

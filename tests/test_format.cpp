@@ -336,7 +336,7 @@ TEST_CASE("damaged and foreign files are refused with the file name and the prob
       s.full_height = s.height;
       d.resize(s.image_bytes(true));
     });
-    checkError(bad, ErrorKind::Format, "gim:resolution 6 x 6 does not match the image size 6 x 5");
+    checkError(bad, ErrorKind::Format, "gim:resolution 6 does not match the image size 6 x 5");
   }
   SUBCASE("a square image with a v2i gim:resolution") {
     rewrite(good, bad, [](OIIO::ImageSpec& s, auto&) {
@@ -344,6 +344,16 @@ TEST_CASE("damaged and foreign files are refused with the file name and the prob
       s.attribute("gim:resolution", OIIO::TypeDesc(OIIO::TypeDesc::INT, OIIO::TypeDesc::VEC2), size);
     });
     checkError(bad, ErrorKind::Format, "gim:resolution is a v2i for a square image");
+  }
+  SUBCASE("a v2i gim:resolution with its sides swapped") {
+    rewrite(good, bad, [](OIIO::ImageSpec& s, auto& d) {
+      s.height = s.width - 1;
+      s.full_height = s.height;
+      d.resize(s.image_bytes(true));
+      const int size[2] = {5, 6};
+      s.attribute("gim:resolution", OIIO::TypeDesc(OIIO::TypeDesc::INT, OIIO::TypeDesc::VEC2), size);
+    });
+    checkError(bad, ErrorKind::Format, "gim:resolution 5 x 6 does not match the image size 6 x 5");
   }
   SUBCASE("a mistyped gim:resolution") {
     rewrite(good, bad, [](OIIO::ImageSpec& s, auto&) { s.attribute("gim:resolution", 6.0f); });
@@ -1271,6 +1281,10 @@ TEST_CASE("the writer refuses a LOD chain that does not fit its chart, naming th
   SUBCASE("a level of the wrong size") {
     s.charts[1].lod.levels[1] = syntheticImage(8, 3);
     checkWriteError(path, s, "chart 1: LOD chain: level 2 has size 8 x 8, not 9");
+  }
+  SUBCASE("a rectangular chart") {
+    s.charts[1].image = syntheticImage(33, 17, 4);
+    checkWriteError(path, s, "chart 1: LOD chain: a chain needs a square chart, not 33 x 17");
   }
   SUBCASE("tile bounds missing") {
     s.charts[2].lod.bounds.pop_back();

@@ -320,6 +320,26 @@ TEST_CASE("parameterizeWithBoundary: given boundary, and the rules it checks") {
   CHECK(boundaryKindOf(ear, earUv) == ErrorKind::InvalidArgument);
 }
 
+TEST_CASE("parameterizeWithBoundary: a rectangle's extent, its corners and its rules") {
+  // The flat grid's boundary on [0, 1] x [0, 0.5]: the map is the affine squeeze, exactly enough.
+  const SurfaceMesh grid = scenes::flatGrid(6);
+  std::vector<Vec2> uv = scenes::projectionUv(grid);
+  const Vec2 extent(1.0, 0.5);
+  for (Vec2& u : uv) u *= extent;
+  const Parameterization p = parameterizeWithBoundary(grid, uv, {}, extent);
+  double err = 0;
+  for (uint32_t v = 0; v < grid.numVertices(); ++v)
+    err = std::max(err, glm::length(p.uv[v] - Vec2(grid.position(Vertex(v))) * extent));
+  CHECK(err < 1e-9);
+  CHECK(countFlipped(p.mesh, p.uv) == 0);
+  CHECK(p.squareCorners[0] == Vertex(0));
+  CHECK(p.squareCorners[2] == Vertex(48));
+  // The unit square's boundary is not on this rectangle's border; an extent outside (0, 1] is refused.
+  CHECK_THROWS_WITH_AS(parameterizeWithBoundary(grid, scenes::projectionUv(grid), {}, extent),
+                       doctest::Contains("is not on the rectangle's border"), Error);
+  CHECK_THROWS_WITH_AS(parameterizeWithBoundary(grid, uv, {}, Vec2(1.0, 0.0)), doctest::Contains("is not in (0, 1]"), Error);
+}
+
 TEST_CASE("a vertex between two neighbours on one line (a sliver) gets a finite weight") {
   // The diamond A Q C P with M 1e-9 above the midpoint of its diagonal A C: triangles P A M and
   // P M C above the diagonal, Q C A below it, and C M A between, a sliver whose angle at M is pi

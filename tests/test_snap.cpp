@@ -213,6 +213,58 @@ struct UserCorners {
 
 }  // namespace
 
+TEST_CASE("grid shapes: border positions, pixels and perimeter coordinates go round a rectangle and back") {
+  for (const GridShape shape : {GridShape{5, 3}, GridShape{2, 7}, GridShape{9, 9}}) {
+    CAPTURE(shape.width);
+    CAPTURE(shape.height);
+    const Vec2 e = shape.extent();
+    CHECK(std::max(e.x, e.y) == 1.0);
+    CHECK(shape.perimeter() == 2 * uint32_t(shape.width - 1) + 2 * uint32_t(shape.height - 1));
+    // Corners by hand: (0,0), (w-1, 0), (w-1, h-1), (0, h-1) at 0, w-1, w+h-2, 2w+h-3.
+    const int w = shape.width - 1, h = shape.height - 1;
+    const std::array<int, 2> corners[4] = {{0, 0}, {w, 0}, {w, h}, {0, h}};
+    for (int k = 0; k < 4; ++k) {
+      CHECK(borderPixel(shape, shape.corner(k)) == corners[k]);
+      CHECK(shape.isCorner(shape.corner(k)));
+    }
+    const SampleGrid g = regularGrid(shape);
+    CHECK(g.uv[g.index(w, h)] == e);
+    size_t inner = 0;
+    for (int y = 0; y <= h; ++y)
+      for (int x = 0; x <= w; ++x) inner += borderPosition(shape, x, y) == kInvalid;
+    CHECK(inner == size_t(std::max(0, w - 1)) * size_t(std::max(0, h - 1)));
+    for (uint32_t p = 0; p < shape.perimeter(); ++p) {
+      CAPTURE(p);
+      const auto [x, y] = borderPixel(shape, p);
+      REQUIRE(borderPosition(shape, x, y) == p);
+      // The regular sample's uv is the point at its own perimeter coordinate, and back.
+      const Vec2 uv = g.regular(x, y);
+      CHECK(perimeterCoordinate(shape, x, y, uv) == doctest::Approx(double(p)).epsilon(1e-12));
+      const Vec2 q = perimeterPoint(shape, double(p));
+      CHECK(q.x == doctest::Approx(uv.x).epsilon(1e-12));
+      CHECK(q.y == doctest::Approx(uv.y).epsilon(1e-12));
+      // Half a spacing on: between this sample and the next one, counter-clockwise.
+      const auto [nx, ny] = borderPixel(shape, (p + 1) % shape.perimeter());
+      const Vec2 mid = perimeterPoint(shape, double(p) + 0.5), want = (uv + g.regular(nx, ny)) * 0.5;
+      CHECK(glm::length(mid - want) < 1e-12);
+      CHECK(perimeterCoordinate(shape, x, y, mid) == doctest::Approx(double(p) + 0.5).epsilon(1e-12));
+    }
+  }
+}
+
+TEST_CASE("alignGrid refuses seam info laid out for another grid of the same perimeter") {
+  const SurfaceMesh mesh = scenes::flatGrid(4);
+  const Features features = detectFeatures(mesh);
+  std::vector<Vec2> uv;
+  for (const Vec3& p : mesh.positions()) uv.push_back(Vec2(p));
+  SeamInfo seam;
+  seam.width = 5, seam.height = 3;  // 12 border positions, as a 4 x 4 grid has
+  seam.mate.assign(12, kInvalid);
+  seam.fixed.assign(12, 0);
+  CHECK_THROWS_WITH_AS(alignGrid(mesh, features, uv, 4, {}, &seam), "alignGrid: seam info of a 5 x 3 grid for a 4 x 4 one",
+                       Error);
+}
+
 TEST_CASE("figure 4 (9 x 9): corner pass only") {
   Figure4 f;
   REQUIRE(f.features.corners.size() == 1);

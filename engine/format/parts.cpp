@@ -569,19 +569,19 @@ GeometryHeader readGeometryHeader(const OIIO::ImageSpec& spec, bool legacy, cons
   if (spec.width < 2 || spec.height < 2) formatError(where, "image size " + size + " is below 2");
   const OIIO::ParamValue* res = spec.find_attribute("gim:resolution");
   if (!res) formatError(where, "missing attribute gim:resolution");
-  int width = 0, height = 0;
   if (res->type() == OIIO::TypeDesc::INT) {
-    width = height = res->get<int>();
+    const int n = res->get<int>();
+    if (n != spec.width || n != spec.height)
+      formatError(where, "gim:resolution " + std::to_string(n) + " does not match the image size " + size);
   } else if (res->type() == OIIO::TypeDesc(OIIO::TypeDesc::INT, OIIO::TypeDesc::VEC2)) {
     const int* v = static_cast<const int*>(res->data());
-    width = v[0], height = v[1];
-    if (width == height) formatError(where, "gim:resolution is a v2i for a square image (an int n is its form)");
+    if (v[0] != spec.width || v[1] != spec.height)
+      formatError(where, "gim:resolution " + std::to_string(v[0]) + " x " + std::to_string(v[1]) +
+                             " does not match the image size " + size);
+    if (v[0] == v[1]) formatError(where, "gim:resolution is a v2i for a square image (an int n is its form)");
   } else {
     formatError(where, "attribute gim:resolution is not an int or a v2i");
   }
-  if (width != spec.width || height != spec.height)
-    formatError(where, "gim:resolution " + std::to_string(width) + " x " + std::to_string(height) +
-                           " does not match the image size " + size);
   GeometryHeader header;
   GeometryImage& image = header.image;
   image.width = spec.width;

@@ -265,7 +265,8 @@ Parameterization parameterizeWithBoundary(const SurfaceMesh& mesh, const std::ve
     if (mesh.isBoundary(Edge(e)) || !mesh.isBoundary(a) || !mesh.isBoundary(b)) continue;
     if (sideMaskOf(boundaryUv[a.idx]) & sideMaskOf(boundaryUv[b.idx]))
       throw Error(ErrorKind::InvalidArgument, "interior edge " + std::to_string(e) + " (" + vertexName(a) + ", " +
-                                                  vertexName(b) + ") has both ends on one side of the square");
+                                                  vertexName(b) + ") has both ends on one side of the " +
+                                                  (extent == Vec2(1.0) ? "square" : "rectangle"));
   }
   result.mesh = mesh;
   result.uv.assign(mesh.numVertices(), Vec2(0.0));

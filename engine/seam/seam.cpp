@@ -131,6 +131,8 @@ void fillBorder(SeamLayout& out) {
   const uint32_t M = shape.perimeter();
   const uint32_t S = uint32_t(out.segments.size());
   SeamInfo& info = out.seams;
+  info.width = shape.width;
+  info.height = shape.height;
   out.segmentOf.resize(M);
   info.mate.assign(M, kInvalid);
   info.ahead.assign(M, kInvalid);
@@ -158,9 +160,10 @@ void fillBorder(SeamLayout& out) {
 // lowest node as the start that happened wherever a chart had fewer than four convex nodes.
 // The score of a start: the sum of the chart's interior angles at the four corner samples (pi
 // inside an edge), reflex ones counted 10 more. A square has its sides n - 1; with `rectangle`
-// the width side w - 1 may be any of [P / 10, P / 2 - P / 10] spacings (P the perimeter, sides
-// at most 4 : 1, at least 2 spacings): the corners then find the chart's own where its opposite
-// sides have equal spacings. Ties: the side closest to a square's, `fallback`, the lowest vertex.
+// the sides may be n - 1 +- d spacings, d as large as keeps (n^2 - d^2) >= 0.9 n^2 samples (at
+// most a tenth fewer than the square's; about 1.9 : 1): the corners then find the chart's own
+// where its opposite sides have equal spacings. Ties: the side closest to a square's,
+// `fallback`, the lowest vertex.
 struct StartChoice {
   size_t start;
   GridShape shape;

@@ -389,9 +389,10 @@ void Aligner::edgePass(uint8_t pass) {
 
 void checkGridSize(GridShape shape) {
   for (int n : {shape.width, shape.height}) {
-    if (n < 2) throw Error(ErrorKind::InvalidArgument, "grid size " + std::to_string(n) + " is too small (at least 2)");
+    const std::string size = std::to_string(shape.width) + " x " + std::to_string(shape.height);
+    if (n < 2) throw Error(ErrorKind::InvalidArgument, "grid size " + size + " is too small (at least 2 a side)");
     if (n > kMaxN)
-      throw Error(ErrorKind::Resource, "grid size " + std::to_string(n) + " is too large (at most " + std::to_string(kMaxN) + ")");
+      throw Error(ErrorKind::Resource, "grid size " + size + " is too large (at most " + std::to_string(kMaxN) + " a side)");
   }
 }
 
@@ -465,6 +466,10 @@ SampleGrid alignGrid(const SurfaceMesh& mesh, const Features& features, const st
                      const SnapOptions& options, const SeamInfo* seam) {
   checkGridSize(shape);
   if (seam) {
+    if (seam->width != 0 && (seam->width != shape.width || seam->height != shape.height))
+      throw Error(ErrorKind::InvalidArgument, "alignGrid: seam info of a " + std::to_string(seam->width) + " x " +
+                                                  std::to_string(seam->height) + " grid for a " +
+                                                  std::to_string(shape.width) + " x " + std::to_string(shape.height) + " one");
     const size_t border = shape.perimeter();
     if (seam->mate.size() != border || seam->fixed.size() != border)
       throw Error(ErrorKind::InvalidArgument, "alignGrid: seam info has " + std::to_string(seam->mate.size()) +

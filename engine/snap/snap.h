@@ -74,6 +74,7 @@ struct SnapStats {
 // from pixel (0, 0) (borderPixel). The seam module fills it; snapping reads mate and fixed,
 // sampling the rest. Every array has one entry per border position except vertexNormal.
 struct SeamInfo {
+  int width = 0, height = 0;         // the grid these positions number (0: not recorded)
   // The border position on the other side of the seam at the same 3D point, kInvalid for cut
   // nodes (several copies) and samples on an input boundary.
   std::vector<uint32_t> mate;
@@ -132,10 +133,12 @@ struct SampleGrid {
 SampleGrid regularGrid(GridShape shape);
 inline SampleGrid regularGrid(int n) { return regularGrid(GridShape::square(n)); }
 
-// Deforms the regular grid. `uv` is the per-vertex parameterization in [0,1]^2. Throws
-// gim::Error: n < 2 or pass2 without pass1 (InvalidArgument), n > 32768 (Resource), uv or
-// features not of this mesh (InvalidArgument), non-finite uv (NonFinite). Deterministic.
-// With `seam`, also throws gim::Error(InvalidArgument) when its arrays do not have 4(n-1) entries.
+// Deforms the regular grid. `uv` is the per-vertex parameterization in the grid's domain
+// ([0,1]^2 for a square, GridShape::extent for a rectangle). Throws
+// gim::Error: a side below 2 or pass2 without pass1 (InvalidArgument), a side over 32768
+// (Resource), uv or features not of this mesh (InvalidArgument), non-finite uv (NonFinite).
+// Deterministic. With `seam`, also throws gim::Error(InvalidArgument) when its arrays do not have
+// one entry per border position or it was laid out for another shape (SeamInfo::width, height).
 SampleGrid alignGrid(const SurfaceMesh& mesh, const Features& features, const std::vector<Vec2>& uv,
                      GridShape shape, const SnapOptions& options = {}, const SeamInfo* seam = nullptr);
 inline SampleGrid alignGrid(const SurfaceMesh& mesh, const Features& features, const std::vector<Vec2>& uv, int n,

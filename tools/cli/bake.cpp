@@ -114,6 +114,9 @@ int runBake(int argc, char** argv) {
   // auto unless an option asks for one square chart (an N x N image, a LOD chain).
   options.charts = charts.empty() ? (resolutionGiven || lod ? 1 : 0) : charts == "auto" ? 0 : 1;
   if (options.charts == 0 && lod) throw Error(ErrorKind::InvalidArgument, "--charts auto keeps no LOD chain: drop --lod");
+  if (rectangles && options.charts != 0)
+    throw Error(ErrorKind::InvalidArgument, "--rectangles needs --charts auto (the one chart of --charts 1, --resolution, "
+                                            "--lod or --levels is square)");
   if (levels == 1 || levels < 0) throw Error(ErrorKind::InvalidArgument, "--levels must be at least 2");
   if (lod) {
     options.levels = levels;  // 0: every level down to 9
