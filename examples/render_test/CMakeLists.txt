@@ -5,7 +5,7 @@
 cmake_minimum_required(VERSION 3.25)
 project(gim_render_test LANGUAGES CXX)
 
-find_package(gim 0.1 CONFIG REQUIRED)
+find_package(gim 0.2 CONFIG REQUIRED)
 enable_testing()
 
 # gim::render alone: a geometry image made in code.

@@ -21,7 +21,7 @@ namespace {
 // and k + 1, direction 0 = +x, 2 = +y), which is what the triangles on each side read.
 gim::GeometryImage tent(int n, float h) {
   gim::GeometryImage image;
-  image.n = n;
+  image.width = image.height = n;
   const glm::vec3 left = glm::normalize(glm::vec3(-2.0f * h, 0.0f, 1.0f));  // z = 2 h u
   const glm::vec3 right = glm::normalize(glm::vec3(2.0f * h, 0.0f, 1.0f));  // z = 2 h (1 - u)
   const int ridge = (n - 1) / 2;
