@@ -259,7 +259,8 @@ TEST_CASE("vertex colours: a linear ramp through a deformed grid with both diago
   REQUIRE(param.mesh.numVertices() == 4);
   for (size_t v = 0; v < 4; ++v) CHECK(param.uv[v] == Vec2(param.mesh.positions()[v]));
   const int scale = 5;
-  for (const auto& [w, h] : {std::pair{6, 6}, std::pair{9, 4}}) {
+  for (const std::pair<int, int>& size : {std::pair{6, 6}, std::pair{9, 4}}) {
+    const int w = size.first, h = size.second;  // plain locals: lambdas below capture them
     CAPTURE(w);
     CAPTURE(h);
     // Interior samples moved by up to 0.3 spacings (quads stay convex); diagonal bits by a hash.

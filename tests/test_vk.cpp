@@ -414,7 +414,8 @@ TEST_CASE("triangle stream: baked scenes equal remesh()") {
 TEST_CASE("triangle stream: rectangular images equal remesh(), wide and tall, and render like it") {
   // Creased along every triangle edge with mixed diagonals; 300 samples a row take the wide
   // device id layout (idXBits 9), 3 x 300 runs more rows than a row group.
-  for (const auto& [w, h] : {std::pair{37, 5}, std::pair{300, 3}, std::pair{3, 300}, std::pair{2, 9}}) {
+  for (const std::pair<int, int>& size : {std::pair{37, 5}, std::pair{300, 3}, std::pair{3, 300}, std::pair{2, 9}}) {
+    const int w = size.first, h = size.second;  // plain locals: the lambdas below capture them
     CAPTURE(w);
     CAPTURE(h);
     const GeometryImage image = facetedImage(
