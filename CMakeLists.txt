@@ -100,7 +100,7 @@ gim_module(repair   DEPS gim_mesh)                       # polygon-soup repair, 
 if(GIM_BUILD_TESTS)
   find_package(CGAL REQUIRED)
 endif()
-gim_module(attrib   DEPS gim_param gim_eval gim_gimage Threads::Threads) # base-colour attribute images
+gim_module(attrib   DEPS gim_param gim_snap gim_eval gim_gimage Threads::Threads) # base-colour attribute images
 gim_module(export   DEPS gim_remesh gim_io OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json)  # scene -> glTF 2.0
 gim_module(scenebake DEPS gim_bake gim_repair gim_attrib gim_io gim_eval gim_remesh)      # input scene -> Scene
 gim_module(sceneeval DEPS gim_attrib gim_eval gim_remesh gim_io)     # colour fidelity of scenes

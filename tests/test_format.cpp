@@ -330,28 +330,28 @@ TEST_CASE("damaged and foreign files are refused with the file name and the prob
     rewrite(good, bad, [](OIIO::ImageSpec& s, auto&) { s.erase_attribute("gim:bboxMax"); });
     checkError(bad, ErrorKind::Format, "missing attribute gim:bboxMax");
   }
+  // One row fewer (6 x 5), the pixels cut to match; a v2i gim:resolution of (w, h).
+  const auto shorten = [](OIIO::ImageSpec& s, auto& d) {
+    s.height = s.width - 1;
+    s.full_height = s.height;
+    d.resize(s.image_bytes(true));
+  };
+  const auto v2i = [](OIIO::ImageSpec& s, int w, int h) {
+    const int size[2] = {w, h};
+    s.attribute("gim:resolution", OIIO::TypeDesc(OIIO::TypeDesc::INT, OIIO::TypeDesc::VEC2), size);
+  };
   SUBCASE("a size other than gim:resolution") {
-    rewrite(good, bad, [](OIIO::ImageSpec& s, auto& d) {
-      s.height = s.width - 1;
-      s.full_height = s.height;
-      d.resize(s.image_bytes(true));
-    });
+    rewrite(good, bad, shorten);
     checkError(bad, ErrorKind::Format, "gim:resolution 6 does not match the image size 6 x 5");
   }
   SUBCASE("a square image with a v2i gim:resolution") {
-    rewrite(good, bad, [](OIIO::ImageSpec& s, auto&) {
-      const int size[2] = {6, 6};
-      s.attribute("gim:resolution", OIIO::TypeDesc(OIIO::TypeDesc::INT, OIIO::TypeDesc::VEC2), size);
-    });
+    rewrite(good, bad, [&](OIIO::ImageSpec& s, auto&) { v2i(s, 6, 6); });
     checkError(bad, ErrorKind::Format, "gim:resolution is a v2i for a square image");
   }
   SUBCASE("a v2i gim:resolution with its sides swapped") {
-    rewrite(good, bad, [](OIIO::ImageSpec& s, auto& d) {
-      s.height = s.width - 1;
-      s.full_height = s.height;
-      d.resize(s.image_bytes(true));
-      const int size[2] = {5, 6};
-      s.attribute("gim:resolution", OIIO::TypeDesc(OIIO::TypeDesc::INT, OIIO::TypeDesc::VEC2), size);
+    rewrite(good, bad, [&](OIIO::ImageSpec& s, auto& d) {
+      shorten(s, d);
+      v2i(s, 5, 6);
     });
     checkError(bad, ErrorKind::Format, "gim:resolution 5 x 6 does not match the image size 6 x 5");
   }

@@ -10,6 +10,7 @@
 #include "eval/bvh.h"
 #include "gim_conventions.h"
 #include "param/param.h"
+#include "snap/snap.h"
 
 namespace gim {
 
@@ -156,7 +157,7 @@ public:
           const ColorSource& src, int scale)
       : image_(image), disk_(disk), diskUv_(diskUv), src_(src), scale_(scale), locator_(disk, diskUv),
         surface_(src), faces_(disk.numFaces()),
-        extent_(Vec2(image.width - 1, image.height - 1) / double(std::max(image.width, image.height) - 1)) {
+        extent_(GridShape{image.width, image.height}.extent()) {
     const Vec2 o = transformTexcoord(src.ref, Vec2(0, 0));
     texOrigin_ = o;
     texU_ = transformTexcoord(src.ref, Vec2(1, 0)) - o;

@@ -405,7 +405,7 @@ size_t joinAcrossSeams(const SampleGrid& grid, const SeamInfo& seam, GeometryIma
 }
 
 void checkSeam(const SurfaceMesh& mesh, const SampleGrid& grid, const SeamInfo& seam) {
-  if (seam.width != 0 && (seam.width != grid.width || seam.height != grid.height))
+  if (!seam.laidOutFor(grid.width, grid.height))
     throw Error(ErrorKind::InvalidArgument, "sampleGeometryImage: seam info of a " + std::to_string(seam.width) + " x " +
                                                 std::to_string(seam.height) + " grid for a " + std::to_string(grid.width) +
                                                 " x " + std::to_string(grid.height) + " one");

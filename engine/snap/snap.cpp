@@ -466,7 +466,7 @@ SampleGrid alignGrid(const SurfaceMesh& mesh, const Features& features, const st
                      const SnapOptions& options, const SeamInfo* seam) {
   checkGridSize(shape);
   if (seam) {
-    if (seam->width != 0 && (seam->width != shape.width || seam->height != shape.height))
+    if (!seam->laidOutFor(shape.width, shape.height))
       throw Error(ErrorKind::InvalidArgument, "alignGrid: seam info of a " + std::to_string(seam->width) + " x " +
                                                   std::to_string(seam->height) + " grid for a " +
                                                   std::to_string(shape.width) + " x " + std::to_string(shape.height) + " one");

@@ -75,6 +75,7 @@ struct SnapStats {
 // sampling the rest. Every array has one entry per border position except vertexNormal.
 struct SeamInfo {
   int width = 0, height = 0;         // the grid these positions number (0: not recorded)
+  bool laidOutFor(int w, int h) const { return width == 0 || (width == w && height == h); }
   // The border position on the other side of the seam at the same 3D point, kInvalid for cut
   // nodes (several copies) and samples on an input boundary.
   std::vector<uint32_t> mate;
@@ -126,7 +127,7 @@ struct SampleGrid {
   SnapStats stats;
   GridShape shape() const { return {width, height}; }
   size_t index(int x, int y) const { return size_t(y) * size_t(width) + size_t(x); }
-  Vec2 regular(int x, int y) const { return Vec2(x, y) / double(std::max(width, height) - 1); }
+  Vec2 regular(int x, int y) const { return Vec2(x, y) / double(shape().cells()); }
 };
 
 // The regular grid (no snapping): the Gu et al. 2002 baseline.
