@@ -55,6 +55,11 @@ PY
 "$gim" bake "$src/scenes/square_torus.obj" -o "$tmp/torus_1.gim.exr" --budget 4225 --charts 1 --quiet && "$gim" info "$tmp/torus_1.gim.exr" --json | python3 -c 'import json,sys; d=json.load(sys.stdin); assert d["charts"] == 1, d["charts"]' && ok || bad "bake --charts 1"
 "$gim" eval "$src/scenes/square_torus.obj" "$tmp/torus_mc.gim.exr" --json --samples 5000 | python3 -c 'import json,sys; d=json.loads(sys.stdin.read().strip().splitlines()[-1]); assert d["openEdges"] == 0 and d["nonManifoldEdges"] == 0 and d["sharpRecall"] > 0.999, d' && ok || bad "--charts auto reconstructs watertight"
 "$gim" bake "$src/scenes/square_torus.obj" -o "$tmp/x.gim.exr" --charts 3 >/dev/null 2>&1 && bad "--charts 3 accepted" || ok
+# Measured spacings: the default bakes the charts again at spacings from their errors and says so;
+# --no-refine bakes once.
+"$gim" bake "$src/scenes/square_torus.obj" -o "$tmp/torus_m.gim.exr" --budget 1089 >"$tmp/log" 2>&1 && grep -q "measured spacings kept" "$tmp/log" && ok || { bad "bake reports its measured spacings"; cat "$tmp/log"; }
+"$gim" bake "$src/scenes/square_torus.obj" -o "$tmp/torus_n.gim.exr" --budget 1089 --no-refine >"$tmp/log" 2>&1 && ! grep -q "measured spacings" "$tmp/log" && ! cmp -s "$tmp/torus_m.gim.exr" "$tmp/torus_n.gim.exr" && ok || bad "bake --no-refine bakes once"
+expect_error "$gim" bake "$src/scenes/square_torus.obj" -o "$tmp/x.gim.exr" --no-refine --charts 1
 # --rectangles (experimental): W x H charts, reported by info, watertight, rendered and remeshed.
 "$gim" bake "$src/scenes/square_torus.obj" -o "$tmp/torus_r.gim.exr" --budget 4225 --rectangles --quiet && "$gim" info "$tmp/torus_r.gim.exr" --json | python3 -c 'import json,sys; d=json.load(sys.stdin); r=[c for c in d["chartList"] if c["width"] != c["height"]]; assert r and all("resolution" not in c for c in r), d["chartList"]' && ok || bad "bake --rectangles makes W x H charts"
 "$gim" eval "$src/scenes/square_torus.obj" "$tmp/torus_r.gim.exr" --json --samples 5000 | python3 -c 'import json,sys; d=json.loads(sys.stdin.read().strip().splitlines()[-1]); assert d["openEdges"] == 0 and d["nonManifoldEdges"] == 0 and d["sharpRecall"] > 0.999, d' && ok || bad "--rectangles reconstructs watertight"

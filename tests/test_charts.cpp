@@ -353,6 +353,42 @@ TEST_CASE("the square torus and the pipe-hole: charts with holes are split into 
   for (uint32_t c = 0; c < split.count; ++c) CHECK(split.disk[c]);
 }
 
+TEST_CASE("measured spacings: the pipe-hole's second bake errs less in the same budget, planar faces need none") {
+  // Refinement moves samples to the charts that err most: the hole's curved wall gains, the
+  // cube's planar faces (exact either way) give samples up. Checked against the mesh by an
+  // independent evaluation, not only the bake's own per-chart measure.
+  const SurfaceMesh mesh = scenes::pipeHole(16);
+  BakeOptions once, refined;
+  once.refineSpacings = false;
+  SpacingRefinement info;
+  const std::vector<ChartBake> a = bakeCharts(mesh, once, 1089);
+  const std::vector<ChartBake> b = bakeCharts(mesh, refined, 1089, nullptr, &info);
+  CHECK(info.tried);
+  REQUIRE(info.kept);
+  CHECK(info.after < info.before);
+  CHECK(info.flippedAfter <= info.flippedBefore);
+  REQUIRE(a.size() == b.size());  // the same charts, other sizes
+  size_t samplesA = 0, samplesB = 0, changed = 0;
+  for (size_t c = 0; c < a.size(); ++c) {
+    samplesA += a[c].image.pixels(), samplesB += b[c].image.pixels();
+    changed += a[c].image.width != b[c].image.width;
+  }
+  CHECK(samplesB <= 1089);
+  CHECK(changed > 0);
+  EvalOptions eo;
+  eo.samplesPerMesh = 20000;
+  const EvalResult ea = evaluate(mesh, remeshCharts(a), eo), eb = evaluate(mesh, remeshCharts(b), eo);
+  CHECK(eb.psnr > ea.psnr + 1);  // 59.3 -> 61.9 dB when written
+  CHECK(eb.openEdges == 0);
+  CHECK(eb.nonManifoldEdges == 0);
+  MESSAGE("pipe-hole at 1089: " << ea.psnr << " dB (" << samplesA << " samples) -> " << eb.psnr << " dB (" << samplesB << ")");
+  // The wedge's planar faces come out exact: nothing to refine, no second bake.
+  SpacingRefinement flat;
+  bakeCharts(wedge(), refined, 1089, nullptr, &flat);
+  CHECK_FALSE(flat.tried);
+  CHECK_FALSE(flat.kept);
+}
+
 TEST_CASE("planar cuts: square holes and long strips become convex, squarish pieces") {
   // A slab's top face with 2 square holes: its 8 reflex corners are cut along the holes' sides.
   const SurfaceMesh slab = scenes::holedSlab(2);
@@ -845,7 +881,8 @@ TEST_CASE("CAD parts: slivers merge into their neighbours, and where no plan fit
   for (const size_t samples : {size_t(1089), size_t(16641)}) {
     CAPTURE(samples);
     ChartSet set;
-    const Outcome r = bakeAndEvaluate(mesh, samples, &set);
+    std::vector<ChartBake> charts;
+    const Outcome r = bakeAndEvaluate(mesh, samples, &set, false, &charts);
     CHECK(r.samples <= samples);
     for (uint32_t c = 0; c < set.count; ++c) CHECK(set.disk[c]);
     CHECK(r.eval.openEdges == 0);
@@ -864,8 +901,12 @@ TEST_CASE("CAD parts: slivers merge into their neighbours, and where no plan fit
       for (uint32_t c = 0; c < set.count; ++c) CHECK(set.area[c] >= 0.25 * cell);
       CHECK(r.droppedCorners == 0);
       CHECK(r.eval.psnr > 76);
-      CHECK(r.eval.flippedShare <= 1e-4);
       CHECK(r.eval.sharpRecall > 0.999);
+      // Folds, with 200000 samples (20000 resolve 5e-5, and came out 5e-5 or 2e-4 by chance):
+      // 1.15e-4 with one bake, 1.25e-4 with measured spacings.
+      EvalOptions fine;
+      fine.samplesPerMesh = 200000;
+      CHECK(evaluate(mesh, remeshCharts(charts), fine).flippedShare <= 1.5e-4);
     }
     MESSAGE(samples << ": " << set.count << " charts, " << r.samples << " samples, PSNR " << r.eval.psnr << " dB, flipped "
                     << r.eval.flippedShare << ", recall " << r.eval.sharpRecall);

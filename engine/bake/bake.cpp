@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <chrono>
+#include <cmath>
 #include <limits>
 #include <map>
 #include <unistd.h>
@@ -11,6 +12,7 @@
 #include "gim_conventions.h"
 #include "charts/charts.h"
 #include "cut/cut.h"
+#include "eval/eval.h"
 #include "eval/lod_bounds.h"
 #include "lod/lod.h"
 #include "remesh/remesh.h"
@@ -332,6 +334,12 @@ std::vector<int> chartSizes(const ChartSet& charts) {
 }
 
 constexpr size_t kMaxPlanarCuts = 256;
+// refineSpacings: a chart whose rms distance to its surface is below this share of the mesh's
+// bounding-box diagonal is exact.
+constexpr double kExactRms = 1e-7;
+// refineSpacings' second candidate: the measured charts' spacings this much finer against the
+// exact ones' (fandisk at 65^2: 77.1 dB with 1 alone, 78.0 with 0.6).
+constexpr double kRefineFiner = 0.6;
 // Chart border chords stay within this share of the mesh's bounding-box diagonal of the paths
 // they stand for, where the budget affords it: 0.3% (block at 65^2: recall 0.982 -> 0.996).
 constexpr double kChordTolerance = 0.003;
@@ -354,6 +362,49 @@ struct ChartPlan {
   double spacing = 0;
   bool chordFloor = false;  // the border paths keep kChordTolerance (assignChartSpacings)
 };
+
+// The plan's border spacings and chart sizes for the largest total of samples that does not
+// exceed `samples`, with per-chart spacing `scales` (assignChartSpacings): the spacing from the
+// area, then bracketed and bisected (the total falls as the spacing grows, up to the rounding of
+// paths). Border paths get chords within kChordTolerance of the diagonal where the budget affords
+// it, else only what the spacing gives. Throws gim::Error(InvalidArgument) when even the coarsest
+// spacing needs more samples.
+void fitSpacings(ChartPlan& plan, const std::vector<double>& scales, size_t samples) {
+  ChartSet& charts = plan.charts;
+  double area = 0;
+  for (double a : charts.area) area += a;
+  const auto box = plan.mesh.bounds();
+  double chordTolerance = kChordTolerance * glm::length(box[1] - box[0]);
+  auto totalFor = [&](double spacing) {
+    assignChartSpacings(charts, spacing, scales, chordTolerance);
+    plan.sizes = chartSizes(charts);
+    double total = 0;
+    for (int n : plan.sizes) total += double(n) * double(n);
+    return total;
+  };
+  const double budget = double(samples);
+  double fits = 0, over = 0, total = 0;
+  for (bool first = true;; first = false) {
+    fits = over = std::sqrt(area / budget);
+    total = totalFor(fits);
+    for (int i = 0; i < 60 && total > budget; ++i) over = fits, total = totalFor(fits *= 1.25);
+    if (total <= budget || !first) break;
+    chordTolerance = 0;
+  }
+  if (total > budget)
+    throw Error(ErrorKind::InvalidArgument, "the " + std::to_string(charts.count) + " charts need at least " +
+                                                std::to_string(size_t(total)) + " samples, more than the " +
+                                                std::to_string(samples) + " asked for");
+  if (over == fits)
+    for (int i = 0; i < 60 && totalFor(over) <= budget; ++i) over /= 1.25;
+  for (int i = 0; i < 24; ++i) {
+    const double mid = std::sqrt(fits * over);
+    (totalFor(mid) <= budget ? fits : over) = mid;
+  }
+  totalFor(fits);
+  plan.spacing = fits;
+  plan.chordFloor = chordTolerance > 0;
+}
 
 // Charts smaller than kTinyChart grid cells are merged into a neighbour (mergeCharts); with
 // `merge` the charts are then merged until the budget affords them at kStarved times the uniform
@@ -421,42 +472,7 @@ ChartPlan planCharts(const SurfaceMesh& input, const BakeOptions& options, size_
       return total <= double(samples);
     }, {}, inner);
   }
-  // The largest total of samples that does not exceed `samples`: the spacing from the area, then
-  // bracketed and bisected (the total falls as the spacing grows, up to the rounding of paths).
-  const std::vector<double> scales = chartSpacingScales(mesh, charts);
-  // Border paths get chords within kChordTolerance of the diagonal where the budget affords it
-  // (assignChartSpacings), else only what the spacing gives.
-  const auto box = mesh.bounds();
-  double chordTolerance = kChordTolerance * glm::length(box[1] - box[0]);
-  auto totalFor = [&](double spacing) {
-    assignChartSpacings(charts, spacing, scales, chordTolerance);
-    plan.sizes = chartSizes(charts);
-    double total = 0;
-    for (int n : plan.sizes) total += double(n) * double(n);
-    return total;
-  };
-  const double budget = double(samples);
-  double fits = 0, over = 0, total = 0;
-  for (bool first = true;; first = false) {
-    fits = over = std::sqrt(area / budget);
-    total = totalFor(fits);
-    for (int i = 0; i < 60 && total > budget; ++i) over = fits, total = totalFor(fits *= 1.25);
-    if (total <= budget || !first) break;
-    chordTolerance = 0;
-  }
-  if (total > budget)
-    throw Error(ErrorKind::InvalidArgument, "the " + std::to_string(charts.count) + " charts need at least " +
-                                                std::to_string(size_t(total)) + " samples, more than the " +
-                                                std::to_string(samples) + " asked for");
-  if (over == fits)
-    for (int i = 0; i < 60 && totalFor(over) <= budget; ++i) over /= 1.25;
-  for (int i = 0; i < 24; ++i) {
-    const double mid = std::sqrt(fits * over);
-    (totalFor(mid) <= budget ? fits : over) = mid;
-  }
-  totalFor(fits);
-  plan.spacing = fits;
-  plan.chordFloor = chordTolerance > 0;
+  fitSpacings(plan, chartSpacingScales(mesh, charts), samples);
   return plan;
 }
 
@@ -502,10 +518,150 @@ size_t separateSharedDiagonals(std::vector<ChartBake>& charts) {
   return flips;
 }
 
+// Bakes each chart of the plan at its size (bakeCut on its border), then separates the
+// diagonals two charts would share (separateSharedDiagonals).
+std::vector<ChartBake> bakePlan(const ChartPlan& plan, const BakeOptions& options) {
+  const SurfaceMesh& mesh = plan.mesh;
+  const ChartSet& charts = plan.charts;
+  const std::vector<std::pair<uint32_t, uint32_t>>& userEdges = plan.userEdges;
+  const std::vector<int>& sizes = plan.sizes;
+  std::vector<ChartBake> out(charts.count);
+  for (uint32_t c = 0; c < charts.count; ++c) {
+    ChartMesh chart = extractChart(mesh, charts, c);
+    BakeOptions bo = options;
+    bo.levels = 1;
+    bo.param.curvatureDensity = true;
+    bo.param.sharpAngleDeg = options.sharpAngleDeg;
+    bo.userEdges.clear();
+    std::vector<uint32_t> local(mesh.numVertices(), kInvalid);
+    for (uint32_t v = 0; v < chart.vertexOf.size(); ++v) local[chart.vertexOf[v]] = v;
+    for (auto [a, b] : userEdges)
+      if (a < local.size() && b < local.size() && local[a] != kInvalid && local[b] != kInvalid)
+        bo.userEdges.push_back({local[a], local[b]});
+    flipPlanarChart(chart, bo.userEdges);
+    ChartBake& cb = out[c];
+    bo.resolution = sizes[c];
+    checkResolution(sizes[c]);
+    try {
+      const std::function<void(const StageTime&)> quiet;
+      Stopwatch watch(cb.report, quiet);
+      cb.image = bakeCut(chart.mesh, bo, cb.report, watch, &cb.param, nullptr, &chart.border);
+    } catch (const Error& e) {
+      throw Error(e.kind(), "chart " + std::to_string(c) + " (" + std::to_string(chart.faceOf.size()) + " faces): " + e.what());
+    }
+    cb.image.sharpAngleDeg = options.sharpAngleDeg;
+    cb.image.snapped = options.snap;
+    cb.image.source = options.source;
+    cb.faceOf = chart.faceOf;
+  }
+  separateSharedDiagonals(out);
+  return out;
+}
+
+// Each chart against its own surface (evaluate(): 20000 surface samples over all charts by
+// area, at least 256 a chart): its squared distance integrated over its area (the mean square of
+// the symmetric distances times the chart's area), and the area of its folds (flipped share
+// times that area).
+struct ChartErrors {
+  std::vector<double> squared;
+  double squaredTotal = 0, flippedArea = 0;
+};
+ChartErrors chartErrors(const ChartPlan& plan, const std::vector<ChartBake>& charts) {
+  double area = 0;
+  for (double a : plan.charts.area) area += a;
+  ChartErrors out;
+  out.squared.assign(charts.size(), 0.0);
+  for (size_t c = 0; c < charts.size(); ++c) {
+    EvalOptions eo;
+    eo.sharpAngleDeg = charts[c].image.sharpAngleDeg;
+    eo.samplesPerMesh = std::max<size_t>(256, size_t(20000 * plan.charts.area[c] / area));
+    const EvalResult e = evaluate(charts[c].param.mesh, remesh(charts[c].image).mesh, eo);
+    const double rms = e.rms * e.diagonal;
+    out.squared[c] = rms * rms * plan.charts.area[c];
+    out.squaredTotal += out.squared[c];
+    out.flippedArea += e.flippedShare * plan.charts.area[c];
+  }
+  return out;
+}
+
+// bakeCharts' second bake (options.refineSpacings; its comment has the rule): `plan` and `out`
+// become the refined ones where that is kept.
+SpacingRefinement refineSpacings(ChartPlan& plan, const BakeOptions& options, size_t samples, std::vector<ChartBake>& out) {
+  SpacingRefinement result;
+  const ChartSet& charts = plan.charts;
+  if (charts.count < 2) return result;
+  const ChartErrors before = chartErrors(plan, out);
+  result.before = result.after = before.squaredTotal;
+  result.flippedBefore = result.flippedAfter = before.flippedArea;
+  // A chart off its surface by less than kExactRms of the diagonal (rms) is exact (a planar face
+  // on its plane: float round-off): its border sets its size.
+  const auto box = plan.mesh.bounds();
+  const double exact = kExactRms * glm::length(box[1] - box[0]);
+  const std::vector<double> old = chartSpacingScales(plan.mesh, charts);
+  std::vector<double> target(charts.count, 0.0);
+  double sumOld = 0, sumNew = 0;
+  for (uint32_t c = 0; c < charts.count; ++c) {
+    const double a = charts.area[c], e = before.squared[c];
+    if (!(a > 0) || !(e > exact * exact * a)) continue;
+    const double h = std::sqrt(a) / double(std::max(out[c].image.width, out[c].image.height) - 1);
+    target[c] = std::pow(h, 2.0 / 3.0) * std::pow(e / a, -1.0 / 6.0);
+    sumOld += a * old[c];
+    sumNew += a * target[c];
+  }
+  if (!(sumNew > 0)) return result;
+  // Two candidates: the measured charts' scales at their old mean, and at kRefineFiner of it
+  // (the exact charts, at their old scales, then give more of their samples to the others).
+  for (const double finer : {1.0, kRefineFiner}) {
+    std::vector<double> scales = old;
+    for (uint32_t c = 0; c < charts.count; ++c)
+      if (target[c] > 0) scales[c] = std::clamp(finer * target[c] * sumOld / sumNew, 0.25, 2.0);
+    ChartPlan refined;
+    refined.charts = charts;
+    refined.userEdges = plan.userEdges;
+    std::swap(refined.mesh, plan.mesh);  // borrowed, given back below
+    std::vector<ChartBake> again;
+    ChartErrors after;
+    try {
+      fitSpacings(refined, scales, samples);
+      again = bakePlan(refined, options);
+      after = chartErrors(refined, again);
+    } catch (const Error& e) {
+      // A chart that does not bake at its new size (a solver failure, a cut that needs more
+      // border samples): that candidate is dropped. Out of memory is not retried.
+      if (e.kind() == ErrorKind::Resource) {
+        std::swap(refined.mesh, plan.mesh);
+        throw;
+      }
+      again.clear();
+    }
+    std::swap(refined.mesh, plan.mesh);
+    if (again.empty()) continue;
+    // Kept: lower than the first bake's error and any kept candidate's, and no more folded area.
+    const bool better = after.squaredTotal < (result.kept ? result.after : before.squaredTotal) &&
+                        after.flippedArea <= before.flippedArea;
+    if (!result.tried || (!result.kept && after.squaredTotal < result.after)) {  // reported when none is kept
+      result.after = after.squaredTotal;
+      result.flippedAfter = after.flippedArea;
+    }
+    result.tried = true;
+    if (better) {
+      result.kept = true;
+      result.after = after.squaredTotal;
+      result.flippedAfter = after.flippedArea;
+      plan.charts = std::move(refined.charts);
+      plan.sizes = std::move(refined.sizes);
+      plan.spacing = refined.spacing;
+      plan.chordFloor = refined.chordFloor;
+      out = std::move(again);
+    }
+  }
+  return result;
+}
+
 }  // namespace
 
 std::vector<ChartBake> bakeCharts(const SurfaceMesh& input, const BakeOptions& options, size_t samples,
-                                  ChartSet* chartsOut) {
+                                  ChartSet* chartsOut, SpacingRefinement* refinement) {
   if (samples < 9) throw Error(ErrorKind::InvalidArgument, "multi-chart bake: " + std::to_string(samples) + " samples is below 9");
   if (input.numComponents() != 1)
     throw Error(ErrorKind::Topology, "multi-chart bake: the mesh has " + std::to_string(input.numComponents()) + " components");
@@ -561,41 +717,11 @@ std::vector<ChartBake> bakeCharts(const SurfaceMesh& input, const BakeOptions& o
     }
   }
   if (plan.spacing == 0) throw Error(ErrorKind::InvalidArgument, planError + widerError);
-  const SurfaceMesh& mesh = plan.mesh;
-  ChartSet& charts = plan.charts;
-  const std::vector<std::pair<uint32_t, uint32_t>>& userEdges = plan.userEdges;
-  const std::vector<int>& sizes = plan.sizes;
-  std::vector<ChartBake> out(charts.count);
-  for (uint32_t c = 0; c < charts.count; ++c) {
-    ChartMesh chart = extractChart(mesh, charts, c);
-    BakeOptions bo = options;
-    bo.levels = 1;
-    bo.param.curvatureDensity = true;
-    bo.param.sharpAngleDeg = options.sharpAngleDeg;
-    bo.userEdges.clear();
-    std::vector<uint32_t> local(mesh.numVertices(), kInvalid);
-    for (uint32_t v = 0; v < chart.vertexOf.size(); ++v) local[chart.vertexOf[v]] = v;
-    for (auto [a, b] : userEdges)
-      if (a < local.size() && b < local.size() && local[a] != kInvalid && local[b] != kInvalid)
-        bo.userEdges.push_back({local[a], local[b]});
-    flipPlanarChart(chart, bo.userEdges);
-    ChartBake& cb = out[c];
-    bo.resolution = sizes[c];
-    checkResolution(sizes[c]);
-    try {
-      const std::function<void(const StageTime&)> quiet;
-      Stopwatch watch(cb.report, quiet);
-      cb.image = bakeCut(chart.mesh, bo, cb.report, watch, &cb.param, nullptr, &chart.border);
-    } catch (const Error& e) {
-      throw Error(e.kind(), "chart " + std::to_string(c) + " (" + std::to_string(chart.faceOf.size()) + " faces): " + e.what());
-    }
-    cb.image.sharpAngleDeg = options.sharpAngleDeg;
-    cb.image.snapped = options.snap;
-    cb.image.source = options.source;
-    cb.faceOf = chart.faceOf;
-  }
-  separateSharedDiagonals(out);
-  if (chartsOut) *chartsOut = std::move(charts);
+  std::vector<ChartBake> out = bakePlan(plan, options);
+  SpacingRefinement refined;
+  if (options.refineSpacings) refined = refineSpacings(plan, options, samples, out);
+  if (refinement) *refinement = refined;
+  if (chartsOut) *chartsOut = std::move(plan.charts);
   return out;
 }
 

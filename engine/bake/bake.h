@@ -33,6 +33,10 @@ struct BakeOptions {
   // corners on the chart's most convex border points, at most a tenth fewer samples than n x n.
   // Measured (docs/charts.md) it folds less and loses PSNR: off by default.
   bool rectangles = false;
+  // Multi-chart bakes (bakeCharts): bake the charts a second time at spacings from each chart's
+  // measured errors and keep that bake where it errs less and folds no more (bakeCharts). About
+  // twice the time.
+  bool refineSpacings = true;
   std::string source;                 // recorded in the file's metadata
 };
 
@@ -117,8 +121,25 @@ struct ChartBake {
 // receives the segmentation. Throws gim::Error like bake(), naming the chart that failed, and
 // (InvalidArgument) when the charts need more than `samples` at any spacing (each at least 3 x 3,
 // each border path at least one spacing), even merged: the caller then keeps one chart.
+// With options.refineSpacings the charts are then baked again at spacings from their measured
+// errors. A chart's error against its own surface, integrated over its area, is about E = c / s^2
+// for s samples (a grid of spacing h is off a surface of curvature k by about k h^2 / 8, and
+// s = area / h^2), so for a fixed total the sum over charts is least with s ~ c^(1/3): spacing
+// h' ~ h^(2/3) (E / area)^(-1/6), with h = sqrt(area) / (n - 1) as baked. E is measured with
+// evaluate() (20000 surface samples over all charts by area, at least 256 a chart). A chart within
+// 1e-7 of the diagonal (rms) is exact and keeps its scale (its border sets its size). The others'
+// new scales keep their old area-weighted mean, or (a second candidate) 0.6 of it, clamped to
+// [1/4, 2]; for each the spacings are fitted to the same budget and the charts baked again. The
+// candidate with the lowest total E is kept where that is lower than the first bake's and its
+// folds (flipped share x area) are no more. `refinement`, when set, receives the totals.
+struct SpacingRefinement {
+  bool tried = false;             // a second bake was made
+  bool kept = false;              // and kept
+  double before = 0, after = 0;   // sum of E over the charts (model units^4: distance^2 x area)
+  double flippedBefore = 0, flippedAfter = 0;  // folded area
+};
 std::vector<ChartBake> bakeCharts(const SurfaceMesh& mesh, const BakeOptions& options, size_t samples,
-                                  ChartSet* charts = nullptr);
+                                  ChartSet* charts = nullptr, SpacingRefinement* refinement = nullptr);
 // Every chart's reconstruction (remesh()) in one mesh, in chart order, indices offset.
 RenderMesh remeshCharts(const std::vector<ChartBake>& charts);
 // n per chart: n - 1 is its perimeter / 4 (assignChartSpacings makes it a multiple of 4).

@@ -327,6 +327,7 @@ Scene bakeScene(const InputScene& input, const SceneBakeOptions& options, SceneB
     bo.param = options.param;
     bo.cutAugmentations = options.cutAugmentations;
     bo.rectangles = options.rectangles;
+    bo.refineSpacings = options.refineSpacings;
     bo.source = input.source;
     const std::string where = prim.label + (jobs.size() > 1 ? " component " + std::to_string(job.component) : "");
     const InputMaterial* material =
@@ -338,12 +339,13 @@ Scene bakeScene(const InputScene& input, const SceneBakeOptions& options, SceneB
       const bool attributes = (material && material->baseColorTexture.texture >= 0 && !prim.texcoords.empty()) ||
                               !prim.colors.empty();
       std::vector<ChartBake> baked;
+      SpacingRefinement refinement;
       double chartsSeconds = 0;
       if (attributes) {
         note(where + ": one chart (multi-chart bakes keep no base colour yet)");
       } else {
         try {
-          baked = bakeCharts(job.comp.mesh, bo, size_t(resolution[j]) * size_t(resolution[j]));
+          baked = bakeCharts(job.comp.mesh, bo, size_t(resolution[j]) * size_t(resolution[j]), nullptr, &refinement);
           chartsSeconds = seconds(t0);
         } catch (const Error& e) {
           note(where + ": one chart (multi-chart bake failed: " + std::string(e.what()) + ")");
@@ -424,7 +426,14 @@ Scene bakeScene(const InputScene& input, const SceneBakeOptions& options, SceneB
           char buf[160];
           std::snprintf(buf, sizeof buf, "%zu charts: %zu faces, %.3f s (%.3f s with the choice)", baked.size(), cr.faces,
                         chartsSeconds, seconds(t0));
-          progress(where + ": " + buf);
+          std::string line = where + ": " + buf;
+          if (refinement.tried && refinement.before > 0 && refinement.after > 0) {
+            // The charts' squared error against their own surfaces, in dB as PSNR counts it.
+            std::snprintf(buf, sizeof buf, "; measured spacings %s (charts' error %+.2f dB)",
+                          refinement.kept ? "kept" : "not kept", 10 * std::log10(refinement.after / refinement.before));
+            line += buf;
+          }
+          progress(line);
         }
         continue;
       }

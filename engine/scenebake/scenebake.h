@@ -58,6 +58,7 @@ struct SceneBakeOptions {
   // 3 dB, 0.05 or 2e-3, keep the single chart (with a note). No LOD chain.
   int charts = 1;
   bool rectangles = false;       // charts auto: BakeOptions::rectangles (experimental)
+  bool refineSpacings = true;    // charts auto: BakeOptions::refineSpacings (a second bake at measured spacings)
   // Extra sharp edges given by their end points (exact positions in the mesh's space): only for
   // an input of one chart; a pair that is not an edge of it is an error.
   std::vector<std::pair<Vec3, Vec3>> userEdges;

@@ -20,7 +20,7 @@ namespace {
 constexpr const char* kBakeUsage =
     "gim bake IN -o OUT.gim.exr [--budget S] [--resolution N] [--sharp-angle DEG] [--sharp auto|angle|normals|both] "
     "[--sharp-from-normals] [--sharp-edges FILE] [--no-snap] [--texture-scale K] [--scene K] [--stretch-iterations K] "
-    "[--cut-augmentations K] [--lod] [--levels K] [--compact] [--charts auto|1] [--rectangles] [--quiet]";
+    "[--cut-augmentations K] [--lod] [--levels K] [--compact] [--charts auto|1] [--rectangles] [--no-refine] [--quiet]";
 
 constexpr const char* kBakeHelp =
     "Bakes a mesh (.obj .off .ply) or a glTF 2.0 scene (.gltf .glb) into geometry images whose sampling\n"
@@ -56,6 +56,9 @@ constexpr const char* kBakeHelp =
     "  --rectangles           experimental, charts auto: each chart a W x H image of its border's\n"
     "                         samples, corners on its most convex points (docs/charts.md: folds less,\n"
     "                         about 1 dB lower PSNR today)\n"
+    "  --no-refine            charts auto: bake the charts once, at spacings from their curvature, not a\n"
+    "                         second time at spacings from their measured errors (kept where it errs\n"
+    "                         less and folds no more; about half the time)\n"
     "  --compact              compact geometry parts (file version 3): each sample's distinct normals\n"
     "                         only, octahedral 2 x 16 bits, positions 16 bits per axis in the chart's box\n"
     "                         where that errs less than 1e-5 of its diagonal (else float32)\n"
@@ -79,6 +82,7 @@ int runBake(int argc, char** argv) {
   const bool quiet = args.flag("quiet");
   const bool compact = args.flag("compact");
   const bool rectangles = args.flag("rectangles");
+  const bool noRefine = args.flag("no-refine");
   SceneBakeOptions options;
   options.resolution = args.integer("resolution", 0);
   const double budget = args.real("budget", double(options.budget));
@@ -97,6 +101,7 @@ int runBake(int argc, char** argv) {
   const std::string charts = args.str("charts");
   const bool resolutionGiven = options.resolution != 0;
   options.rectangles = rectangles;
+  options.refineSpacings = !noRefine;
   args.finish(1, 1, kBakeUsage);
   if (output.empty()) throw Error(ErrorKind::InvalidArgument, "missing -o OUT.gim.exr (usage: " + std::string(kBakeUsage) + ")");
   if (!isSceneFileName(output)) throw Error(ErrorKind::InvalidArgument, "output '" + output + "' must end in .gim.exr");
@@ -117,6 +122,8 @@ int runBake(int argc, char** argv) {
   if (rectangles && options.charts != 0)
     throw Error(ErrorKind::InvalidArgument, "--rectangles needs --charts auto (the one chart of --charts 1, --resolution, "
                                             "--lod or --levels is square)");
+  if (noRefine && options.charts != 0)
+    throw Error(ErrorKind::InvalidArgument, "--no-refine needs --charts auto (one chart has no spacings to refine)");
   if (levels == 1 || levels < 0) throw Error(ErrorKind::InvalidArgument, "--levels must be at least 2");
   if (lod) {
     options.levels = levels;  // 0: every level down to 9
