@@ -368,11 +368,9 @@ struct ChartPlan {
 // area, then bracketed and bisected (the total falls as the spacing grows, up to the rounding of
 // paths). Border paths get chords within kChordTolerance of the diagonal where the budget affords
 // it, else only what the spacing gives. Throws gim::Error(InvalidArgument) when even the coarsest
-// spacing needs more samples.
-void fitSpacings(ChartPlan& plan, const std::vector<double>& scales, size_t samples) {
+// spacing needs more samples. `area`: the charts' total.
+void fitSpacings(ChartPlan& plan, const std::vector<double>& scales, size_t samples, double area) {
   ChartSet& charts = plan.charts;
-  double area = 0;
-  for (double a : charts.area) area += a;
   const auto box = plan.mesh.bounds();
   double chordTolerance = kChordTolerance * glm::length(box[1] - box[0]);
   auto totalFor = [&](double spacing) {
@@ -472,7 +470,7 @@ ChartPlan planCharts(const SurfaceMesh& input, const BakeOptions& options, size_
       return total <= double(samples);
     }, {}, inner);
   }
-  fitSpacings(plan, chartSpacingScales(mesh, charts), samples);
+  fitSpacings(plan, chartSpacingScales(mesh, charts), samples, area);
   return plan;
 }
 
@@ -590,20 +588,32 @@ SpacingRefinement refineSpacings(ChartPlan& plan, const BakeOptions& options, si
   SpacingRefinement result;
   const ChartSet& charts = plan.charts;
   if (charts.count < 2) return result;
-  const ChartErrors before = chartErrors(plan, out);
+  ChartErrors before;
+  try {
+    before = chartErrors(plan, out);
+  } catch (const Error& e) {
+    if (e.kind() == ErrorKind::Resource) throw;
+    return result;  // not measurable (a reconstruction without area): the first bake stands
+  }
   result.before = result.after = before.squaredTotal;
   result.flippedBefore = result.flippedAfter = before.flippedArea;
-  // A chart off its surface by less than kExactRms of the diagonal (rms) is exact (a planar face
-  // on its plane: float round-off): its border sets its size.
+  // A chart off its surface by less than kExactRms of the component's bounding-box diagonal (rms)
+  // is exact (a planar face on its plane: float round-off): its border sets its size.
+  // Positions are float32 in model space, so far from the origin round-off grows with the
+  // coordinates rather than the diagonal: the larger of the two.
   const auto box = plan.mesh.bounds();
-  const double exact = kExactRms * glm::length(box[1] - box[0]);
+  const double reach = std::max(glm::length(box[0]), glm::length(box[1]));
+  const double exact = std::max(kExactRms * glm::length(box[1] - box[0]),
+                                double(std::numeric_limits<float>::epsilon()) * reach);
+  double area = 0;
+  for (double a : charts.area) area += a;
   const std::vector<double> old = chartSpacingScales(plan.mesh, charts);
   std::vector<double> target(charts.count, 0.0);
   double sumOld = 0, sumNew = 0;
   for (uint32_t c = 0; c < charts.count; ++c) {
     const double a = charts.area[c], e = before.squared[c];
     if (!(a > 0) || !(e > exact * exact * a)) continue;
-    const double h = std::sqrt(a) / double(std::max(out[c].image.width, out[c].image.height) - 1);
+    const double h = std::sqrt(a / (double(out[c].image.width - 1) * double(out[c].image.height - 1)));  // per cell
     target[c] = std::pow(h, 2.0 / 3.0) * std::pow(e / a, -1.0 / 6.0);
     sumOld += a * old[c];
     sumNew += a * target[c];
@@ -615,26 +625,29 @@ SpacingRefinement refineSpacings(ChartPlan& plan, const BakeOptions& options, si
     std::vector<double> scales = old;
     for (uint32_t c = 0; c < charts.count; ++c)
       if (target[c] > 0) scales[c] = std::clamp(finer * target[c] * sumOld / sumNew, 0.25, 2.0);
+    // The same charts (after a kept candidate, with its path spacings, which fitSpacings assigns
+    // anew), the plan's mesh borrowed for the bake and given back however it ends.
     ChartPlan refined;
     refined.charts = charts;
     refined.userEdges = plan.userEdges;
-    std::swap(refined.mesh, plan.mesh);  // borrowed, given back below
+    struct Borrow {
+      SurfaceMesh &from, &to;
+      Borrow(SurfaceMesh& f, SurfaceMesh& t) : from(f), to(t) { std::swap(from, to); }
+      ~Borrow() { std::swap(from, to); }
+    };
     std::vector<ChartBake> again;
     ChartErrors after;
     try {
-      fitSpacings(refined, scales, samples);
+      const Borrow borrow(plan.mesh, refined.mesh);
+      fitSpacings(refined, scales, samples, area);
       again = bakePlan(refined, options);
       after = chartErrors(refined, again);
     } catch (const Error& e) {
       // A chart that does not bake at its new size (a solver failure, a cut that needs more
       // border samples): that candidate is dropped. Out of memory is not retried.
-      if (e.kind() == ErrorKind::Resource) {
-        std::swap(refined.mesh, plan.mesh);
-        throw;
-      }
+      if (e.kind() == ErrorKind::Resource) throw;
       again.clear();
     }
-    std::swap(refined.mesh, plan.mesh);
     if (again.empty()) continue;
     // Kept: lower than the first bake's error and any kept candidate's, and no more folded area.
     const bool better = after.squaredTotal < (result.kept ? result.after : before.squaredTotal) &&

@@ -127,11 +127,14 @@ struct ChartBake {
 // s = area / h^2), so for a fixed total the sum over charts is least with s ~ c^(1/3): spacing
 // h' ~ h^(2/3) (E / area)^(-1/6), with h = sqrt(area) / (n - 1) as baked. E is measured with
 // evaluate() (20000 surface samples over all charts by area, at least 256 a chart). A chart within
-// 1e-7 of the diagonal (rms) is exact and keeps its scale (its border sets its size). The others'
-// new scales keep their old area-weighted mean, or (a second candidate) 0.6 of it, clamped to
+// 1e-7 of the component's bounding-box diagonal (rms; at least float round-off at its distance
+// from the origin) is exact and keeps its scale (its border sets its size). The others' new scales
+// take their old area-weighted mean, or (a second candidate) 0.6 of it, then are clamped to
 // [1/4, 2]; for each the spacings are fitted to the same budget and the charts baked again. The
 // candidate with the lowest total E is kept where that is lower than the first bake's and its
-// folds (flipped share x area) are no more. `refinement`, when set, receives the totals.
+// folds (flipped share x area, at the measurement's resolution: 20000 samples see 5e-5 of the
+// area) are no more. One chart, or every chart exact: no second bake. `refinement`, when set,
+// receives the totals.
 struct SpacingRefinement {
   bool tried = false;             // a second bake was made
   bool kept = false;              // and kept

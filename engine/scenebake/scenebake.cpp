@@ -429,8 +429,12 @@ Scene bakeScene(const InputScene& input, const SceneBakeOptions& options, SceneB
           std::string line = where + ": " + buf;
           if (refinement.tried && refinement.before > 0 && refinement.after > 0) {
             // The charts' squared error against their own surfaces, in dB as PSNR counts it.
+            // Not kept with a lower error: the candidate folded more.
             std::snprintf(buf, sizeof buf, "; measured spacings %s (charts' error %+.2f dB)",
-                          refinement.kept ? "kept" : "not kept", 10 * std::log10(refinement.after / refinement.before));
+                          refinement.kept                            ? "kept"
+                          : refinement.after < refinement.before ? "not kept, they folded more"
+                                                                     : "not kept",
+                          10 * std::log10(refinement.after / refinement.before));
             line += buf;
           }
           progress(line);
