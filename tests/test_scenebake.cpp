@@ -455,12 +455,14 @@ TEST_CASE("charts auto: the single chart wins on two counts of three, the PSNR l
   CHECK(flipped1 + 1e-4 < flippedK);
 }
 
-TEST_CASE("charts auto: a single chart with a non-manifold edge loses to watertight charts (skipped without ../shared/data)" *
+TEST_CASE("charts auto: the rocker arm at 33^2 keeps its watertight charts, its single chart is manifold too (skipped without ../shared/data)" *
           doctest::skip(!std::filesystem::exists(sharedModels() / "rocker_arm_2500.off"))) {
-  // The rocker arm at 33^2: its single chart (genus 1) measures 52.1 dB, recall 0.679, flipped
-  // 6.5e-4, against 50.3 dB, 0.578, 3.5e-4 for 11 charts, and won two counts of three. But two of
-  // its quads fold onto one triangle's edges, a non-manifold edge after welding: the charts,
-  // which have none, are kept.
+  // The rocker arm at 33^2: its single chart (genus 1) measured 52.1 dB, recall 0.679, flipped
+  // 6.5e-4, against 50.3 dB, 0.578, 3.5e-4 for 11 charts, and won two counts of three; but its
+  // cut's two paths around the handle got one spacing each, the same chord, a non-manifold edge
+  // after welding, and the charts were kept for that. The seam layout now gives such paths 2
+  // spacings each: the single chart is manifold (47.9 dB, recall 0.583), and the charts, which
+  // measure better, are kept.
   const InputScene in = readScene((sharedModels() / "rocker_arm_2500.off").string());
   SceneBakeOptions o;
   o.budget = 1089;
@@ -469,7 +471,8 @@ TEST_CASE("charts auto: a single chart with a non-manifold edge loses to waterti
   o.charts = 1;
   const SurfaceMesh original = repairedWorldMesh(in);
   const EvalResult single = evaluate(original, flattenScene(bakeScene(in, o)), eo);
-  CHECK(single.nonManifoldEdges >= 1);
+  CHECK(single.nonManifoldEdges == 0);
+  CHECK(single.openEdges == 0);
   o.charts = 0;
   SceneBakeReport report;
   const Scene s = bakeScene(in, o, &report);

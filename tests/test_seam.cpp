@@ -5,6 +5,7 @@
 #include <cstring>
 #include <cstdlib>
 #include <filesystem>
+#include <map>
 
 #include "bake/bake.h"
 #include "core/error.h"
@@ -155,6 +156,38 @@ TEST_CASE("seam layout: spacings follow the 3D lengths and mates get the same nu
     // No interior edge with both ends on one side survives: parameterizeWithBoundary accepts it.
     CHECK_NOTHROW(parameterizeWithBoundary(layout.disk, layout.boundaryUv));
   }
+}
+
+TEST_CASE("seam layout: two cut paths between the same nodes keep 2 spacings each, a cut loop 3") {
+  // A slab of genus 10 starved at 33 x 33: 128 border spacings for its cut. With one spacing each,
+  // the two paths of a cycle around a handle were the same chord (and a loop's two halves were),
+  // four triangles on one welded edge: 3 non-manifold edges.
+  const SurfaceMesh mesh = scenes::holedSlab(10);
+  const SeamLayout layout = layoutOf(mesh, 33);
+  std::map<std::pair<uint32_t, uint32_t>, int> between;
+  for (const SeamSegment& s : layout.segments)
+    if (s.canonical) ++between[std::minmax(s.path.front(), s.path.back())];
+  size_t parallel = 0, loops = 0;
+  for (const SeamSegment& s : layout.segments) {
+    if (!s.canonical) continue;
+    if (s.path.front() == s.path.back()) {
+      ++loops;
+      CHECK(s.spacings >= 3);
+    } else if (between[std::minmax(s.path.front(), s.path.back())] > 1) {
+      ++parallel;
+      CHECK(s.spacings >= 2);
+    }
+  }
+  CHECK(parallel + loops > 0);  // the case arises here
+  MESSAGE(parallel << " parallel segments, " << loops << " loops");
+  BakeOptions o;
+  o.resolution = 33;
+  const GeometryImage g = bake(mesh, o);
+  EvalOptions eo;
+  eo.samplesPerMesh = 5000;
+  const EvalResult e = evaluate(mesh, remesh(g).mesh, eo);
+  CHECK(e.nonManifoldEdges == 0);
+  CHECK(e.openEdges == 0);
 }
 
 TEST_CASE("seam layout: errors") {

@@ -359,8 +359,9 @@ Scene bakeScene(const InputScene& input, const SceneBakeOptions& options, SceneB
         // The single chart is kept where it is better on more counts than the charts are, loses
         // none by more than kVeto* and has no more non-manifold edges: on scans whose noise makes
         // many small sharp regions, and at budgets that only afford the charts' minimum sizes.
-        // (A starved single chart can fold two quads onto one triangle's samples, a non-manifold
-        // edge: the rocker arm's at 33^2 measured 52.1 dB against 50.3 dB for 11 watertight charts.)
+        // (A starved single chart can have a non-manifold edge: the rocker arm's at 33^2 measured
+        // 52.1 dB against 50.3 dB for 11 watertight charts while its cut's two paths around the
+        // handle were one chord; the seam layout now gives them 2 spacings each where they fit.)
         try {
           BakeOptions one = bo;
           one.resolution = resolution[j];

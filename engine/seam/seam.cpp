@@ -1,6 +1,7 @@
 #include "seam/seam.h"
 
 #include <algorithm>
+#include <map>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -416,7 +417,7 @@ SeamLayout layoutSeams(const SurfaceMesh& input, const Features& features, const
     }
   }
   // An input boundary loop (from a node back to it) keeps at least 3 spacings: with 2 its
-  // reconstruction would close up into a sliver.
+  // reconstruction would close up into a sliver. So does a cut loop (below).
   std::vector<double> itemLength;
   std::vector<int> itemWeight;
   std::vector<uint32_t> itemMinimum;
@@ -428,12 +429,29 @@ SeamLayout layoutSeams(const SurfaceMesh& input, const Features& features, const
     throw Error(ErrorKind::InvalidArgument, "resolution " + std::to_string(n) + " does not fit the chart's border: " +
                                                 std::to_string(prescribedSpacings) + " spacings given of the " +
                                                 std::to_string(M) + " border spacings");
+  // Two segments between the same two nodes (a cut cycle of two paths around a handle) keep at
+  // least 2 spacings each, and a cut loop (from a node back to it) 3 like a boundary loop: with 1
+  // both are the same chord, with 2 the loop's halves are, four triangles on one edge after
+  // welding (the slab of genus 10 at 33^2).
+  // Where those do not fit the border, only input boundary loops keep 3 (the cut's chords may
+  // then coincide: a grid too small for the cut, which the caller may bake larger).
+  std::map<std::pair<uint32_t, uint32_t>, int> between;
+  const auto ends = [&](const SeamSegment& s) { return std::minmax(s.path.front(), s.path.back()); };
+  for (size_t i : free) ++between[ends(out.segments[i])];
   for (size_t i : free) {
     const SeamSegment& s = out.segments[i];
     itemLength.push_back(length[i]);
     itemWeight.push_back(weight[i]);
-    itemMinimum.push_back(s.mate == kInvalid && s.path.front() == s.path.back() ? 3 : 1);
+    itemMinimum.push_back(s.path.front() == s.path.back() ? 3 : between[ends(s)] > 1 ? 2 : 1);
     needed += uint32_t(weight[i]) * itemMinimum.back();
+  }
+  if (needed + prescribedSpacings > M) {
+    needed = 0;
+    for (size_t k = 0; k < free.size(); ++k) {
+      const SeamSegment& s = out.segments[free[k]];
+      itemMinimum[k] = s.mate == kInvalid && s.path.front() == s.path.back() ? 3 : 1;
+      needed += uint32_t(itemWeight[k]) * itemMinimum[k];
+    }
   }
   if (needed + prescribedSpacings > M)
     throw Error(ErrorKind::InvalidArgument, "resolution " + std::to_string(n) + " is too small for this cut: its " +

@@ -6,7 +6,10 @@
 // into segments: each cut path appears twice, as a segment and its mate running the other way;
 // an input boundary path appears once. Resolution n gives the square's perimeter 4(n-1) grid
 // spacings. Every segment gets a whole number of spacings (at least 1) in proportion to its 3D
-// length (an input boundary loop at least 3), its mate the same number (largest remainders,
+// length (a loop, input boundary or cut, at least 3; two cut paths between the same two nodes
+// at least 2 each, else both are one chord and the welded reconstruction non-manifold; where
+// those do not fit, an input boundary loop 3 and the rest 1), its mate
+// the same number (largest remainders,
 // ties to the lower segment), so every cut node lands on a border sample. Inside a segment vertices are placed by arc length,
 // measured along the lower segment of a pair for both. Then:
 //  - each square corner not at a vertex splits the boundary edge under it (the four image
