@@ -389,6 +389,90 @@ TEST_CASE("measured spacings: the pipe-hole's second bake errs less in the same 
   CHECK_FALSE(flat.kept);
 }
 
+TEST_CASE("splitCharts: a chart becomes disks of its own faces, the others keep theirs, the new borders are no creases") {
+  const SurfaceMesh torus = scenes::squareTorus(16);
+  const Features features = detectFeatures(torus);
+  const ChartSet set = segmentCharts(torus, features);
+  uint32_t big = 0;  // the largest chart
+  for (uint32_t c = 1; c < set.count; ++c)
+    if (set.area[c] > set.area[big]) big = c;
+  const ChartSet split = splitCharts(torus, features, set, {big});
+  CHECK(split.count >= set.count + 1);
+  for (uint32_t c = 0; c < split.count; ++c) CHECK(split.disk[c]);
+  // Every other chart keeps its faces under one label of its own; the split one's faces take the rest.
+  std::vector<uint32_t> labelOf(set.count, kInvalid);
+  std::vector<uint8_t> taken(split.count, 0);
+  double pieces = 0;
+  for (uint32_t f = 0; f < torus.numFaces(); ++f) {
+    const uint32_t before = set.chartOf[f], after = split.chartOf[f];
+    if (before == big) {
+      pieces += torus.faceArea(Face(f));
+      continue;
+    }
+    CHECK(after == before);  // the others keep their numbers
+    if (labelOf[before] == kInvalid) labelOf[before] = after;
+  }
+  for (uint32_t c = 0; c < set.count; ++c)
+    if (c != big) {
+      REQUIRE(labelOf[c] != kInvalid);
+      CHECK_FALSE(taken[labelOf[c]]);
+      taken[labelOf[c]] = 1;
+    }
+  CHECK(pieces == doctest::Approx(set.area[big]).epsilon(1e-12));
+  // The borders between the pieces are not creases; every other edge keeps its flag.
+  size_t newBorders = 0;
+  for (uint32_t e = 0; e < torus.numEdges(); ++e) {
+    const Edge edge(e);
+    const Face f0 = torus.face(torus.halfedge(edge, 0)), f1 = torus.face(torus.halfedge(edge, 1));
+    if (set.chartOf[f0.idx] == big && set.chartOf[f1.idx] == big && split.chartOf[f0.idx] != split.chartOf[f1.idx]) {
+      ++newBorders;
+      CHECK(split.crease[e] == 0);
+    } else {
+      CHECK(split.crease[e] == set.crease[e]);
+    }
+  }
+  CHECK(newBorders > 0);
+  ChartSet spaced = split;  // the pieces take spacings like any chart set
+  assignChartSpacings(spaced, 0.25);
+  checkPerimeters(spaced);
+  // Deterministic; bad input named.
+  CHECK(splitCharts(torus, features, set, {big}).chartOf == split.chartOf);
+  CHECK(splitCharts(torus, features, set, {}).chartOf == set.chartOf);
+  CHECK_THROWS_AS(splitCharts(torus, features, set, {set.count}), Error);
+  CHECK_THROWS_AS(splitCharts(wedge(), detectFeatures(wedge()), set, {0}), Error);
+}
+
+TEST_CASE("folded charts: the rocker arm's charts that fold at 65^2 are split, and fold a sixth as much (skipped without ../shared/data)" *
+          doctest::skip(!std::filesystem::exists(sharedModels() / "rocker_arm_2500.off"))) {
+  // At 65^2, 8 of the rocker arm's charts folded (the worst, 16 x 16 with 5 corners, over 2.5% of
+  // its area: its border shears against an inner crease beside it): 1.44e-3 of the part's area
+  // with 200000 samples, 62.0 dB. Each is split in two and the charts baked again (with their
+  // own measured spacings): 1.6e-4, 62.0 dB, when written.
+  const SurfaceMesh mesh = readMesh((sharedModels() / "rocker_arm_2500.off").string());
+  BakeOptions o;
+  SpacingRefinement info;
+  const std::vector<ChartBake> charts = bakeCharts(mesh, o, 4225, nullptr, &info);
+  REQUIRE(info.split > 0);
+  CHECK(info.kept);
+  CHECK(info.flippedAfter < info.flippedUnsplit / 4);
+  size_t samples = 0;
+  for (const ChartBake& c : charts) samples += c.image.pixels();
+  CHECK(samples <= 4225);
+  EvalOptions eo;
+  eo.samplesPerMesh = 200000;
+  const EvalResult r = evaluate(mesh, remeshCharts(charts), eo);
+  MESSAGE(info.split << " charts split, " << charts.size() << " charts: PSNR " << r.psnr << " dB, flipped " << r.flippedShare);
+  CHECK(r.flippedShare <= 4e-4);
+  CHECK(r.psnr > 61.5);
+  CHECK(r.openEdges == 0);
+  CHECK(r.nonManifoldEdges == 0);
+  // A part whose charts do not fold splits none: the pipe-hole.
+  SpacingRefinement none;
+  bakeCharts(scenes::pipeHole(16), o, 1089, nullptr, &none);
+  CHECK(none.measured);
+  CHECK(none.split == 0);
+}
+
 TEST_CASE("planar cuts: square holes and long strips become convex, squarish pieces") {
   // A slab's top face with 2 square holes: its 8 reflex corners are cut along the holes' sides.
   const SurfaceMesh slab = scenes::holedSlab(2);

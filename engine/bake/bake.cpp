@@ -340,6 +340,11 @@ constexpr double kExactRms = 1e-7;
 // refineSpacings' second candidate: the measured charts' spacings this much finer against the
 // exact ones' (fandisk at 65^2: 77.1 dB with 1 alone, 78.0 with 0.6).
 constexpr double kRefineFiner = 0.6;
+// bakeCharts splits the charts whose folds (flipped share, measured) cover more than this share of
+// their area, and keeps that bake where it folds less and errs at most kFoldErrorSlack times as
+// much (0.5 dB).
+constexpr double kFoldedChart = 1e-3;
+constexpr double kFoldErrorSlack = 1.12;
 // Chart border chords stay within this share of the mesh's bounding-box diagonal of the paths
 // they stand for, where the budget affords it: 0.3% (block at 65^2: recall 0.982 -> 0.996).
 constexpr double kChordTolerance = 0.003;
@@ -361,6 +366,9 @@ struct ChartPlan {
   std::vector<int> sizes;
   double spacing = 0;
   bool chordFloor = false;  // the border paths keep kChordTolerance (assignChartSpacings)
+  std::vector<double> scales;  // per chart: its spacing scale (fitSpacings)
+  Features borders;           // the edges that border charts (at the plan's segment angle)
+  std::vector<uint8_t> inner;  // per edge: sharp edges the charts' bakes snap, where borders are sharper
 };
 
 // The plan's border spacings and chart sizes for the largest total of samples that does not
@@ -400,6 +408,7 @@ void fitSpacings(ChartPlan& plan, const std::vector<double>& scales, size_t samp
     (totalFor(mid) <= budget ? fits : over) = mid;
   }
   totalFor(fits);
+  plan.scales = scales.empty() ? std::vector<double>(charts.count, 1.0) : scales;
   plan.spacing = fits;
   plan.chordFloor = chordTolerance > 0;
 }
@@ -427,10 +436,11 @@ ChartPlan planCharts(const SurfaceMesh& input, const BakeOptions& options, size_
   FeatureOptions fo;
   fo.sharpAngleDeg = segmentAngleDeg;
   fo.userEdges = plan.userEdges;
-  const Features borders = detectFeatures(mesh, fo);
+  plan.borders = detectFeatures(mesh, fo);
+  const Features& borders = plan.borders;
   ChartSet& charts = plan.charts;
   charts = segmentCharts(mesh, borders, {}, true, planar.borders);  // every chart a disk
-  std::vector<uint8_t> inner;  // the sharp edges the charts' bakes snap, where borders are sharper
+  std::vector<uint8_t>& inner = plan.inner;  // the sharp edges the charts' bakes snap, where borders are sharper
   if (segmentAngleDeg > options.sharpAngleDeg) {
     fo.sharpAngleDeg = options.sharpAngleDeg;
     inner = detectFeatures(mesh, fo).sharp;
@@ -556,12 +566,31 @@ std::vector<ChartBake> bakePlan(const ChartPlan& plan, const BakeOptions& option
   return out;
 }
 
+// The plan's mesh lent to another plan of the same mesh (a candidate bake) and given back
+// however that ends.
+struct Borrow {
+  SurfaceMesh &from, &to;
+  Borrow(SurfaceMesh& f, SurfaceMesh& t) : from(f), to(t) { std::swap(from, to); }
+  ~Borrow() { std::swap(from, to); }
+  Borrow(const Borrow&) = delete;
+  Borrow& operator=(const Borrow&) = delete;
+};
+
+// A candidate's charts, spacings and sizes (of the same mesh) taken into the plan.
+void adoptLayout(ChartPlan& plan, ChartPlan&& candidate) {
+  plan.charts = std::move(candidate.charts);
+  plan.sizes = std::move(candidate.sizes);
+  plan.scales = std::move(candidate.scales);
+  plan.spacing = candidate.spacing;
+  plan.chordFloor = candidate.chordFloor;
+}
+
 // Each chart against its own surface (evaluate(): 20000 surface samples over all charts by
 // area, at least 256 a chart): its squared distance integrated over its area (the mean square of
 // the symmetric distances times the chart's area), and the area of its folds (flipped share
 // times that area).
 struct ChartErrors {
-  std::vector<double> squared;
+  std::vector<double> squared, flipped;
   double squaredTotal = 0, flippedArea = 0;
 };
 ChartErrors chartErrors(const ChartPlan& plan, const std::vector<ChartBake>& charts) {
@@ -569,6 +598,7 @@ ChartErrors chartErrors(const ChartPlan& plan, const std::vector<ChartBake>& cha
   for (double a : plan.charts.area) area += a;
   ChartErrors out;
   out.squared.assign(charts.size(), 0.0);
+  out.flipped.assign(charts.size(), 0.0);
   for (size_t c = 0; c < charts.size(); ++c) {
     EvalOptions eo;
     eo.sharpAngleDeg = charts[c].image.sharpAngleDeg;
@@ -577,14 +607,17 @@ ChartErrors chartErrors(const ChartPlan& plan, const std::vector<ChartBake>& cha
     const double rms = e.rms * e.diagonal;
     out.squared[c] = rms * rms * plan.charts.area[c];
     out.squaredTotal += out.squared[c];
-    out.flippedArea += e.flippedShare * plan.charts.area[c];
+    out.flipped[c] = e.flippedShare * plan.charts.area[c];
+    out.flippedArea += out.flipped[c];
   }
   return out;
 }
 
 // bakeCharts' second bake (options.refineSpacings; its comment has the rule): `plan` and `out`
-// become the refined ones where that is kept.
-SpacingRefinement refineSpacings(ChartPlan& plan, const BakeOptions& options, size_t samples, std::vector<ChartBake>& out) {
+// become the refined ones where that is kept. `first` (when set) receives the measurement of the
+// bake given (empty where none was made: one chart, or not measurable).
+SpacingRefinement refineSpacings(ChartPlan& plan, const BakeOptions& options, size_t samples, std::vector<ChartBake>& out,
+                                 ChartErrors* first = nullptr) {
   SpacingRefinement result;
   const ChartSet& charts = plan.charts;
   if (charts.count < 2) return result;
@@ -595,6 +628,8 @@ SpacingRefinement refineSpacings(ChartPlan& plan, const BakeOptions& options, si
     if (e.kind() == ErrorKind::Resource) throw;
     return result;  // not measurable (a reconstruction without area): the first bake stands
   }
+  if (first) *first = before;
+  result.measured = true;
   result.before = result.after = before.squaredTotal;
   result.flippedBefore = result.flippedAfter = before.flippedArea;
   // A chart off its surface by less than kExactRms of the component's bounding-box diagonal (rms)
@@ -607,7 +642,8 @@ SpacingRefinement refineSpacings(ChartPlan& plan, const BakeOptions& options, si
                                 double(std::numeric_limits<float>::epsilon()) * reach);
   double area = 0;
   for (double a : charts.area) area += a;
-  const std::vector<double> old = chartSpacingScales(plan.mesh, charts);
+  result.area = area;
+  const std::vector<double> old = plan.scales;  // as the plan was fitted
   std::vector<double> target(charts.count, 0.0);
   double sumOld = 0, sumNew = 0;
   for (uint32_t c = 0; c < charts.count; ++c) {
@@ -630,11 +666,6 @@ SpacingRefinement refineSpacings(ChartPlan& plan, const BakeOptions& options, si
     ChartPlan refined;
     refined.charts = charts;
     refined.userEdges = plan.userEdges;
-    struct Borrow {
-      SurfaceMesh &from, &to;
-      Borrow(SurfaceMesh& f, SurfaceMesh& t) : from(f), to(t) { std::swap(from, to); }
-      ~Borrow() { std::swap(from, to); }
-    };
     std::vector<ChartBake> again;
     ChartErrors after;
     try {
@@ -661,14 +692,57 @@ SpacingRefinement refineSpacings(ChartPlan& plan, const BakeOptions& options, si
       result.kept = true;
       result.after = after.squaredTotal;
       result.flippedAfter = after.flippedArea;
-      plan.charts = std::move(refined.charts);
-      plan.sizes = std::move(refined.sizes);
-      plan.spacing = refined.spacing;
-      plan.chordFloor = refined.chordFloor;
+      adoptLayout(plan, std::move(refined));
       out = std::move(again);
     }
   }
   return result;
+}
+
+// bakeCharts' split of folded charts (options.refineSpacings; its comment has the rule). `first`
+// measured the first bake, on `plan`'s chart set (the refinement changes only spacings);
+// `result` is the refinement that stands, which the split bake replaces where it is kept.
+void splitFoldedCharts(ChartPlan& plan, const BakeOptions& options, size_t samples, const ChartErrors& first,
+                       std::vector<ChartBake>& out, SpacingRefinement& result) {
+  const ChartSet& charts = plan.charts;
+  if (first.flipped.size() != charts.count) return;
+  std::vector<uint32_t> folded;
+  for (uint32_t c = 0; c < charts.count; ++c)
+    if (first.flipped[c] > kFoldedChart * charts.area[c]) folded.push_back(c);
+  if (folded.empty()) return;
+  double area = 0;
+  for (double a : charts.area) area += a;
+  const double error = result.kept ? result.after : result.before;
+  const double flipped = result.kept ? result.flippedAfter : result.flippedBefore;
+  ChartPlan split;
+  split.userEdges = plan.userEdges;
+  split.borders = plan.borders;
+  split.inner = plan.inner;
+  std::vector<ChartBake> again;
+  SpacingRefinement refined;
+  try {
+    split.charts = splitCharts(plan.mesh, plan.borders, charts, folded, plan.inner);
+    if (split.charts.count == charts.count) return;  // none could be split into disks
+    const Borrow borrow(plan.mesh, split.mesh);
+    fitSpacings(split, chartSpacingScales(split.mesh, split.charts), samples, area);
+    again = bakePlan(split, options);
+    refined = refineSpacings(split, options, samples, again);
+  } catch (const Error& e) {
+    // A piece that does not bake, or charts the budget cannot afford: the split is dropped.
+    if (e.kind() == ErrorKind::Resource) throw;
+    return;
+  }
+  if (!refined.measured) return;
+  const double splitError = refined.kept ? refined.after : refined.before;
+  const double splitFlipped = refined.kept ? refined.flippedAfter : refined.flippedBefore;
+  if (!(splitFlipped < flipped) || !(splitError <= kFoldErrorSlack * error)) return;
+  result.tried = result.kept = true;
+  result.after = splitError;
+  result.flippedAfter = splitFlipped;
+  result.split = folded.size();
+  result.flippedUnsplit = flipped;
+  adoptLayout(plan, std::move(split));
+  out = std::move(again);
 }
 
 }  // namespace
@@ -732,7 +806,11 @@ std::vector<ChartBake> bakeCharts(const SurfaceMesh& input, const BakeOptions& o
   if (plan.spacing == 0) throw Error(ErrorKind::InvalidArgument, planError + widerError);
   std::vector<ChartBake> out = bakePlan(plan, options);
   SpacingRefinement refined;
-  if (options.refineSpacings) refined = refineSpacings(plan, options, samples, out);
+  if (options.refineSpacings) {
+    ChartErrors first;
+    refined = refineSpacings(plan, options, samples, out, &first);
+    splitFoldedCharts(plan, options, samples, first, out, refined);
+  }
   if (refinement) *refinement = refined;
   if (chartsOut) *chartsOut = std::move(plan.charts);
   return out;

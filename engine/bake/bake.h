@@ -133,13 +133,21 @@ struct ChartBake {
 // [1/4, 2]; for each the spacings are fitted to the same budget and the charts baked again. The
 // candidate with the lowest total E is kept where that is lower than the first bake's and its
 // folds (flipped share x area, at the measurement's resolution: 20000 samples see 5e-5 of the
-// area) are no more. One chart, or every chart exact: no second bake. `refinement`, when set,
-// receives the totals.
+// area) are no more. One chart, or every chart exact: no second bake. Then the charts whose
+// folds in the first bake (flipped share x area, against their own surface) cover more than 1e-3
+// of their area are split into disks (splitCharts), and the split set is fitted to the budget,
+// baked and refined the same way; that bake is kept where it folds less than the one kept so far
+// and its total E is at most 1.12 times that one's (0.5 dB). `refinement`, when set, receives the
+// totals.
 struct SpacingRefinement {
+  bool measured = false;          // the first bake was measured
   bool tried = false;             // a second bake was made
-  bool kept = false;              // and kept
+  bool kept = false;              // and kept: the charts are not the first bake's
   double before = 0, after = 0;   // sum of E over the charts (model units^4: distance^2 x area)
   double flippedBefore = 0, flippedAfter = 0;  // folded area
+  size_t split = 0;               // folded charts split, in the bake kept (0: none)
+  double flippedUnsplit = 0;      // with a split: the folded area of the best bake without it
+  double area = 0;                // the charts' total area
 };
 std::vector<ChartBake> bakeCharts(const SurfaceMesh& mesh, const BakeOptions& options, size_t samples,
                                   ChartSet* charts = nullptr, SpacingRefinement* refinement = nullptr);

@@ -1405,6 +1405,33 @@ size_t mergeCharts(const SurfaceMesh& mesh, const Features& features, ChartSet& 
   return merges;
 }
 
+ChartSet splitCharts(const SurfaceMesh& mesh, const Features& features, const ChartSet& charts,
+                     const std::vector<uint32_t>& which, const std::vector<uint8_t>& inner) {
+  checkFeaturesMatch(mesh, features, "splitCharts");
+  if (charts.chartOf.size() != mesh.numFaces())
+    throw Error(ErrorKind::InvalidArgument, "splitCharts: the charts are of another mesh (" +
+                                                std::to_string(charts.chartOf.size()) + " faces; mesh has " +
+                                                std::to_string(mesh.numFaces()) + ")");
+  if (!inner.empty() && inner.size() != mesh.numEdges())
+    throw Error(ErrorKind::InvalidArgument, "splitCharts: " + std::to_string(inner.size()) + " inner crease flags for " +
+                                                std::to_string(mesh.numEdges()) + " edges");
+  std::vector<uint32_t> chartOf = charts.chartOf;
+  uint32_t count = charts.count;
+  std::vector<uint32_t> sorted = which;
+  std::sort(sorted.begin(), sorted.end());
+  sorted.erase(std::unique(sorted.begin(), sorted.end()), sorted.end());
+  for (uint32_t c : sorted) {
+    if (c >= charts.count)
+      throw Error(ErrorKind::InvalidArgument, "splitCharts: chart " + std::to_string(c) + " of " + std::to_string(charts.count));
+    splitIntoDisks(mesh, chartOf, count, c, facesOfChart(chartOf, c));
+  }
+  const std::vector<uint8_t> nodes = innerCreaseNodes(mesh, inner.empty() ? features.sharp : inner, chartOf);
+  ChartSet next = chartSetOf(mesh, features, std::move(chartOf), count, nodes);
+  for (uint32_t e = 0; e < mesh.numEdges(); ++e)  // creases inside a chart are not borders
+    if (next.crease[e] && !isBorder(mesh, next.chartOf, Edge(e))) next.crease[e] = 0;
+  return next;
+}
+
 std::vector<uint32_t> chartPerimeters(const ChartSet& charts) {
   std::vector<uint32_t> perimeter(charts.count, 0);
   for (const ChartPath& p : charts.paths) {

@@ -147,6 +147,17 @@ size_t mergeCharts(const SurfaceMesh& mesh, const Features& features, ChartSet& 
                    const std::function<bool(const ChartSet&, uint32_t)>& candidate = {},
                    const std::vector<uint8_t>& inner = {});
 
+// Each chart of `which` (disks) split into two or more disks: farthest-point pieces grown from its
+// faces as segmentCharts splits charts that are not disks (k = 2, 3, ... until each is a disk;
+// a chart where no k works is kept). The new borders are not creases; a vertex where an edge of
+// `inner` (per edge, or features.sharp when empty) inside a chart meets a border is a node, and
+// creases inside a chart are cleared, as mergeCharts leaves them. A split chart keeps its number
+// for one piece, the others are numbered after the last chart; the rest keep theirs.
+// Deterministic. Throws gim::Error(InvalidArgument) for charts or arrays not of this mesh, or a
+// chart index out of range.
+ChartSet splitCharts(const SurfaceMesh& mesh, const Features& features, const ChartSet& charts,
+                     const std::vector<uint32_t>& which, const std::vector<uint8_t>& inner = {});
+
 // Per chart, its grid spacing relative to the others', from its curvature: a grid of spacing h
 // on a surface of curvature k is off by about k h^2 / 8, so the squared error over the component,
 // the sum of area x k^2 h^4 for a fixed total of area / h^2 samples, is least with h ~ k^(-1/3).
