@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <string>
 #include <unistd.h>
 
 #include "core/error.h"
@@ -526,16 +527,63 @@ size_t separateSharedDiagonals(std::vector<ChartBake>& charts) {
   return flips;
 }
 
-// Bakes each chart of the plan at its size (bakeCut on its border), then separates the
-// diagonals two charts would share (separateSharedDiagonals).
-std::vector<ChartBake> bakePlan(const ChartPlan& plan, const BakeOptions& options) {
+// Chart bakes by what they are baked from: the chart's faces (of the plan's mesh), its border
+// (nodes, paths with their spacings, shading normals) and its size. bakeCut is deterministic, so
+// a chart of a later plan with the same key is the same bake: refineSpacings' and
+// splitFoldedCharts' candidates bake only the charts they change. Bakes before
+// separateSharedDiagonals, which depends on the other charts. With each, its measurements
+// (chartErrors) by the flags it was measured with (after separateSharedDiagonals) and the samples.
+struct CachedChart {
+  ChartBake bake;
+  struct Measure {
+    std::vector<uint32_t> flags;
+    size_t samples = 0;
+    double rms = 0, flippedShare = 0;  // rms in model units
+  };
+  std::vector<Measure> measures;
+};
+using BakeCache = std::map<std::string, CachedChart>;
+std::string bakeKey(const ChartMesh& chart, int size) {
+  std::string key;
+  const auto put = [&](const void* p, size_t n) { key.append(static_cast<const char*>(p), n); };
+  const auto putVector = [&](const auto& v) {
+    const size_t n = v.size();
+    put(&n, sizeof n);
+    if (n > 0) put(v.data(), n * sizeof v[0]);
+  };
+  put(&size, sizeof size);
+  putVector(chart.faceOf);
+  putVector(chart.border.node);
+  putVector(chart.border.vertexNormal);
+  const size_t paths = chart.border.paths.size();
+  put(&paths, sizeof paths);
+  for (const ChartBorderPath& p : chart.border.paths) {
+    putVector(p.vertices);
+    putVector(p.fraction);
+    put(&p.spacings, sizeof p.spacings);
+  }
+  return key;
+}
+
+// Bakes each chart of the plan at its size (bakeCut on its border; a chart `cache` holds is taken
+// from it, and each new one is added), then separates the diagonals two charts would share
+// (separateSharedDiagonals). `keys` receives each chart's entry in the cache.
+using CacheKeys = std::vector<const std::string*>;
+std::vector<ChartBake> bakePlan(const ChartPlan& plan, const BakeOptions& options, BakeCache& cache, CacheKeys& keys) {
   const SurfaceMesh& mesh = plan.mesh;
   const ChartSet& charts = plan.charts;
   const std::vector<std::pair<uint32_t, uint32_t>>& userEdges = plan.userEdges;
   const std::vector<int>& sizes = plan.sizes;
   std::vector<ChartBake> out(charts.count);
+  keys.assign(charts.count, nullptr);
   for (uint32_t c = 0; c < charts.count; ++c) {
     ChartMesh chart = extractChart(mesh, charts, c);
+    std::string key = bakeKey(chart, sizes[c]);
+    if (const auto known = cache.find(key); known != cache.end()) {
+      out[c] = known->second.bake;
+      keys[c] = &known->first;
+      continue;
+    }
     BakeOptions bo = options;
     bo.levels = 1;
     bo.param.curvatureDensity = true;
@@ -561,6 +609,7 @@ std::vector<ChartBake> bakePlan(const ChartPlan& plan, const BakeOptions& option
     cb.image.snapped = options.snap;
     cb.image.source = options.source;
     cb.faceOf = chart.faceOf;
+    keys[c] = &cache.emplace(std::move(key), CachedChart{cb, {}}).first->first;
   }
   separateSharedDiagonals(out);
   return out;
@@ -588,12 +637,14 @@ void adoptLayout(ChartPlan& plan, ChartPlan&& candidate) {
 // Each chart against its own surface (evaluate(): 20000 surface samples over all charts by
 // area, at least 256 a chart): its squared distance integrated over its area (the mean square of
 // the symmetric distances times the chart's area), and the area of its folds (flipped share
-// times that area).
+// times that area). A chart measured before (the same cache entry, flags and samples) is not
+// measured again.
 struct ChartErrors {
   std::vector<double> squared, flipped;
   double squaredTotal = 0, flippedArea = 0;
 };
-ChartErrors chartErrors(const ChartPlan& plan, const std::vector<ChartBake>& charts) {
+ChartErrors chartErrors(const ChartPlan& plan, const std::vector<ChartBake>& charts, BakeCache& cache,
+                        const CacheKeys& keys) {
   double area = 0;
   for (double a : plan.charts.area) area += a;
   ChartErrors out;
@@ -603,11 +654,21 @@ ChartErrors chartErrors(const ChartPlan& plan, const std::vector<ChartBake>& cha
     EvalOptions eo;
     eo.sharpAngleDeg = charts[c].image.sharpAngleDeg;
     eo.samplesPerMesh = std::max<size_t>(256, size_t(20000 * plan.charts.area[c] / area));
-    const EvalResult e = evaluate(charts[c].param.mesh, remesh(charts[c].image).mesh, eo);
-    const double rms = e.rms * e.diagonal;
-    out.squared[c] = rms * rms * plan.charts.area[c];
+    std::vector<CachedChart::Measure>& measures = cache.at(*keys[c]).measures;
+    const auto known = std::find_if(measures.begin(), measures.end(), [&](const CachedChart::Measure& m) {
+      return m.samples == eo.samplesPerMesh && m.flags == charts[c].image.flags;
+    });
+    CachedChart::Measure m;
+    if (known != measures.end()) {
+      m = *known;
+    } else {
+      const EvalResult e = evaluate(charts[c].param.mesh, remesh(charts[c].image).mesh, eo);
+      m = {charts[c].image.flags, eo.samplesPerMesh, e.rms * e.diagonal, e.flippedShare};
+      measures.push_back(m);
+    }
+    out.squared[c] = m.rms * m.rms * plan.charts.area[c];
     out.squaredTotal += out.squared[c];
-    out.flipped[c] = e.flippedShare * plan.charts.area[c];
+    out.flipped[c] = m.flippedShare * plan.charts.area[c];
     out.flippedArea += out.flipped[c];
   }
   return out;
@@ -617,13 +678,13 @@ ChartErrors chartErrors(const ChartPlan& plan, const std::vector<ChartBake>& cha
 // become the refined ones where that is kept. `first` (when set) receives the measurement of the
 // bake given (empty where none was made: one chart, or not measurable).
 SpacingRefinement refineSpacings(ChartPlan& plan, const BakeOptions& options, size_t samples, std::vector<ChartBake>& out,
-                                 ChartErrors* first = nullptr) {
+                                 BakeCache& cache, CacheKeys& keys, ChartErrors* first = nullptr) {
   SpacingRefinement result;
   const ChartSet& charts = plan.charts;
   if (charts.count < 2) return result;
   ChartErrors before;
   try {
-    before = chartErrors(plan, out);
+    before = chartErrors(plan, out, cache, keys);
   } catch (const Error& e) {
     if (e.kind() == ErrorKind::Resource) throw;
     return result;  // not measurable (a reconstruction without area): the first bake stands
@@ -667,12 +728,13 @@ SpacingRefinement refineSpacings(ChartPlan& plan, const BakeOptions& options, si
     refined.charts = charts;
     refined.userEdges = plan.userEdges;
     std::vector<ChartBake> again;
+    CacheKeys againKeys;
     ChartErrors after;
     try {
       const Borrow borrow(plan.mesh, refined.mesh);
       fitSpacings(refined, scales, samples, area);
-      again = bakePlan(refined, options);
-      after = chartErrors(refined, again);
+      again = bakePlan(refined, options, cache, againKeys);
+      after = chartErrors(refined, again, cache, againKeys);
     } catch (const Error& e) {
       // A chart that does not bake at its new size (a solver failure, a cut that needs more
       // border samples): that candidate is dropped. Out of memory is not retried.
@@ -694,6 +756,7 @@ SpacingRefinement refineSpacings(ChartPlan& plan, const BakeOptions& options, si
       result.flippedAfter = after.flippedArea;
       adoptLayout(plan, std::move(refined));
       out = std::move(again);
+      keys = std::move(againKeys);
     }
   }
   return result;
@@ -703,7 +766,7 @@ SpacingRefinement refineSpacings(ChartPlan& plan, const BakeOptions& options, si
 // measured the first bake, on `plan`'s chart set (the refinement changes only spacings);
 // `result` is the refinement that stands, which the split bake replaces where it is kept.
 void splitFoldedCharts(ChartPlan& plan, const BakeOptions& options, size_t samples, const ChartErrors& first,
-                       std::vector<ChartBake>& out, SpacingRefinement& result) {
+                       std::vector<ChartBake>& out, BakeCache& cache, CacheKeys& keys, SpacingRefinement& result) {
   const ChartSet& charts = plan.charts;
   if (first.flipped.size() != charts.count) return;
   std::vector<uint32_t> folded;
@@ -719,14 +782,15 @@ void splitFoldedCharts(ChartPlan& plan, const BakeOptions& options, size_t sampl
   split.borders = plan.borders;
   split.inner = plan.inner;
   std::vector<ChartBake> again;
+  CacheKeys againKeys;
   SpacingRefinement refined;
   try {
     split.charts = splitCharts(plan.mesh, plan.borders, charts, folded, plan.inner);
     if (split.charts.count == charts.count) return;  // none could be split into disks
     const Borrow borrow(plan.mesh, split.mesh);
     fitSpacings(split, chartSpacingScales(split.mesh, split.charts), samples, area);
-    again = bakePlan(split, options);
-    refined = refineSpacings(split, options, samples, again);
+    again = bakePlan(split, options, cache, againKeys);
+    refined = refineSpacings(split, options, samples, again, cache, againKeys);
   } catch (const Error& e) {
     // A piece that does not bake, or charts the budget cannot afford: the split is dropped.
     if (e.kind() == ErrorKind::Resource) throw;
@@ -743,6 +807,7 @@ void splitFoldedCharts(ChartPlan& plan, const BakeOptions& options, size_t sampl
   result.flippedUnsplit = flipped;
   adoptLayout(plan, std::move(split));
   out = std::move(again);
+  keys = std::move(againKeys);
 }
 
 }  // namespace
@@ -804,12 +869,14 @@ std::vector<ChartBake> bakeCharts(const SurfaceMesh& input, const BakeOptions& o
     }
   }
   if (plan.spacing == 0) throw Error(ErrorKind::InvalidArgument, planError + widerError);
-  std::vector<ChartBake> out = bakePlan(plan, options);
+  BakeCache cache;
+  CacheKeys keys;
+  std::vector<ChartBake> out = bakePlan(plan, options, cache, keys);
   SpacingRefinement refined;
   if (options.refineSpacings) {
     ChartErrors first;
-    refined = refineSpacings(plan, options, samples, out, &first);
-    splitFoldedCharts(plan, options, samples, first, out, refined);
+    refined = refineSpacings(plan, options, samples, out, cache, keys, &first);
+    splitFoldedCharts(plan, options, samples, first, out, cache, keys, refined);
   }
   if (refinement) *refinement = refined;
   if (chartsOut) *chartsOut = std::move(plan.charts);

@@ -438,21 +438,24 @@ SeamLayout layoutSeams(const SurfaceMesh& input, const Features& features, const
   std::map<std::pair<uint32_t, uint32_t>, int> between;
   const auto ends = [&](const SeamSegment& s) { return std::minmax(s.path.front(), s.path.back()); };
   for (size_t i : free) ++between[ends(out.segments[i])];
+  // Each free segment's minimum, with the parallel-path and cut-loop rule (`strict`) or without.
+  const auto minimums = [&](bool strict) {
+    itemMinimum.clear();
+    needed = 0;
+    for (size_t i : free) {
+      const SeamSegment& s = out.segments[i];
+      const bool loop = s.path.front() == s.path.back();
+      const uint32_t least = strict ? (loop ? 3 : between[ends(s)] > 1 ? 2 : 1) : (loop && s.mate == kInvalid ? 3 : 1);
+      itemMinimum.push_back(least);
+      needed += uint32_t(weight[i]) * least;
+    }
+  };
   for (size_t i : free) {
-    const SeamSegment& s = out.segments[i];
     itemLength.push_back(length[i]);
     itemWeight.push_back(weight[i]);
-    itemMinimum.push_back(s.path.front() == s.path.back() ? 3 : between[ends(s)] > 1 ? 2 : 1);
-    needed += uint32_t(weight[i]) * itemMinimum.back();
   }
-  if (needed + prescribedSpacings > M) {
-    needed = 0;
-    for (size_t k = 0; k < free.size(); ++k) {
-      const SeamSegment& s = out.segments[free[k]];
-      itemMinimum[k] = s.mate == kInvalid && s.path.front() == s.path.back() ? 3 : 1;
-      needed += uint32_t(itemWeight[k]) * itemMinimum[k];
-    }
-  }
+  minimums(true);
+  if (needed + prescribedSpacings > M) minimums(false);
   if (needed + prescribedSpacings > M)
     throw Error(ErrorKind::InvalidArgument, "resolution " + std::to_string(n) + " is too small for this cut: its " +
                                                 std::to_string(S) + " boundary segments need at least " +
