@@ -400,24 +400,23 @@ TEST_CASE("splitCharts: a chart becomes disks of its own faces, the others keep 
   CHECK(split.count >= set.count + 1);
   for (uint32_t c = 0; c < split.count; ++c) CHECK(split.disk[c]);
   // Every other chart keeps its faces under one label of its own; the split one's faces take the rest.
-  std::vector<uint32_t> labelOf(set.count, kInvalid);
-  std::vector<uint8_t> taken(split.count, 0);
-  double pieces = 0;
+  // One piece keeps the chart's number, the others are numbered after the last chart, and every
+  // such number is used; the pieces' areas add up to the chart's.
+  std::vector<uint8_t> used(split.count, 0);
   for (uint32_t f = 0; f < torus.numFaces(); ++f) {
     const uint32_t before = set.chartOf[f], after = split.chartOf[f];
-    if (before == big) {
-      pieces += torus.faceArea(Face(f));
-      continue;
-    }
-    CHECK(after == before);  // the others keep their numbers
-    if (labelOf[before] == kInvalid) labelOf[before] = after;
+    used[after] = 1;
+    if (before == big)
+      CHECK((after == big || after >= set.count));
+    else
+      CHECK(after == before);  // the others keep their numbers
   }
-  for (uint32_t c = 0; c < set.count; ++c)
-    if (c != big) {
-      REQUIRE(labelOf[c] != kInvalid);
-      CHECK_FALSE(taken[labelOf[c]]);
-      taken[labelOf[c]] = 1;
-    }
+  CHECK(used[big]);
+  double pieces = split.area[big];
+  for (uint32_t c = set.count; c < split.count; ++c) {
+    CHECK(used[c]);
+    pieces += split.area[c];
+  }
   CHECK(pieces == doctest::Approx(set.area[big]).epsilon(1e-12));
   // The borders between the pieces are not creases; every other edge keeps its flag.
   size_t newBorders = 0;
@@ -447,14 +446,15 @@ TEST_CASE("folded charts: the rocker arm's charts that fold at 65^2 are split, a
   // At 65^2, 8 of the rocker arm's charts folded (the worst, 16 x 16 with 5 corners, over 2.5% of
   // its area: its border shears against an inner crease beside it): 1.44e-3 of the part's area
   // with 200000 samples, 62.0 dB. Each is split in two and the charts baked again (with their
-  // own measured spacings): 1.6e-4, 62.0 dB, when written.
+  // own measured spacings): 1.6e-4, 62.0 dB, when written (read without repair; gim bake repairs
+  // it first and splits 8: 2.5e-4).
   const SurfaceMesh mesh = readMesh((sharedModels() / "rocker_arm_2500.off").string());
   BakeOptions o;
   SpacingRefinement info;
   const std::vector<ChartBake> charts = bakeCharts(mesh, o, 4225, nullptr, &info);
   REQUIRE(info.split > 0);
-  CHECK(info.kept);
   CHECK(info.flippedAfter < info.flippedUnsplit / 4);
+  CHECK(info.after <= 1.12 * info.unsplit);  // at most 0.5 dB more error than without the split
   size_t samples = 0;
   for (const ChartBake& c : charts) samples += c.image.pixels();
   CHECK(samples <= 4225);

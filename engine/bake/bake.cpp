@@ -803,8 +803,13 @@ void splitFoldedCharts(ChartPlan& plan, const BakeOptions& options, size_t sampl
   result.tried = result.kept = true;
   result.after = splitError;
   result.flippedAfter = splitFlipped;
-  result.split = folded.size();
+  result.split = 0;  // the folded charts that were split (splitCharts keeps a chart no k makes disks)
+  std::vector<uint8_t> changed(charts.count, 0);
+  for (uint32_t f = 0; f < split.charts.chartOf.size(); ++f)
+    if (split.charts.chartOf[f] != charts.chartOf[f]) changed[charts.chartOf[f]] = 1;
+  for (uint8_t c : changed) result.split += c;
   result.flippedUnsplit = flipped;
+  result.unsplit = error;
   adoptLayout(plan, std::move(split));
   out = std::move(again);
   keys = std::move(againKeys);

@@ -145,8 +145,9 @@ struct SpacingRefinement {
   bool kept = false;              // and kept: the charts are not the first bake's
   double before = 0, after = 0;   // sum of E over the charts (model units^4: distance^2 x area)
   double flippedBefore = 0, flippedAfter = 0;  // folded area
-  size_t split = 0;               // folded charts split, in the bake kept (0: none)
+  size_t split = 0;               // folded charts split into disks, in the bake kept (0: none)
   double flippedUnsplit = 0;      // with a split: the folded area of the best bake without it
+  double unsplit = 0;             // and its sum of E
   double area = 0;                // the charts' total area
 };
 std::vector<ChartBake> bakeCharts(const SurfaceMesh& mesh, const BakeOptions& options, size_t samples,

@@ -149,10 +149,11 @@ size_t mergeCharts(const SurfaceMesh& mesh, const Features& features, ChartSet& 
 
 // Each chart of `which` (disks) split into two or more disks: farthest-point pieces grown from its
 // faces as segmentCharts splits charts that are not disks (k = 2, 3, ... until each is a disk;
-// a chart where no k works is kept). The new borders are not creases; a vertex where an edge of
-// `inner` (per edge, or features.sharp when empty) inside a chart meets a border is a node, and
-// creases inside a chart are cleared, as mergeCharts leaves them. A split chart keeps its number
-// for one piece, the others are numbered after the last chart; the rest keep theirs.
+// a chart where no k works is kept). The new borders are not creases unless they run along a
+// sharp edge of `features`; a vertex where an edge of `inner` (per edge, or features.sharp when
+// empty) inside a chart meets a border is a node, and creases inside a chart are cleared, as
+// mergeCharts leaves them. A split chart keeps its number for one piece, the others are numbered
+// after the last chart; the other charts keep their numbers.
 // Deterministic. Throws gim::Error(InvalidArgument) for charts or arrays not of this mesh, or a
 // chart index out of range.
 ChartSet splitCharts(const SurfaceMesh& mesh, const Features& features, const ChartSet& charts,

@@ -432,10 +432,10 @@ Scene bakeScene(const InputScene& input, const SceneBakeOptions& options, SceneB
             // The charts' squared error against their own surfaces, in dB as PSNR counts it.
             // Not kept with a lower error: the candidate folded more.
             const double dB = 10 * std::log10(refinement.after / refinement.before);
-            if (refinement.split > 0 && refinement.area > 0)
+            if (refinement.split > 0 && refinement.area > 0 && refinement.unsplit > 0)
               std::snprintf(buf, sizeof buf, "; %zu folded charts split (folded share %.1e -> %.1e, charts' error %+.2f dB)",
                             refinement.split, refinement.flippedUnsplit / refinement.area,
-                            refinement.flippedAfter / refinement.area, dB);
+                            refinement.flippedAfter / refinement.area, 10 * std::log10(refinement.after / refinement.unsplit));
             else
               std::snprintf(buf, sizeof buf, "; measured spacings %s (charts' error %+.2f dB)",
                             refinement.kept                            ? "kept"
