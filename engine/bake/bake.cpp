@@ -634,6 +634,12 @@ void adoptLayout(ChartPlan& plan, ChartPlan&& candidate) {
   plan.chordFloor = candidate.chordFloor;
 }
 
+double totalArea(const ChartSet& charts) {
+  double area = 0;
+  for (double a : charts.area) area += a;
+  return area;
+}
+
 // Each chart against its own surface (evaluate(): 20000 surface samples over all charts by
 // area, at least 256 a chart): its squared distance integrated over its area (the mean square of
 // the symmetric distances times the chart's area), and the area of its folds (flipped share
@@ -645,8 +651,7 @@ struct ChartErrors {
 };
 ChartErrors chartErrors(const ChartPlan& plan, const std::vector<ChartBake>& charts, BakeCache& cache,
                         const CacheKeys& keys) {
-  double area = 0;
-  for (double a : plan.charts.area) area += a;
+  const double area = totalArea(plan.charts);
   ChartErrors out;
   out.squared.assign(charts.size(), 0.0);
   out.flipped.assign(charts.size(), 0.0);
@@ -701,8 +706,7 @@ SpacingRefinement refineSpacings(ChartPlan& plan, const BakeOptions& options, si
   const double reach = std::max(glm::length(box[0]), glm::length(box[1]));
   const double exact = std::max(kExactRms * glm::length(box[1] - box[0]),
                                 double(std::numeric_limits<float>::epsilon()) * reach);
-  double area = 0;
-  for (double a : charts.area) area += a;
+  const double area = totalArea(charts);
   result.area = area;
   const std::vector<double> old = plan.scales;  // as the plan was fitted
   std::vector<double> target(charts.count, 0.0);
@@ -762,6 +766,11 @@ SpacingRefinement refineSpacings(ChartPlan& plan, const BakeOptions& options, si
   return result;
 }
 
+// The sum of E and the folded area of the bake a refinement leaves standing.
+std::pair<double, double> standing(const SpacingRefinement& r) {
+  return r.kept ? std::pair{r.after, r.flippedAfter} : std::pair{r.before, r.flippedBefore};
+}
+
 // bakeCharts' split of folded charts (options.refineSpacings; its comment has the rule). `first`
 // measured the first bake, on `plan`'s chart set (the refinement changes only spacings);
 // `result` is the refinement that stands, which the split bake replaces where it is kept.
@@ -773,10 +782,8 @@ void splitFoldedCharts(ChartPlan& plan, const BakeOptions& options, size_t sampl
   for (uint32_t c = 0; c < charts.count; ++c)
     if (first.flipped[c] > kFoldedChart * charts.area[c]) folded.push_back(c);
   if (folded.empty()) return;
-  double area = 0;
-  for (double a : charts.area) area += a;
-  const double error = result.kept ? result.after : result.before;
-  const double flipped = result.kept ? result.flippedAfter : result.flippedBefore;
+  const double area = totalArea(charts);
+  const auto [error, flipped] = standing(result);
   ChartPlan split;
   split.userEdges = plan.userEdges;
   split.borders = plan.borders;
@@ -797,8 +804,7 @@ void splitFoldedCharts(ChartPlan& plan, const BakeOptions& options, size_t sampl
     return;
   }
   if (!refined.measured) return;
-  const double splitError = refined.kept ? refined.after : refined.before;
-  const double splitFlipped = refined.kept ? refined.flippedAfter : refined.flippedBefore;
+  const auto [splitError, splitFlipped] = standing(refined);
   if (!(splitFlipped < flipped) || !(splitError <= kFoldErrorSlack * error)) return;
   result.tried = result.kept = true;
   result.after = splitError;

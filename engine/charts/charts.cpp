@@ -1318,6 +1318,22 @@ std::vector<uint8_t> innerCreaseNodes(const SurfaceMesh& mesh, const std::vector
   return nodes;
 }
 
+namespace {
+
+// The chart set of new labels (mergeCharts' rounds, splitCharts): a border vertex where an edge of
+// `inner` (features.sharp when empty) inside a chart ends is a node, and creases inside a chart
+// are not borders.
+ChartSet relabelledSet(const SurfaceMesh& mesh, const Features& features, std::vector<uint32_t> chartOf, uint32_t count,
+                       const std::vector<uint8_t>& inner) {
+  const std::vector<uint8_t> nodes = innerCreaseNodes(mesh, inner.empty() ? features.sharp : inner, chartOf);
+  ChartSet next = chartSetOf(mesh, features, std::move(chartOf), count, nodes);
+  for (uint32_t e = 0; e < mesh.numEdges(); ++e)
+    if (next.crease[e] && !isBorder(mesh, next.chartOf, Edge(e))) next.crease[e] = 0;
+  return next;
+}
+
+}  // namespace
+
 size_t mergeCharts(const SurfaceMesh& mesh, const Features& features, ChartSet& charts,
                    const std::function<bool(ChartSet&)>& fits, const std::function<bool(const ChartSet&, uint32_t)>& candidate,
                    const std::vector<uint8_t>& inner) {
@@ -1396,11 +1412,7 @@ size_t mergeCharts(const SurfaceMesh& mesh, const Features& features, ChartSet& 
       if (label[l] == kInvalid) label[l] = count++;
       l = label[l];
     }
-    const std::vector<uint8_t> nodes = innerCreaseNodes(mesh, inner.empty() ? features.sharp : inner, relabelled);
-    ChartSet next = chartSetOf(mesh, features, std::move(relabelled), count, nodes);
-    for (uint32_t e = 0; e < mesh.numEdges(); ++e)  // creases inside a chart are not borders
-      if (next.crease[e] && !isBorder(mesh, next.chartOf, Edge(e))) next.crease[e] = 0;
-    charts = std::move(next);
+    charts = relabelledSet(mesh, features, std::move(relabelled), count, inner);
   }
   return merges;
 }
@@ -1425,11 +1437,7 @@ ChartSet splitCharts(const SurfaceMesh& mesh, const Features& features, const Ch
       throw Error(ErrorKind::InvalidArgument, "splitCharts: chart " + std::to_string(c) + " of " + std::to_string(charts.count));
     splitIntoDisks(mesh, chartOf, count, c, facesOfChart(chartOf, c));
   }
-  const std::vector<uint8_t> nodes = innerCreaseNodes(mesh, inner.empty() ? features.sharp : inner, chartOf);
-  ChartSet next = chartSetOf(mesh, features, std::move(chartOf), count, nodes);
-  for (uint32_t e = 0; e < mesh.numEdges(); ++e)  // creases inside a chart are not borders
-    if (next.crease[e] && !isBorder(mesh, next.chartOf, Edge(e))) next.crease[e] = 0;
-  return next;
+  return relabelledSet(mesh, features, std::move(chartOf), count, inner);
 }
 
 std::vector<uint32_t> chartPerimeters(const ChartSet& charts) {

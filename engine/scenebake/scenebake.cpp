@@ -431,7 +431,6 @@ Scene bakeScene(const InputScene& input, const SceneBakeOptions& options, SceneB
           if (refinement.tried && refinement.before > 0 && refinement.after > 0) {
             // The charts' squared error against their own surfaces, in dB as PSNR counts it.
             // Not kept with a lower error: the candidate folded more.
-            const double dB = 10 * std::log10(refinement.after / refinement.before);
             if (refinement.split > 0 && refinement.area > 0 && refinement.unsplit > 0)
               std::snprintf(buf, sizeof buf, "; %zu folded charts split (folded share %.1e -> %.1e, charts' error %+.2f dB)",
                             refinement.split, refinement.flippedUnsplit / refinement.area,
@@ -441,7 +440,7 @@ Scene bakeScene(const InputScene& input, const SceneBakeOptions& options, SceneB
                             refinement.kept                            ? "kept"
                             : refinement.after < refinement.before ? "not kept, they folded more"
                                                                        : "not kept",
-                            dB);
+                            10 * std::log10(refinement.after / refinement.before));
             line += buf;
           }
           progress(line);

@@ -8,10 +8,10 @@
 // spacings. Every segment gets a whole number of spacings (at least 1) in proportion to its 3D
 // length (a loop, input boundary or cut, at least 3; two cut paths between the same two nodes
 // at least 2 each, else both are one chord and the welded reconstruction non-manifold; where
-// those do not fit, an input boundary loop 3 and the rest 1), its mate
-// the same number (largest remainders,
-// ties to the lower segment), so every cut node lands on a border sample. Inside a segment vertices are placed by arc length,
-// measured along the lower segment of a pair for both. Then:
+// those do not fit, an input boundary loop 3 and the rest 1), its mate the same number (largest
+// remainders, ties to the lower segment), so every cut node lands on a border sample. Inside a
+// segment vertices are placed by arc length, measured along the lower segment of a pair for
+// both. Then:
 //  - each square corner not at a vertex splits the boundary edge under it (the four image
 //    corners lie on mesh vertices);
 //  - every interior edge with both ends on one side of the square is split at its midpoint
