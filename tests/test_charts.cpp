@@ -955,6 +955,39 @@ TEST_CASE("a starved tube: two charts' corner quads never share a diagonal (skip
   CHECK(r.eval.nonManifoldEdges == 0);
 }
 
+TEST_CASE("bakeCharts over the budget: the plan that needs the fewest samples, at what it needs, within chartsCeiling") {
+  // The slab of genus 10 at 33^2: no plan fits 1089 samples. With a ceiling the cheapest plan is
+  // fitted to what it needs; a ceiling one below the total baked cannot afford it (the plan
+  // needs at least what it bakes with), and no ceiling keeps the error.
+  const SurfaceMesh slab = scenes::holedSlab(10);
+  BakeOptions o;
+  CHECK_THROWS_AS(bakeCharts(slab, o, 1089), Error);
+  o.chartsCeiling = 65 * 65 - 1;
+  const std::vector<ChartBake> charts = bakeCharts(slab, o, 1089);
+  size_t total = 0;
+  for (const ChartBake& c : charts) total += c.image.pixels();
+  CHECK(total > 1089);
+  CHECK(total <= o.chartsCeiling);
+  EvalOptions eo;
+  eo.samplesPerMesh = 20000;
+  const EvalResult r = evaluate(slab, remeshCharts(charts), eo);
+  CHECK(r.openEdges == 0);
+  CHECK(r.nonManifoldEdges == 0);
+  // Deterministic: the same charts again.
+  const std::vector<ChartBake> again = bakeCharts(slab, o, 1089);
+  REQUIRE(again.size() == charts.size());
+  for (size_t c = 0; c < charts.size(); ++c) CHECK(again[c].image.position == charts[c].image.position);
+  o.chartsCeiling = total - 1;
+  CHECK_THROWS_AS(bakeCharts(slab, o, 1089), Error);
+  // Within the budget the ceiling changes nothing.
+  BakeOptions plain;
+  o.chartsCeiling = 65 * 65 - 1;
+  const std::vector<ChartBake> a = bakeCharts(slab, plain, 4225), b = bakeCharts(slab, o, 4225);
+  REQUIRE(a.size() == b.size());
+  for (size_t c = 0; c < a.size(); ++c) CHECK(a[c].image.position == b[c].image.position);
+  MESSAGE(charts.size() << " charts, " << total << " samples, " << r.psnr << " dB");
+}
+
 TEST_CASE("CAD parts: slivers merge into their neighbours, and where no plan fits the charts merge (skipped without ../shared/data)" *
           doctest::skip(!std::filesystem::exists(sharedModels() / "block.off"))) {
   // block.off at 33^2: its 114 face charts need at least 2605 samples, bordered by sharper edges

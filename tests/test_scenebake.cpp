@@ -426,6 +426,57 @@ TEST_CASE("charts auto: the figure 4 patch goes back to its exact single chart, 
   CHECK(noted);
 }
 
+TEST_CASE("charts auto: where no plan of charts fits a starved budget and the one chart does not either, the charts take what they need") {
+  // At 33^2 no plan of charts fits these parts. The one chart of the slab of genus 10 fits but
+  // folds over a fifth of its area (39.3 dB); the perforated plate's one chart needs more border
+  // samples than 33 x 33 has, and was baked at 65 x 65 (4225 samples, folded 0.21, 38.2 dB). Both
+  // now get their cheapest plan of charts at the samples it needs, with a note: the slab 56
+  // charts, 1312 samples, 59.0 dB, flipped 1.7e-3; the plate 118 charts, 2090 samples, 47.5 dB,
+  // flipped 0 (200000 samples).
+  struct Part {
+    const char* name;
+    SurfaceMesh mesh;
+    const char* why;  // in the note: why the one chart is not kept
+    double psnr, flipped;
+  };
+  const Part parts[] = {{"slab", scenes::holedSlab(10), "one chart folds over", 55, 5e-3},
+                        {"plate", scenes::perforatedPlate(), "one chart does not fit it", 45, 1e-4}};
+  for (const Part& part : parts) {
+    const std::string name = part.name;
+    CAPTURE(name);
+    const InputScene in = oneNodeScene({primitiveOf(part.mesh)});
+    SceneBakeOptions o;
+    o.charts = 0;
+    o.budget = 1089;
+    SceneBakeReport report;
+    const Scene s = bakeScene(in, o, &report);
+    REQUIRE(s.charts.size() > 1);
+    size_t total = 0;
+    for (const Chart& c : s.charts) total += c.image.pixels();
+    CHECK(total > 1089);
+    CHECK(total < 65 * 65);  // fewer than the one chart's retry at twice the size
+    std::string note;
+    for (const std::string& n : report.notes)
+      if (n.find("more than the 1089 asked for: ") != std::string::npos) note = n;
+    CHECK(note.find(std::to_string(s.charts.size()) + " charts, " + std::to_string(total) + " samples") != std::string::npos);
+    CHECK(note.find(part.why) != std::string::npos);
+    CHECK(note.find("no plan of charts fits it (") != std::string::npos);
+    EvalOptions eo;
+    eo.samplesPerMesh = 200000;
+    const EvalResult charts = evaluate(part.mesh, flattenScene(s), eo);
+    CHECK(charts.openEdges == 0);
+    CHECK(charts.nonManifoldEdges == 0);
+    CHECK(charts.psnr > part.psnr);
+    CHECK(charts.flippedShare <= part.flipped);
+    // The one chart at the same budget, as --charts 1 bakes it: folded over a tenth of its area.
+    o.charts = 1;
+    eo.samplesPerMesh = 20000;
+    CHECK(evaluate(part.mesh, flattenScene(bakeScene(in, o)), eo).flippedShare > 0.1);
+    MESSAGE(name << ": " << s.charts.size() << " charts, " << total << " samples, " << charts.psnr << " dB, flipped "
+                      << charts.flippedShare);
+  }
+}
+
 TEST_CASE("charts auto: the single chart wins on two counts of three, the PSNR lost (skipped without ../shared/data)" *
           doctest::skip(!std::filesystem::exists(sharedModels() / "sharp_sphere.off"))) {
   // The sharp sphere at 33^2: one chart 45.6 dB, recall 0.855, flipped 3.3e-3 against 46.6 dB,

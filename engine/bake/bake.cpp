@@ -372,6 +372,12 @@ struct ChartPlan {
   std::vector<uint8_t> inner;  // per edge: sharp edges the charts' bakes snap, where borders are sharper
 };
 
+// fitSpacings' error: no spacing fits the samples.
+struct OverBudget : Error {
+  size_t needed;  // the samples the plan needs at its coarsest spacing
+  OverBudget(const std::string& message, size_t n) : Error(ErrorKind::InvalidArgument, message), needed(n) {}
+};
+
 // The plan's border spacings and chart sizes for the largest total of samples that does not
 // exceed `samples`, with per-chart spacing `scales` (assignChartSpacings): the spacing from the
 // area, then bracketed and bisected (the total falls as the spacing grows, up to the rounding of
@@ -399,9 +405,9 @@ void fitSpacings(ChartPlan& plan, const std::vector<double>& scales, size_t samp
     chordTolerance = 0;
   }
   if (total > budget)
-    throw Error(ErrorKind::InvalidArgument, "the " + std::to_string(charts.count) + " charts need at least " +
-                                                std::to_string(size_t(total)) + " samples, more than the " +
-                                                std::to_string(samples) + " asked for");
+    throw OverBudget("the " + std::to_string(charts.count) + " charts need at least " + std::to_string(size_t(total)) +
+                         " samples, more than the " + std::to_string(samples) + " asked for",
+                     size_t(total));
   if (over == fits)
     for (int i = 0; i < 60 && totalFor(over) <= budget; ++i) over /= 1.25;
   for (int i = 0; i < 24; ++i) {
@@ -421,9 +427,11 @@ void fitSpacings(ChartPlan& plan, const std::vector<double>& scales, size_t samp
 // borders charts. Where it is larger, the sharp edges below it stay inside their charts (snapped
 // there as in a single chart, with their octant normals; ChartSet::crease stays the borders'),
 // and where one meets a chart border the border gets a node, so that it lands on a sample of
-// both charts.
+// both charts. `fit` (where set): the spacings are fitted to that many samples, the charts
+// planned for `samples` (bakeCharts over the budget: planned for more samples, the charts would
+// be others, and more).
 ChartPlan planCharts(const SurfaceMesh& input, const BakeOptions& options, size_t samples, double inputArea, bool curved,
-                     double segmentAngleDeg, bool merge = false) {
+                     double segmentAngleDeg, bool merge = false, size_t fit = 0) {
   ChartPlan plan;
   // Planar faces cut straight at their reflex corners and holes (and with `curved` the curved
   // regions too), then no edge longer than twice the grid spacing the budget gives.
@@ -481,7 +489,7 @@ ChartPlan planCharts(const SurfaceMesh& input, const BakeOptions& options, size_
       return total <= double(samples);
     }, {}, inner);
   }
-  fitSpacings(plan, chartSpacingScales(mesh, charts), samples, area);
+  fitSpacings(plan, chartSpacingScales(mesh, charts), fit > 0 ? fit : samples, area);
   return plan;
 }
 
@@ -836,15 +844,30 @@ std::vector<ChartBake> bakeCharts(const SurfaceMesh& input, const BakeOptions& o
   // the samples), the planar-only plan is baked.
   ChartPlan plan;
   const double angle = options.sharpAngleDeg;
+  // Of the plans that need more than `samples`, the one that needs the fewest (for
+  // options.chartsCeiling).
+  struct Cheapest {
+    size_t needed = 0;
+    bool curved = false, merge = false;
+    double angle = 0;
+  } cheapest;
+  const auto attempt = [&](bool curved, double segmentAngle, bool merge = false) {
+    try {
+      return planCharts(input, options, samples, inputArea, curved, segmentAngle, merge);
+    } catch (const OverBudget& e) {
+      if (cheapest.needed == 0 || e.needed < cheapest.needed) cheapest = {e.needed, curved, merge, segmentAngle};
+      throw;
+    }
+  };
   std::string planError;  // why the plan of the sharp edges' charts does not fit
   try {
-    plan = planCharts(input, options, samples, inputArea, true, angle);
+    plan = attempt(true, angle);
   } catch (const Error& e) {
     if (e.kind() != ErrorKind::InvalidArgument) throw;
   }
   if (plan.spacing == 0 || plan.spacing > kStarved * std::sqrt(inputArea / double(samples))) {
     try {
-      ChartPlan planar = planCharts(input, options, samples, inputArea, false, angle);
+      ChartPlan planar = attempt(false, angle);
       // A plan whose border chords keep the tolerance beats one that could not afford it, however
       // coarse its spacing: planar charts need samples only on their borders (block at 65^2: the
       // curved plan keeps it at 10 times the ideal spacing, 61.9 dB against 59.7 for the
@@ -866,7 +889,7 @@ std::vector<ChartBake> bakeCharts(const SurfaceMesh& input, const BakeOptions& o
     if (plan.spacing > 0) break;
     if (wider <= angle) continue;
     try {
-      plan = planCharts(input, options, samples, inputArea, false, wider);
+      plan = attempt(false, wider);
     } catch (const Error& e) {
       widerError = "; bordered by edges over " + std::to_string(int(wider)) + " degrees: " + e.what();
     }
@@ -874,10 +897,16 @@ std::vector<ChartBake> bakeCharts(const SurfaceMesh& input, const BakeOptions& o
   // Still none: the sharp edges' charts merged two at a time until the budget affords them.
   if (plan.spacing == 0) {
     try {
-      plan = planCharts(input, options, samples, inputArea, false, angle, true);
+      plan = attempt(false, angle, true);
     } catch (const Error& e) {
       widerError += std::string("; merged: ") + e.what();
     }
+  }
+  // Over the budget: the cheapest plan, fitted to the samples it needs, where options.chartsCeiling
+  // affords them.
+  if (plan.spacing == 0 && cheapest.needed > 0 && cheapest.needed <= options.chartsCeiling) {
+    plan = planCharts(input, options, samples, inputArea, cheapest.curved, cheapest.angle, cheapest.merge, cheapest.needed);
+    samples = cheapest.needed;
   }
   if (plan.spacing == 0) throw Error(ErrorKind::InvalidArgument, planError + widerError);
   BakeCache cache;

@@ -37,6 +37,10 @@ struct BakeOptions {
   // measured errors and keep that bake where it errs less and folds no more (bakeCharts). About
   // twice the time.
   bool refineSpacings = true;
+  // Multi-chart bakes: where no plan of charts fits the samples asked for, the plan that needs the
+  // fewest is baked at what it needs, where that is at most this many (0: never, the error).
+  // scenebake sets it where one chart would itself need more samples than its budget.
+  size_t chartsCeiling = 0;
   std::string source;                 // recorded in the file's metadata
 };
 
@@ -120,7 +124,9 @@ struct ChartBake {
 // options.resolution and options.levels are not used (no chain). `charts`, when set,
 // receives the segmentation. Throws gim::Error like bake(), naming the chart that failed, and
 // (InvalidArgument) when the charts need more than `samples` at any spacing (each at least 3 x 3,
-// each border path at least one spacing), even merged: the caller then keeps one chart.
+// each border path at least one spacing), even merged: the caller then keeps one chart. Unless
+// options.chartsCeiling affords the plan that needs the fewest: that plan's spacings are fitted
+// to the samples it needs, and it is baked (and refined) at them, over `samples`.
 // With options.refineSpacings the charts are then baked again at spacings from their measured
 // errors. A chart's error against its own surface, integrated over its area, is about E = c / s^2
 // for s samples (a grid of spacing h is off a surface of curvature k by about k h^2 / 8, and

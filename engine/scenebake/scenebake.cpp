@@ -341,17 +341,66 @@ Scene bakeScene(const InputScene& input, const SceneBakeOptions& options, SceneB
       std::vector<ChartBake> baked;
       SpacingRefinement refinement;
       double chartsSeconds = 0;
+      bool overBudget = false;  // the charts at the samples they need, more than the budget
+      const size_t budget = size_t(resolution[j]) * size_t(resolution[j]);
       if (attributes) {
         note(where + ": one chart (multi-chart bakes keep no base colour yet)");
       } else {
         try {
-          baked = bakeCharts(job.comp.mesh, bo, size_t(resolution[j]) * size_t(resolution[j]), nullptr, &refinement);
+          baked = bakeCharts(job.comp.mesh, bo, budget, nullptr, &refinement);
           chartsSeconds = seconds(t0);
         } catch (const Error& e) {
-          note(where + ": one chart (multi-chart bake failed: " + std::string(e.what()) + ")");
+          // No plan of charts fits the budget. Where the one chart does not fit it either (its cut
+          // needs more border samples than the grid has, so it would be baked at twice the size)
+          // or folds over more than kVetoFlipped of its area, the charts fitted to the samples
+          // they need, where that is less than the one chart's twice size. At 33^2 (1089 asked
+          // for; 200000 samples): the perforated plate's one chart took 65 x 65, 38.2 dB, folded
+          // 0.21, its 118 charts 2155 samples, 47.3 dB, 0; the slab of genus 10's one chart
+          // folded 0.20 (39.3 dB), its 56 charts took 1312 samples, 59.0 dB, 1.7e-3.
+          if (e.kind() == ErrorKind::InvalidArgument && options.levels == 1) {
+            const auto t1 = std::chrono::steady_clock::now();
+            std::string singleWhy;
+            try {
+              BakeOptions one = bo;
+              one.resolution = resolution[j];
+              keptSingle = bake(withFourBoundaryVertices(job.comp.mesh), one, &singleReport);
+              cr.seconds = seconds(t1);
+              EvalOptions eo;
+              eo.sharpAngleDeg = options.sharpAngleDeg;
+              eo.samplesPerMesh = kChoiceSamples;
+              const double folded = evaluate(job.comp.mesh, remesh(*keptSingle).mesh, eo).flippedShare;
+              if (folded > kVetoFlipped) {
+                char buf[80];
+                std::snprintf(buf, sizeof buf, "one chart folds over %.1e of its area", folded);
+                singleWhy = buf;
+              }
+            } catch (const Error& f) {
+              if (f.kind() != ErrorKind::InvalidArgument && f.kind() != ErrorKind::Topology) throw;
+              singleWhy = "one chart does not fit it (" + std::string(f.what()) + ")";
+            }
+            if (!singleWhy.empty()) {
+              const size_t twice = size_t(2 * resolution[j] - 1);
+              BakeOptions over = bo;
+              over.chartsCeiling = twice * twice - 1;
+              try {
+                baked = bakeCharts(job.comp.mesh, over, budget, nullptr, &refinement);
+                chartsSeconds = seconds(t0);
+                overBudget = true;
+                size_t total = 0;
+                for (const ChartBake& c : baked) total += c.image.pixels();
+                note(where + ": " + std::to_string(baked.size()) + " charts, " + std::to_string(total) +
+                     " samples, more than the " + std::to_string(budget) + " asked for: " + singleWhy +
+                     ", and no plan of charts fits it (" + e.what() + ")");
+                keptSingle.reset();
+              } catch (const Error& g) {
+                if (g.kind() != ErrorKind::InvalidArgument) throw;
+              }
+            }
+          }
+          if (!overBudget) note(where + ": one chart (multi-chart bake failed: " + std::string(e.what()) + ")");
         }
       }
-      if (!baked.empty()) {
+      if (!baked.empty() && !overBudget) {
         // The charts and the component's single chart at the same budget are measured against
         // the component (kChoiceSamples surface samples) on three counts: PSNR (by more than
         // kChoiceMarginDb; exact bakes of planar parts, above kExactDb, tie), sharp recall (by

@@ -55,7 +55,10 @@ struct SceneBakeOptions {
   // component whose multi-chart bake fails, and one whose single chart measures better against
   // it on more of three counts than its charts (20000 surface samples: PSNR by 0.1 dB, both above
   // 150 dB a tie; sharp recall by 0.005; flipped share by 1e-4) and loses none by more than
-  // 3 dB, 0.05 or 2e-3, keep the single chart (with a note). No LOD chain.
+  // 3 dB, 0.05 or 2e-3, keep the single chart (with a note). Where no plan of charts fits the
+  // budget and the single chart does not fit it either (it would be baked at 2N - 1) or folds
+  // over 2e-3 of its area, the plan that needs the fewest samples is baked at what it needs,
+  // where that is under (2N - 1)^2, with a note (BakeOptions::chartsCeiling). No LOD chain.
   int charts = 1;
   bool rectangles = false;       // charts auto: BakeOptions::rectangles (experimental)
   bool refineSpacings = true;    // charts auto: BakeOptions::refineSpacings (a second bake at measured spacings)
