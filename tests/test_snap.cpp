@@ -693,6 +693,39 @@ TEST_CASE("image corners never move, boundary samples take only what is on their
   CHECK(countUncapturedCrossings(fan, ff, fanUv, fg) <= countUncapturedCrossings(fan, ff, fanUv, regularGrid(9)));
 }
 
+TEST_CASE("a corner that a fixed sample stands on is kept, not dropped") {
+  // The fan around V = (0, 0), three user sharp edges: V is a corner exactly at the image corner,
+  // which never moves. No sample takes it and none needs to: the image corner is V (a chart
+  // border's node where a crease inside the chart ends is the same case). Before, it counted as
+  // dropped (block at 65^2 reported 2 dropped corners, both such nodes).
+  std::vector<Vec3> p = {{0, 0, 0}, {1, 0, 0}, {1, 0.5, 0}, {1, 1, 0}, {0.5, 1, 0}, {0, 1, 0}};
+  std::vector<Triangle> t = {{0, 1, 2}, {0, 2, 3}, {0, 3, 4}, {0, 4, 5}};
+  const SurfaceMesh fan = SurfaceMesh::build(p, t, "fan");
+  FeatureOptions o;
+  o.userEdges = {{0, 2}, {0, 3}, {0, 4}};
+  const Features f = detectFeatures(fan, o);
+  REQUIRE(f.corners.size() == 1);
+  REQUIRE(f.corners[0].idx == 0);
+  const std::vector<Vec2> uv = scenes::projectionUv(fan);
+  REQUIRE(uv[0] == Vec2(0.0));
+  const SampleGrid g = alignGrid(fan, f, uv, 9);
+  CHECK(g.stats.cornersAtSamples == 1);
+  CHECK(g.stats.cornersDropped == 0);
+  CHECK(g.stats.cornersSnapped == 0);
+  CHECK(g.uv[g.index(0, 0)] == Vec2(0.0));
+  // A corner just off it, (0.01, 0) on the bottom side, is no sample's yet: (1, 0) slides onto it.
+  p[0] = Vec3(0.01, 0, 0);
+  p.push_back(Vec3(0, 0, 0));
+  t = {{0, 1, 2}, {0, 2, 3}, {0, 3, 4}, {0, 4, 5}, {0, 5, 6}};
+  const SurfaceMesh off = SurfaceMesh::build(p, t, "fan off the corner");
+  const Features fo = detectFeatures(off, o);
+  REQUIRE(fo.corners.size() == 1);
+  const SampleGrid h = alignGrid(off, fo, scenes::projectionUv(off), 9);
+  CHECK(h.stats.cornersAtSamples == 0);
+  CHECK(h.stats.cornersSnapped == 1);
+  CHECK(h.kind[h.index(1, 0)] == SnapKind::Corner);
+}
+
 TEST_CASE("tile lattice (LOD chains): lattice corners stay, line samples move only along their line") {
   // 9 x 9 grid, 2 x 2 tiles: lines x, y in {0, 4, 8}. Corner vertex 12 at (0.5, 0.52): its
   // closest sample (4, 4) is a lattice corner, so the closest of the four around it that may

@@ -150,6 +150,14 @@ private:
     if (y % lineY_ == 0 && std::abs(p.y - g_.regular(x, y).y) >= kOnSide) return false;
     return true;
   }
+  // Whether one of the (up to) four samples from (x0, y0) to (x0 + 1, y0 + 1) is at q already (within
+  // kOnSide): a corner on a chart border's node, whose fixed sample is the corner itself.
+  bool atSample(Vec2 q, int x0, int y0) const {
+    for (int y = y0; y <= std::min(y0 + 1, h_ - 1); ++y)
+      for (int x = x0; x <= std::min(x0 + 1, w_ - 1); ++x)
+        if (glm::distance(g_.uv[index(x, y)], q) < kOnSide) return true;
+    return false;
+  }
   Vec2 ontoSide(uint32_t s, Vec2 p) const {
     int x = xOf(s), y = yOf(s);
     if (x % lineX_ == 0) p.x = g_.regular(x, y).x;
@@ -279,6 +287,10 @@ void Aligner::corners() {
     // Where the closest sample may not take it (an image corner, a border sample off whose side
     // it lies: a corner just inside the border), the closest of the four that may.
     if (isImageCorner(best) || !canTake(best, q)) {
+      if (atSample(q, x0, y0)) {  // an image corner or a fixed sample is the corner already
+        ++g_.stats.cornersAtSamples;
+        continue;
+      }
       best = kInvalid;
       for (int y = y0; y <= std::min(y0 + 1, h_ - 1); ++y)
         for (int x = x0; x <= std::min(x0 + 1, w_ - 1); ++x) {
@@ -300,13 +312,13 @@ void Aligner::corners() {
     return a.second.vertex < b.second.vertex;
   });
   for (size_t i = 0; i < claims.size(); ++i) {
-    if (i > 0 && claims[i].first == claims[i - 1].first) {
-      ++g_.stats.cornersDropped;
-      continue;
-    }
-    uint32_t s = claims[i].first, v = claims[i].second.vertex;
-    if (fixed_[s]) {  // moved as the mate of an earlier corner sample
-      ++g_.stats.cornersDropped;
+    const uint32_t s = claims[i].first, v = claims[i].second.vertex;
+    // Lost to a closer corner, or moved as the mate of an earlier corner sample: dropped, unless
+    // a fixed sample stands on it already.
+    if ((i > 0 && s == claims[i - 1].first) || fixed_[s]) {
+      const Vec2 q = uv_[v];
+      const int x0 = std::clamp(int(std::floor(q.x * m)), 0, w_ - 1), y0 = std::clamp(int(std::floor(q.y * m)), 0, h_ - 1);
+      ++(atSample(q, x0, y0) ? g_.stats.cornersAtSamples : g_.stats.cornersDropped);
       continue;
     }
     if (!tryMove(s, ontoSide(s, uv_[v]), 1)) continue;

@@ -20,7 +20,9 @@
 //    inside the border: its closest border sample lies on the side, the next inner one takes it),
 //    and is dropped where none may (one exactly on an image corner too: labelling that sample a
 //    corner changed the diagonals beside a cut's node, and the cube's seam came out
-//    non-manifold). For a disk this is where a sharp segment reaches the border.
+//    non-manifold). For a disk this is where a sharp segment reaches the border. A corner that a
+//    fixed sample stands on already (a chart border's node where a crease inside the chart ends)
+//    is not dropped: SnapStats::cornersAtSamples.
 //  - Seams (a disk cut from a closed mesh or one of higher genus, `seam` given): a border sample
 //    and its mate move together, the mate by the same distance along its own side in the
 //    opposite perimeter direction (the seam runs the other way there), and neither moves if the
@@ -60,6 +62,8 @@ struct SnapStats {
   size_t cornersDropped = 0;     // corners that got no sample: lost it to a closer corner, or
                                  // none of the four around them may take them (a move refused
                                  // for a fold counts in refusedFold instead)
+  size_t cornersAtSamples = 0;   // corners that a fixed sample stands on already (a chart
+                                 // border's node: a crease inside the chart ends there)
   size_t edgePass1 = 0;
   size_t edgePass2 = 0;
   size_t refusedFold = 0;        // moves refused because a quad would fold
