@@ -454,7 +454,7 @@ TEST_CASE("folded charts: the rocker arm's charts that fold at 65^2 are split, a
   const std::vector<ChartBake> charts = bakeCharts(mesh, o, 4225, nullptr, &info);
   REQUIRE(info.split > 0);
   CHECK(info.flippedAfter < info.flippedUnsplit / 4);
-  CHECK(info.after <= 1.12 * info.unsplit);  // at most 0.5 dB more error than without the split
+  CHECK(info.psnrSplit >= info.psnrUnsplit - 0.5);  // at most 0.5 dB lower PSNR than without the split
   size_t samples = 0;
   for (const ChartBake& c : charts) samples += c.image.pixels();
   CHECK(samples <= 4225);

@@ -342,10 +342,12 @@ constexpr double kExactRms = 1e-7;
 // exact ones' (fandisk at 65^2: 77.1 dB with 1 alone, 78.0 with 0.6).
 constexpr double kRefineFiner = 0.6;
 // bakeCharts splits the charts whose folds (flipped share, measured) cover more than this share of
-// their area, and keeps that bake where it folds less and errs at most kFoldErrorSlack times as
-// much (0.5 dB).
+// their area, and keeps that bake where it folds less and the component's PSNR (evaluate(),
+// kSplitSamples surface samples, as bakeScene's choice of one chart) is at most kFoldPsnrSlack
+// lower.
 constexpr double kFoldedChart = 1e-3;
-constexpr double kFoldErrorSlack = 1.12;
+constexpr size_t kSplitSamples = 20000;
+constexpr double kFoldPsnrSlack = 0.5;
 // Chart border chords stay within this share of the mesh's bounding-box diagonal of the paths
 // they stand for, where the budget affords it: 0.3% (block at 65^2: recall 0.982 -> 0.996).
 constexpr double kChordTolerance = 0.003;
@@ -813,7 +815,15 @@ void splitFoldedCharts(ChartPlan& plan, const BakeOptions& options, size_t sampl
   }
   if (!refined.measured) return;
   const auto [splitError, splitFlipped] = standing(refined);
-  if (!(splitFlipped < flipped) || !(splitError <= kFoldErrorSlack * error)) return;
+  if (!(splitFlipped < flipped)) return;
+  // The error by the component's own measure: the charts' sum of E can disagree with it (the angle
+  // block at 129^2: +2.1 dB by the charts, 86.4 -> 88.1 dB PSNR by the component).
+  EvalOptions eo;
+  eo.sharpAngleDeg = options.sharpAngleDeg;
+  eo.samplesPerMesh = kSplitSamples;
+  const double psnr = evaluate(plan.mesh, remeshCharts(out), eo).psnr;
+  const double splitPsnr = evaluate(plan.mesh, remeshCharts(again), eo).psnr;
+  if (!(splitPsnr >= psnr - kFoldPsnrSlack)) return;
   result.tried = result.kept = true;
   result.after = splitError;
   result.flippedAfter = splitFlipped;
@@ -824,6 +834,8 @@ void splitFoldedCharts(ChartPlan& plan, const BakeOptions& options, size_t sampl
   for (uint8_t c : changed) result.split += c;
   result.flippedUnsplit = flipped;
   result.unsplit = error;
+  result.psnrUnsplit = psnr;
+  result.psnrSplit = splitPsnr;
   adoptLayout(plan, std::move(split));
   out = std::move(again);
   keys = std::move(againKeys);

@@ -143,8 +143,9 @@ struct ChartBake {
 // folds in the first bake (flipped share x area, against their own surface) cover more than 1e-3
 // of their area are split into disks (splitCharts), and the split set is fitted to the budget,
 // baked and refined the same way; that bake is kept where it folds less than the one kept so far
-// and its total E is at most 1.12 times that one's (0.5 dB). `refinement`, when set, receives the
-// totals.
+// and the component's PSNR (evaluate() over 20000 surface samples of the whole component, not the
+// charts' sum of E, which can disagree with it) is at most 0.5 dB lower than that one's.
+// `refinement`, when set, receives the totals.
 struct SpacingRefinement {
   bool measured = false;          // the first bake was measured
   bool tried = false;             // a second bake was made
@@ -154,6 +155,7 @@ struct SpacingRefinement {
   size_t split = 0;               // folded charts split into disks, in the bake kept (0: none)
   double flippedUnsplit = 0;      // with a split: the folded area of the best bake without it
   double unsplit = 0;             // and its sum of E
+  double psnrUnsplit = 0, psnrSplit = 0;  // with a split: the component's PSNR without it and with it
   double area = 0;                // the charts' total area
 };
 std::vector<ChartBake> bakeCharts(const SurfaceMesh& mesh, const BakeOptions& options, size_t samples,

@@ -480,10 +480,10 @@ Scene bakeScene(const InputScene& input, const SceneBakeOptions& options, SceneB
           if (refinement.tried && refinement.before > 0 && refinement.after > 0) {
             // The charts' squared error against their own surfaces, in dB as PSNR counts it.
             // Not kept with a lower error: the candidate folded more.
-            if (refinement.split > 0 && refinement.area > 0 && refinement.unsplit > 0)
-              std::snprintf(buf, sizeof buf, "; %zu folded charts split (folded share %.1e -> %.1e, charts' error %+.2f dB)",
+            if (refinement.split > 0 && refinement.area > 0)
+              std::snprintf(buf, sizeof buf, "; %zu folded charts split (folded share %.1e -> %.1e, PSNR %.2f -> %.2f dB)",
                             refinement.split, refinement.flippedUnsplit / refinement.area,
-                            refinement.flippedAfter / refinement.area, 10 * std::log10(refinement.after / refinement.unsplit));
+                            refinement.flippedAfter / refinement.area, refinement.psnrUnsplit, refinement.psnrSplit);
             else
               std::snprintf(buf, sizeof buf, "; measured spacings %s (charts' error %+.2f dB)",
                             refinement.kept                            ? "kept"
