@@ -440,7 +440,7 @@ TEST_CASE("charts auto: where no plan of charts fits a starved budget and the on
     double psnr, flipped;
   };
   const Part parts[] = {{"slab", scenes::holedSlab(10), "one chart folds over", 55, 5e-3},
-                        {"plate", scenes::perforatedPlate(), "one chart does not fit it", 45, 1e-4}};
+                        {"plate", scenes::perforatedPlate(), "one chart does not fit (", 45, 1e-4}};
   for (const Part& part : parts) {
     const std::string name = part.name;
     CAPTURE(name);
@@ -457,10 +457,11 @@ TEST_CASE("charts auto: where no plan of charts fits a starved budget and the on
     CHECK(total < 65 * 65);  // fewer than the one chart's retry at twice the size
     std::string note;
     for (const std::string& n : report.notes)
-      if (n.find("more than the 1089 asked for: ") != std::string::npos) note = n;
-    CHECK(note.find(std::to_string(s.charts.size()) + " charts, " + std::to_string(total) + " samples") != std::string::npos);
-    CHECK(note.find(part.why) != std::string::npos);
-    CHECK(note.find("no plan of charts fits it (") != std::string::npos);
+      if (n.find(" samples (1089 asked for): ") != std::string::npos) note = n;
+    CHECK(note.find(std::to_string(s.charts.size()) + " charts, " + std::to_string(total) + " samples (1089 asked for): " +
+                    part.why) != std::string::npos);
+    CHECK(note.find("; no plan of charts fits 1089 samples") != std::string::npos);
+    for (const std::string& n : report.notes) CHECK(n.find("multi-chart bake failed") == std::string::npos);
     EvalOptions eo;
     eo.samplesPerMesh = 200000;
     const EvalResult charts = evaluate(part.mesh, flattenScene(s), eo);

@@ -348,6 +348,7 @@ constexpr double kRefineFiner = 0.6;
 constexpr double kFoldedChart = 1e-3;
 constexpr size_t kSplitSamples = 20000;
 constexpr double kFoldPsnrSlack = 0.5;
+constexpr double kExactPsnr = 150.0;  // as bakeScene's choice: rms below 3e-8 of the diagonal
 // Chart border chords stay within this share of the mesh's bounding-box diagonal of the paths
 // they stand for, where the budget affords it: 0.3% (block at 65^2: recall 0.982 -> 0.996).
 constexpr double kChordTolerance = 0.003;
@@ -372,12 +373,6 @@ struct ChartPlan {
   std::vector<double> scales;  // per chart: its spacing scale (fitSpacings)
   Features borders;           // the edges that border charts (at the plan's segment angle)
   std::vector<uint8_t> inner;  // per edge: sharp edges the charts' bakes snap, where borders are sharper
-};
-
-// fitSpacings' error: no spacing fits the samples.
-struct OverBudget : Error {
-  size_t needed;  // the samples the plan needs at its coarsest spacing
-  OverBudget(const std::string& message, size_t n) : Error(ErrorKind::InvalidArgument, message), needed(n) {}
 };
 
 // The plan's border spacings and chart sizes for the largest total of samples that does not
@@ -818,12 +813,19 @@ void splitFoldedCharts(ChartPlan& plan, const BakeOptions& options, size_t sampl
   if (!(splitFlipped < flipped)) return;
   // The error by the component's own measure: the charts' sum of E can disagree with it (the angle
   // block at 129^2: +2.1 dB by the charts, 86.4 -> 88.1 dB PSNR by the component).
+  // Both above kExactPsnr are exact (float round-off apart): a tie.
   EvalOptions eo;
   eo.sharpAngleDeg = options.sharpAngleDeg;
   eo.samplesPerMesh = kSplitSamples;
-  const double psnr = evaluate(plan.mesh, remeshCharts(out), eo).psnr;
-  const double splitPsnr = evaluate(plan.mesh, remeshCharts(again), eo).psnr;
-  if (!(splitPsnr >= psnr - kFoldPsnrSlack)) return;
+  double psnr = 0, splitPsnr = 0;
+  try {
+    psnr = evaluate(plan.mesh, remeshCharts(out), eo).psnr;
+    splitPsnr = evaluate(plan.mesh, remeshCharts(again), eo).psnr;
+  } catch (const Error& e) {
+    if (e.kind() == ErrorKind::Resource) throw;
+    return;  // not measurable: the split is dropped
+  }
+  if (!(std::min(splitPsnr, kExactPsnr) >= std::min(psnr, kExactPsnr) - kFoldPsnrSlack)) return;
   result.tried = result.kept = true;
   result.after = splitError;
   result.flippedAfter = splitFlipped;
@@ -920,7 +922,10 @@ std::vector<ChartBake> bakeCharts(const SurfaceMesh& input, const BakeOptions& o
     plan = planCharts(input, options, samples, inputArea, cheapest.curved, cheapest.angle, cheapest.merge, cheapest.needed);
     samples = cheapest.needed;
   }
-  if (plan.spacing == 0) throw Error(ErrorKind::InvalidArgument, planError + widerError);
+  if (plan.spacing == 0) {
+    if (cheapest.needed > 0) throw OverBudget(planError + widerError, cheapest.needed);
+    throw Error(ErrorKind::InvalidArgument, planError + widerError);
+  }
   BakeCache cache;
   CacheKeys keys;
   std::vector<ChartBake> out = bakePlan(plan, options, cache, keys);

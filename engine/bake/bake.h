@@ -9,6 +9,7 @@
 #include <utility>
 #include <vector>
 
+#include "core/error.h"
 #include "features/features.h"
 #include "gimage/scene.h"
 #include "mesh/mesh.h"
@@ -39,9 +40,16 @@ struct BakeOptions {
   bool refineSpacings = true;
   // Multi-chart bakes: where no plan of charts fits the samples asked for, the plan that needs the
   // fewest is baked at what it needs, where that is at most this many (0: never, the error).
-  // scenebake sets it where one chart would itself need more samples than its budget.
+  // bakeScene sets it where one chart does not fit its budget either, or folds.
   size_t chartsCeiling = 0;
   std::string source;                 // recorded in the file's metadata
+};
+
+// bakeCharts' error where no plan of charts fits the samples asked for (kind InvalidArgument):
+// `needed` is what the plan that needs the fewest takes at its coarsest spacing.
+struct OverBudget : Error {
+  size_t needed;
+  OverBudget(const std::string& message, size_t n) : Error(ErrorKind::InvalidArgument, message), needed(n) {}
 };
 
 struct StageTime {
@@ -126,7 +134,8 @@ struct ChartBake {
 // (InvalidArgument) when the charts need more than `samples` at any spacing (each at least 3 x 3,
 // each border path at least one spacing), even merged: the caller then keeps one chart. Unless
 // options.chartsCeiling affords the plan that needs the fewest: that plan's spacings are fitted
-// to the samples it needs, and it is baked (and refined) at them, over `samples`.
+// to the samples it needs, and it is baked (and refined) at them, over `samples`. Where no plan
+// fits, the error is an OverBudget.
 // With options.refineSpacings the charts are then baked again at spacings from their measured
 // errors. A chart's error against its own surface, integrated over its area, is about E = c / s^2
 // for s samples (a grid of spacing h is off a surface of curvature k by about k h^2 / 8, and

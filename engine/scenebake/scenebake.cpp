@@ -335,6 +335,7 @@ Scene bakeScene(const InputScene& input, const SceneBakeOptions& options, SceneB
     // Auto's single chart, where it won the choice (and so needs no second bake).
     std::optional<GeometryImage> keptSingle;
     BakeReport singleReport;
+    std::string singleFailed;  // why the one chart did not bake at its resolution, tried above
     if (options.charts == 0) {
       const bool attributes = (material && material->baseColorTexture.texture >= 0 && !prim.texcoords.empty()) ||
                               !prim.colors.empty();
@@ -346,25 +347,46 @@ Scene bakeScene(const InputScene& input, const SceneBakeOptions& options, SceneB
       if (attributes) {
         note(where + ": one chart (multi-chart bakes keep no base colour yet)");
       } else {
+        std::string chartsError;  // why the multi-chart bake failed
+        size_t needed = 0;        // where no plan of charts fits: the cheapest one's samples
         try {
           baked = bakeCharts(job.comp.mesh, bo, budget, nullptr, &refinement);
           chartsSeconds = seconds(t0);
+        } catch (const OverBudget& e) {
+          chartsError = e.what();
+          needed = e.needed;
         } catch (const Error& e) {
-          // No plan of charts fits the budget. Where the one chart does not fit it either (its cut
-          // needs more border samples than the grid has, so it would be baked at twice the size)
-          // or folds over more than kVetoFlipped of its area, the charts fitted to the samples
-          // they need, where that is less than the one chart's twice size. At 33^2 (1089 asked
-          // for; 200000 samples): the perforated plate's one chart took 65 x 65, 38.2 dB, folded
-          // 0.21, its 118 charts 2155 samples, 47.3 dB, 0; the slab of genus 10's one chart
-          // folded 0.20 (39.3 dB), its 56 charts took 1312 samples, 59.0 dB, 1.7e-3.
-          if (e.kind() == ErrorKind::InvalidArgument && options.levels == 1) {
-            const auto t1 = std::chrono::steady_clock::now();
-            std::string singleWhy;
+          chartsError = e.what();
+        }
+        // No plan of charts fits the budget. Where the one chart does not fit it either (its cut
+        // needs more border samples than the grid has, so the fallback below would bake it at
+        // 2N - 1) or folds over more than kVetoFlipped of its area, the cheapest plan of charts at
+        // the samples it needs, where that is less than (2N - 1)^2 and the fallback could grow
+        // (not an exact --resolution, not past maxResolution). At 33^2 (`gim eval --samples
+        // 200000`): the perforated plate's one chart took 65 x 65, 38.2 dB, folded 0.21, its 118
+        // charts 2090 samples, 47.5 dB, 0; the slab of genus 10's one chart folded 0.20 (39.3 dB),
+        // its 56 charts took 1312 samples, 59.0 dB, 1.7e-3.
+        const int twice = 2 * resolution[j] - 1;
+        const bool mayGrow = !(options.resolution > 0 && jobs.size() == 1) &&
+                             twice <= std::max(resolution[j], options.maxResolution);
+        const size_t ceiling = size_t(twice) * size_t(twice) - 1;
+        if (baked.empty() && needed > 0 && needed <= ceiling && mayGrow && options.levels == 1) {
+          std::string singleWhy;
+          const auto t1 = std::chrono::steady_clock::now();
+          try {
+            BakeOptions one = bo;
+            one.resolution = resolution[j];
+            keptSingle = bake(withFourBoundaryVertices(job.comp.mesh), one, &singleReport);
+            cr.seconds = seconds(t1);
+          } catch (const Error& f) {
+            // Any other failure is the fallback's to try again and report.
+            if (f.kind() == ErrorKind::InvalidArgument || f.kind() == ErrorKind::Topology) {
+              singleWhy = "one chart does not fit (" + std::string(f.what()) + ")";
+              singleFailed = f.what();
+            }
+          }
+          if (keptSingle) {
             try {
-              BakeOptions one = bo;
-              one.resolution = resolution[j];
-              keptSingle = bake(withFourBoundaryVertices(job.comp.mesh), one, &singleReport);
-              cr.seconds = seconds(t1);
               EvalOptions eo;
               eo.sharpAngleDeg = options.sharpAngleDeg;
               eo.samplesPerMesh = kChoiceSamples;
@@ -374,31 +396,30 @@ Scene bakeScene(const InputScene& input, const SceneBakeOptions& options, SceneB
                 std::snprintf(buf, sizeof buf, "one chart folds over %.1e of its area", folded);
                 singleWhy = buf;
               }
-            } catch (const Error& f) {
-              if (f.kind() != ErrorKind::InvalidArgument && f.kind() != ErrorKind::Topology) throw;
-              singleWhy = "one chart does not fit it (" + std::string(f.what()) + ")";
-            }
-            if (!singleWhy.empty()) {
-              const size_t twice = size_t(2 * resolution[j] - 1);
-              BakeOptions over = bo;
-              over.chartsCeiling = twice * twice - 1;
-              try {
-                baked = bakeCharts(job.comp.mesh, over, budget, nullptr, &refinement);
-                chartsSeconds = seconds(t0);
-                overBudget = true;
-                size_t total = 0;
-                for (const ChartBake& c : baked) total += c.image.pixels();
-                note(where + ": " + std::to_string(baked.size()) + " charts, " + std::to_string(total) +
-                     " samples, more than the " + std::to_string(budget) + " asked for: " + singleWhy +
-                     ", and no plan of charts fits it (" + e.what() + ")");
-                keptSingle.reset();
-              } catch (const Error& g) {
-                if (g.kind() != ErrorKind::InvalidArgument) throw;
-              }
+            } catch (const Error&) {
+              // Not measurable: the one chart stays.
             }
           }
-          if (!overBudget) note(where + ": one chart (multi-chart bake failed: " + std::string(e.what()) + ")");
+          if (!singleWhy.empty()) {
+            BakeOptions over = bo;
+            over.chartsCeiling = ceiling;
+            try {
+              baked = bakeCharts(job.comp.mesh, over, budget, nullptr, &refinement);
+              chartsSeconds = seconds(t0);
+              overBudget = true;
+              size_t total = 0;
+              for (const ChartBake& c : baked) total += c.image.pixels();
+              note(where + ": " + std::to_string(baked.size()) + " charts, " + std::to_string(total) + " samples (" +
+                   std::to_string(budget) + " asked for): " + singleWhy + "; no plan of charts fits " +
+                   std::to_string(budget) + " samples");
+              keptSingle.reset();
+              singleFailed.clear();
+            } catch (const Error& g) {
+              chartsError += "; at the samples they need: " + std::string(g.what());
+            }
+          }
         }
+        if (!chartsError.empty() && !overBudget) note(where + ": one chart (multi-chart bake failed: " + chartsError + ")");
       }
       if (!baked.empty() && !overBudget) {
         // The charts and the component's single chart at the same budget are measured against
@@ -478,8 +499,9 @@ Scene bakeScene(const InputScene& input, const SceneBakeOptions& options, SceneB
                         chartsSeconds, seconds(t0));
           std::string line = where + ": " + buf;
           if (refinement.tried && refinement.before > 0 && refinement.after > 0) {
-            // The charts' squared error against their own surfaces, in dB as PSNR counts it.
-            // Not kept with a lower error: the candidate folded more.
+            // A split: the folded share and the component's PSNR. Otherwise the charts' squared
+            // error against their own surfaces, in dB as PSNR counts it (not kept with a lower
+            // error: the candidate folded more).
             if (refinement.split > 0 && refinement.area > 0)
               std::snprintf(buf, sizeof buf, "; %zu folded charts split (folded share %.1e -> %.1e, PSNR %.2f -> %.2f dB)",
                             refinement.split, refinement.flippedUnsplit / refinement.area,
@@ -501,7 +523,7 @@ Scene bakeScene(const InputScene& input, const SceneBakeOptions& options, SceneB
     Parameterization param;
     LodChain lod;
     bool ok = false;
-    std::string lastError;
+    std::string lastError = singleFailed;
     if (keptSingle) {
       image = std::move(*keptSingle);
       cr.bake = singleReport;
@@ -509,7 +531,9 @@ Scene bakeScene(const InputScene& input, const SceneBakeOptions& options, SceneB
       ok = true;
     }
     // A cut mesh may need more border samples than a small grid has: retry once at double size.
-    for (int n = resolution[j]; !ok && n <= std::max(resolution[j], options.maxResolution); n = 2 * n - 1) {
+    // (Where it was tried above and did not fit, at double size straight away.)
+    for (int n = singleFailed.empty() ? resolution[j] : 2 * resolution[j] - 1;
+         !ok && n <= std::max(resolution[j], options.maxResolution); n = 2 * n - 1) {
       bo.resolution = n;
       bo.levels = options.levels;
       if (bo.levels != 1 && !isLodSize(n)) {

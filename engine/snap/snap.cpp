@@ -317,7 +317,8 @@ void Aligner::corners() {
     // a fixed sample stands on it already.
     if ((i > 0 && s == claims[i - 1].first) || fixed_[s]) {
       const Vec2 q = uv_[v];
-      const int x0 = std::clamp(int(std::floor(q.x * m)), 0, w_ - 1), y0 = std::clamp(int(std::floor(q.y * m)), 0, h_ - 1);
+      const int x0 = int(std::clamp(std::floor(q.x * m), 0.0, double(w_ - 1)));
+      const int y0 = int(std::clamp(std::floor(q.y * m), 0.0, double(h_ - 1)));
       ++(atSample(q, x0, y0) ? g_.stats.cornersAtSamples : g_.stats.cornersDropped);
       continue;
     }

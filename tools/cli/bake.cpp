@@ -208,9 +208,11 @@ int runBake(int argc, char** argv) {
     const BakeReport& b = c.bake;
     if (!one)
       std::printf("chart %zu: mesh %u primitive %u component %u: %dx%d, %zu faces, %zu sharp edges (%zu from normals), "
-                  "%zu corners, %zu corner + %zu edge samples, %zu corners dropped, %zu flipped%s\n",
+                  "%zu corners, %zu corner + %zu edge samples, %zu corners on border nodes, %zu corners dropped, "
+                  "%zu flipped%s\n",
                   i, c.mesh, c.primitive, c.component, c.width, c.height, b.faces, b.sharpEdges, c.normalSeams,
-                  b.corners, b.snap.cornersSnapped, b.snap.edgePass1 + b.snap.edgePass2, b.snap.cornersDropped, b.flipped,
+                  b.corners, b.snap.cornersSnapped, b.snap.edgePass1 + b.snap.edgePass2, b.snap.cornersAtSamples,
+                  b.snap.cornersDropped, b.flipped,
                   c.textured ? ", base colour" : "");
     if (!one) continue;
     // One chart: the full single-mesh report.
@@ -231,9 +233,9 @@ int runBake(int argc, char** argv) {
     std::printf("parameterization: L2 stretch %.4f (Floater) -> %.4f, %zu flipped triangles\n", b.stretchFloater,
                 b.stretchFinal, b.flipped);
     if (options.snap)
-      std::printf("snapping %dx%d: %zu corner samples (%zu corners dropped), %zu + %zu edge samples (pass 1 + 2), "
-                  "%zu moves refused (fold), %zu moved with their mate across a seam\n",
-                  c.width, c.height, b.snap.cornersSnapped, b.snap.cornersDropped, b.snap.edgePass1,
+      std::printf("snapping %dx%d: %zu corner samples (%zu corners on fixed samples, %zu dropped), %zu + %zu edge samples "
+                  "(pass 1 + 2), %zu moves refused (fold), %zu moved with their mate across a seam\n",
+                  c.width, c.height, b.snap.cornersSnapped, b.snap.cornersAtSamples, b.snap.cornersDropped, b.snap.edgePass1,
                   b.snap.edgePass2, b.snap.refusedFold, b.snap.mateMoves);
     else
       std::printf("no snapping: regular %dx%d grid, one interpolated normal per sample\n", c.width, c.height);
