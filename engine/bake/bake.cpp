@@ -348,7 +348,6 @@ constexpr double kRefineFiner = 0.6;
 constexpr double kFoldedChart = 1e-3;
 constexpr size_t kSplitSamples = 20000;
 constexpr double kFoldPsnrSlack = 0.5;
-constexpr double kExactPsnr = 150.0;  // as bakeScene's choice: rms below 3e-8 of the diagonal
 // Chart border chords stay within this share of the mesh's bounding-box diagonal of the paths
 // they stand for, where the budget affords it: 0.3% (block at 65^2: recall 0.982 -> 0.996).
 constexpr double kChordTolerance = 0.003;
@@ -813,7 +812,7 @@ void splitFoldedCharts(ChartPlan& plan, const BakeOptions& options, size_t sampl
   if (!(splitFlipped < flipped)) return;
   // The error by the component's own measure: the charts' sum of E can disagree with it (the angle
   // block at 129^2: +2.1 dB by the charts, 86.4 -> 88.1 dB PSNR by the component).
-  // Both above kExactPsnr are exact (float round-off apart): a tie.
+  // Both above kExactPsnrDb are exact (float round-off apart): a tie.
   EvalOptions eo;
   eo.sharpAngleDeg = options.sharpAngleDeg;
   eo.samplesPerMesh = kSplitSamples;
@@ -825,7 +824,7 @@ void splitFoldedCharts(ChartPlan& plan, const BakeOptions& options, size_t sampl
     if (e.kind() == ErrorKind::Resource) throw;
     return;  // not measurable: the split is dropped
   }
-  if (!(std::min(splitPsnr, kExactPsnr) >= std::min(psnr, kExactPsnr) - kFoldPsnrSlack)) return;
+  if (!(std::min(splitPsnr, kExactPsnrDb) >= std::min(psnr, kExactPsnrDb) - kFoldPsnrSlack)) return;
   result.tried = result.kept = true;
   result.after = splitError;
   result.flippedAfter = splitFlipped;

@@ -18,6 +18,10 @@ struct EvalOptions {
   size_t samplesPerMesh = 200000;  // surface samples for the distance estimates
 };
 
+// A PSNR above this is exact up to float round-off (rms below 3e-8 of the diagonal): two such
+// bakes tie when compared.
+constexpr double kExactPsnrDb = 150.0;
+
 struct EvalResult {
   double diagonal = 0;       // original's bounding-box diagonal
   double rms = 0;            // symmetric RMS distance / diagonal

@@ -75,8 +75,6 @@ constexpr size_t kChoiceSamples = 20000;
 constexpr double kChoiceMarginDb = 0.1, kChoiceRecallSlack = 0.005, kChoiceFlippedSlack = 1e-4;
 // The single chart is not kept where it loses any count by more than these, whatever it wins.
 constexpr double kVetoDb = 3.0, kVetoRecall = 0.05, kVetoFlipped = 2e-3;
-// PSNR above this is exact up to float round-off (rms below 3e-8 of the diagonal).
-constexpr double kExactDb = 150.0;
 
 // A disk needs four boundary vertices for the square's corners: split the longest boundary edge
 // at its midpoint (geometry unchanged) until it has them. Other meshes are returned as they are.
@@ -336,6 +334,18 @@ Scene bakeScene(const InputScene& input, const SceneBakeOptions& options, SceneB
     std::optional<GeometryImage> keptSingle;
     BakeReport singleReport;
     std::string singleFailed;  // why the one chart did not bake at its resolution, tried above
+    // The component's single chart at its budget, and the measurement both choices below use:
+    // the dihedral rule even where the sharp edges come from the input's normals (their job
+    // angle is then 180: neither side would have sharp edges to recall).
+    const auto bakeSingle = [&] {
+      BakeOptions one = bo;
+      one.resolution = resolution[j];
+      one.levels = 1;
+      return bake(withFourBoundaryVertices(job.comp.mesh), one, &singleReport);
+    };
+    EvalOptions choice;
+    choice.sharpAngleDeg = options.sharpAngleDeg;
+    choice.samplesPerMesh = kChoiceSamples;
     if (options.charts == 0) {
       const bool attributes = (material && material->baseColorTexture.texture >= 0 && !prim.texcoords.empty()) ||
                               !prim.colors.empty();
@@ -374,9 +384,7 @@ Scene bakeScene(const InputScene& input, const SceneBakeOptions& options, SceneB
           std::string singleWhy;
           const auto t1 = std::chrono::steady_clock::now();
           try {
-            BakeOptions one = bo;
-            one.resolution = resolution[j];
-            keptSingle = bake(withFourBoundaryVertices(job.comp.mesh), one, &singleReport);
+            keptSingle = bakeSingle();
             cr.seconds = seconds(t1);
           } catch (const Error& f) {
             // Any other failure is the fallback's to try again and report.
@@ -387,10 +395,7 @@ Scene bakeScene(const InputScene& input, const SceneBakeOptions& options, SceneB
           }
           if (keptSingle) {
             try {
-              EvalOptions eo;
-              eo.sharpAngleDeg = options.sharpAngleDeg;
-              eo.samplesPerMesh = kChoiceSamples;
-              const double folded = evaluate(job.comp.mesh, remesh(*keptSingle).mesh, eo).flippedShare;
+              const double folded = evaluate(job.comp.mesh, remesh(*keptSingle).mesh, choice).flippedShare;
               if (folded > kVetoFlipped) {
                 char buf[80];
                 std::snprintf(buf, sizeof buf, "one chart folds over %.1e of its area", folded);
@@ -424,7 +429,7 @@ Scene bakeScene(const InputScene& input, const SceneBakeOptions& options, SceneB
       if (!baked.empty() && !overBudget) {
         // The charts and the component's single chart at the same budget are measured against
         // the component (kChoiceSamples surface samples) on three counts: PSNR (by more than
-        // kChoiceMarginDb; exact bakes of planar parts, above kExactDb, tie), sharp recall (by
+        // kChoiceMarginDb; exact bakes of planar parts, above kExactPsnrDb, tie), sharp recall (by
         // more than kChoiceRecallSlack) and flipped share (by more than kChoiceFlippedSlack).
         // The single chart is kept where it is better on more counts than the charts are, loses
         // none by more than kVeto* and has no more non-manifold edges: on scans whose noise makes
@@ -433,28 +438,20 @@ Scene bakeScene(const InputScene& input, const SceneBakeOptions& options, SceneB
         // 52.1 dB against 50.3 dB for 11 watertight charts while its cut's two paths around the
         // handle were one chord; the seam layout now gives them 2 spacings each where they fit.)
         try {
-          BakeOptions one = bo;
-          one.resolution = resolution[j];
-          one.levels = 1;
           const auto t1 = std::chrono::steady_clock::now();
-          GeometryImage single = bake(withFourBoundaryVertices(job.comp.mesh), one, &singleReport);
+          GeometryImage single = bakeSingle();
           const double singleSeconds = seconds(t1);
-          EvalOptions eo;
-          // The dihedral rule even where the sharp edges come from the input's normals (their
-          // job angle is then 180: neither side would have sharp edges to recall).
-          eo.sharpAngleDeg = options.sharpAngleDeg;
-          eo.samplesPerMesh = kChoiceSamples;
-          const EvalResult a = evaluate(job.comp.mesh, remesh(single).mesh, eo);
-          const EvalResult b = evaluate(job.comp.mesh, remeshCharts(baked), eo);
+          const EvalResult a = evaluate(job.comp.mesh, remesh(single).mesh, choice);
+          const EvalResult b = evaluate(job.comp.mesh, remeshCharts(baked), choice);
           // +1 where the single chart is better by more than `slack`, -1 where the charts are.
           const auto count = [](double singleBetterBy, double slack) {
             return singleBetterBy > slack ? 1 : singleBetterBy < -slack ? -1 : 0;
           };
-          // Both above kExactDb are exact (float round-off apart): a tie.
-          const int singleWins = count(std::min(a.psnr, kExactDb) - std::min(b.psnr, kExactDb), kChoiceMarginDb) +
+          // Both above kExactPsnrDb are exact (float round-off apart): a tie.
+          const int singleWins = count(std::min(a.psnr, kExactPsnrDb) - std::min(b.psnr, kExactPsnrDb), kChoiceMarginDb) +
                                  count(a.sharpRecall - b.sharpRecall, kChoiceRecallSlack) +
                                  count(b.flippedShare - a.flippedShare, kChoiceFlippedSlack);
-          const bool vetoed = std::min(b.psnr, kExactDb) - std::min(a.psnr, kExactDb) > kVetoDb ||
+          const bool vetoed = std::min(b.psnr, kExactPsnrDb) - std::min(a.psnr, kExactPsnrDb) > kVetoDb ||
                               b.sharpRecall - a.sharpRecall > kVetoRecall || a.flippedShare - b.flippedShare > kVetoFlipped ||
                               a.nonManifoldEdges > b.nonManifoldEdges;
           if (singleWins > 0 && !vetoed) {
